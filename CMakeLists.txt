@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.25)
+project(OrthoPD VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(ORTHOPD_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+# Results must not depend on whether the compiler fuses a*b+c: the golden crack times
+# are compared bit for bit across machines, so contraction is off everywhere.
+add_compile_options(-Wall -Wextra -ffp-contract=off)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+find_package(OpenMP REQUIRED)
+find_package(tomlplusplus REQUIRED)   # scene files
+find_package(CLI11 REQUIRED)          # command line
+find_package(nlohmann_json REQUIRED)  # metrics.json, derived values, golden files
+
+# Revision stamped into metrics.json and golden files.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE ORTHOPD_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT ORTHOPD_REVISION)
+  set(ORTHOPD_REVISION "unknown")
+endif()
+
+file(GLOB ORTHOPD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+add_library(orthopd_core STATIC ${ORTHOPD_SOURCES})
+target_include_directories(orthopd_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_compile_definitions(orthopd_core PRIVATE
+  ORTHOPD_REVISION="${ORTHOPD_REVISION}" ORTHOPD_VERSION="${PROJECT_VERSION}")
+target_link_libraries(orthopd_core PUBLIC OpenMP::OpenMP_CXX
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+
+add_executable(orthopd apps/orthopd/main.cpp)
+target_link_libraries(orthopd PRIVATE orthopd_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(ORTHOPD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

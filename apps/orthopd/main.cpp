@@ -1,0 +1,85 @@
+// orthopd: the command line of the OrthoPD peridynamic fracture solver.
+//   orthopd run SCENE [--out DIR] [--threads N] [--set key=value ...]
+//   orthopd info SCENE [--set key=value ...]
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <omp.h>
+
+#include "orthopd/errors.hpp"
+#include "orthopd/model.hpp"
+#include "orthopd/run.hpp"
+#include "orthopd/scene_loader.hpp"
+
+namespace {
+
+std::vector<orthopd::Override> parse_overrides(const std::vector<std::string>& sets) {
+  std::vector<orthopd::Override> out;
+  for (const std::string& s : sets) out.push_back(orthopd::parse_override(s));
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"OrthoPD: orthotropic bond-based peridynamic fracture solver"};
+  app.require_subcommand(1);
+
+  std::string scene_path, out_dir, order = "morton";
+  std::vector<std::string> sets;
+  int threads = 0;
+
+  CLI::App* run = app.add_subcommand("run", "run a scene and write its results");
+  run->add_option("scene", scene_path, "scene file (TOML)")->required();
+  run->add_option("--out", out_dir, "output folder (default: runs/<scene name>)");
+  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
+  run->add_option("--set", sets, "override a scene key: --set time.dt=5e-9 (repeatable)");
+  run->add_option("--point-order", order, "storage order of the points (results do not depend on it)")
+      ->check(CLI::IsMember({"morton", "row-major"}));
+
+  CLI::App* info = app.add_subcommand("info", "print the derived values of a scene without running it");
+  info->add_option("scene", scene_path, "scene file (TOML)")->required();
+  info->add_option("--set", sets, "override a scene key (repeatable)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? orthopd::exit_ok : orthopd::exit_bad_input;
+  }
+
+  try {
+    if (threads > 0) omp_set_num_threads(threads);
+    const orthopd::Scene scene = orthopd::load_scene(scene_path, parse_overrides(sets));
+    const auto point_order = order == "row-major" ? orthopd::PointOrder::row_major : orthopd::PointOrder::morton;
+    orthopd::Model model = orthopd::build_model(scene, point_order);
+    if (info->parsed()) {
+      std::cout << orthopd::derived_json(model) << "\n";
+      return orthopd::exit_ok;
+    }
+    if (out_dir.empty()) out_dir = (std::filesystem::path("runs") / scene.name).string();
+    orthopd::RunOptions options;
+    options.out_dir = out_dir;
+    options.progress = true;
+    orthopd::run_model(model, options);
+    std::printf("  results in %s\n", out_dir.c_str());
+    return orthopd::exit_ok;
+  } catch (const orthopd::InputError& e) {
+    std::fprintf(stderr, "orthopd: error: %s\n", e.what());
+    return orthopd::exit_bad_input;
+  } catch (const orthopd::NumericalError& e) {
+    std::fprintf(stderr, "orthopd: numerical failure: %s\n", e.what());
+    return orthopd::exit_numerical;
+  } catch (const orthopd::IoError& e) {
+    std::fprintf(stderr, "orthopd: I/O error: %s\n", e.what());
+    return orthopd::exit_io;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "orthopd: internal error: %s\n", e.what());
+    return orthopd::exit_internal;
+  }
+}

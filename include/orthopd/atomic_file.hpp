@@ -1,0 +1,32 @@
+#pragma once
+// Files that are either complete or absent: content goes to "<path>.part", is flushed to
+// disk, and is renamed over <path> only when complete. Failures throw IoError.
+
+#include <cstdio>
+#include <string>
+
+namespace orthopd {
+
+void write_file_atomic(const std::string& path, const std::string& content);
+
+// A file written line by line (the time series) that appears under its name on commit().
+class StreamingFile {
+ public:
+  explicit StreamingFile(std::string path);
+  ~StreamingFile();
+  StreamingFile(const StreamingFile&) = delete;
+  StreamingFile& operator=(const StreamingFile&) = delete;
+
+  void write(const std::string& text);
+  void flush();
+  void commit();  // flush, fsync, rename to the final name
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+};
+
+// Creates the folder (and parents) and checks it can be written; throws IoError.
+void prepare_output_dir(const std::string& dir);
+
+}  // namespace orthopd

@@ -1,0 +1,40 @@
+#pragma once
+// Explicit velocity Verlet (paper Eq. 26, 28): half kick, drift, new forces, half kick,
+// with the grips prescribed after each move. It also integrates the work of the grips,
+// so that kinetic + strain - grip work can be checked for conservation.
+
+#include <cstdint>
+
+#include "orthopd/fields.hpp"
+#include "orthopd/model.hpp"
+
+namespace orthopd {
+
+class VelocityVerlet {
+ public:
+  // Takes the fields as they are (initial velocities included), applies the grips at
+  // t = 0 and computes the first forces.
+  VelocityVerlet(Model& model, Fields& fields);
+
+  // Advances one step; returns the number of directed bonds that broke in it.
+  std::int64_t step();
+
+  double time() const { return double(step_) * model_.dt; }
+  std::int64_t steps_done() const { return step_; }
+  double grip_force() const { return grip_force_; }  // N, applied by the +axis grip
+  double grip_work() const { return grip_work_; }    // J, by both grips since t = 0
+  bool finite() const { return finite_; }            // every velocity finite after the last step
+
+  double force_seconds = 0, integration_seconds = 0;  // phase times
+
+ private:
+  void update_grip_power();
+
+  Model& model_;
+  Fields& f_;
+  std::int64_t step_ = 0;
+  bool finite_ = true;
+  double grip_force_ = 0, grip_power_ = 0, grip_work_ = 0;
+};
+
+}  // namespace orthopd

@@ -1,0 +1,57 @@
+#pragma once
+// The bond law, written once: micromodulus (MODEL.md section 2), critical stretch
+// (section 3) and short-range contact (section 4), tabulated per stencil offset.
+//
+// Pairwise force density on i from j, times the neighbour volume w_ij V_j:
+//   F_ij = k_ij * s * mu_ij * e,           k_ij = c_ij w_ij V_j,  s = (l - L)/L
+//   contact, when l < d_ij:  F_ij -= (k_ij / delta) (d_ij - l) e,  d_ij = min(0.9 L, 1.35 dx)
+// with e = (xi + eta)/l the unit vector from i to j in the deformed state.
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "orthopd/scene.hpp"
+#include "orthopd/stencil.hpp"
+
+namespace orthopd {
+
+struct BondLaw {
+  double volume = 0;  // m^3, V = dx^2 h, the same for every point
+  double delta = 0;
+  // Derived constants, reported with every run.
+  double c0 = 0;          // micromodulus without the kernel: c_ij = c0 g(xi) (+ c_a on fibers)
+  double c_a = 0;         // fiber micromodulus (0 without fibers)
+  double fiber_sum = 0;   // S = sum over fiber offsets of |xi| w V (0 without fibers)
+  std::size_t fiber_offsets = 0;
+
+  // Per stencil offset.
+  std::vector<double> micromodulus;  // c_ij, N/m^6
+  std::vector<double> force_coef;    // k = c w V, N/m^3 per unit stretch
+  std::vector<double> crit_stretch;  // s0 of the offset's bond type (matrix or fiber)
+  std::vector<double> contact_dist;  // d = min(0.9 L, 1.35 dx)
+  std::vector<double> contact_coef;  // k / delta
+  std::vector<double> damage_weight; // w V: weight of the bond in the damage sum
+  std::vector<std::uint8_t> is_fiber;
+};
+
+BondLaw build_law(const Scene& scene, const Stencil& stencil);
+
+// The micromodulus without kernel of the material's model (MODEL.md section 2 table):
+// c_ij = c0 g(xi) for the improved models, c0 for the classical one.
+double micromodulus_c0(const Material& material, double h, double delta);
+
+// g(xi) of the improved models (paper Eq. 14).
+inline double kernel_g(double L, double delta) {
+  const double q = L / delta;
+  return (1.0 - q * q) * (1.0 - q * q);
+}
+
+// Critical stretch from a fracture energy G0 for the given micromodulus without kernel:
+// G0 = h c0 s0^2 delta^4 / 4 (classical, Eq. 11) or / 24 (improved kernel).
+double crit_stretch_from_energy(double G0, double c0, double h, double delta, bool improved);
+
+// Stable time step of paper Eq. 29 for an interior point: sqrt(2 rho / sum_j w V c / |xi|).
+double interior_dt_crit(const BondLaw& law, const Stencil& stencil, double rho);
+
+}  // namespace orthopd

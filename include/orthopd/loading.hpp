@@ -1,0 +1,37 @@
+#pragma once
+// Grips and their motion (MODEL.md section 7): two layers of points within delta of
+// opposite edges move apart at the grip speed, from t = 0 or after a linear ramp.
+
+#include <cstdint>
+#include <vector>
+
+#include "orthopd/fields.hpp"
+#include "orthopd/lattice.hpp"
+#include "orthopd/scene.hpp"
+
+namespace orthopd {
+
+struct GripLoading {
+  int axis = 1;                        // 0: x (left-right grips), 1: y (top-bottom)
+  std::vector<std::int32_t> negative;  // grip at the low edge, moves towards -axis
+  std::vector<std::int32_t> positive;  // grip at the high edge, moves towards +axis
+  double velocity = 0;                 // m/s, each grip
+  double ramp = 0;                     // s
+  bool clamp_transverse = false;
+
+  // Speed and displacement of the positive grip at time t (the negative one mirrors it).
+  double speed(double t) const;
+  double displacement(double t) const;
+  // Acceleration of the grip (nonzero only during the ramp), for the work of the grips.
+  double acceleration(double t) const;
+
+  // Prescribes the grip points' displacement and velocity at time t.
+  void apply(double t, Fields& fields) const;
+};
+
+GripLoading build_grips(const Scene& scene, const Lattice& lattice);
+
+// Strain-rate start: velocity varying linearly from -v to +v between the grips.
+void set_strain_rate_start(const GripLoading& grips, const Lattice& lattice, Fields& fields);
+
+}  // namespace orthopd

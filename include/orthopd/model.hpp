@@ -1,0 +1,41 @@
+#pragma once
+// Everything a scene builds before its first step: points, stencil, law, bonds, grips,
+// the stable time step, and the point sets the metrics look at.
+
+#include <cstdint>
+#include <vector>
+
+#include "orthopd/bonds.hpp"
+#include "orthopd/forces.hpp"
+#include "orthopd/lattice.hpp"
+#include "orthopd/law.hpp"
+#include "orthopd/loading.hpp"
+#include "orthopd/scene.hpp"
+#include "orthopd/stencil.hpp"
+
+namespace orthopd {
+
+struct Model {
+  Scene scene;
+  Lattice lattice;
+  Stencil stencil;
+  BondLaw law;
+  Bonds bonds;
+  GripLoading grips;
+  KernelOptions kernel;
+  double dt_crit = 0;  // s, paper Eq. 29, minimum over all points
+  double dt = 0;       // s, the step the run uses
+  std::int64_t steps = 0;         // number of steps to reach time.end
+  std::int64_t sample_every = 0;  // steps between metric samples
+  std::vector<std::uint8_t> near_flaw;  // within delta of a hole or crack
+  std::vector<std::uint8_t> near_edge;  // within delta of an outer edge
+  std::vector<double> damage_norm;      // sum_j w_ij V_j over the full family, per point
+
+  std::size_t bytes() const;  // memory held by points and bonds
+};
+
+// Builds the model; throws InputError when dt exceeds dt_crit (unless the scene allows
+// it) or the metrics interval is not a whole number of steps.
+Model build_model(const Scene& scene, PointOrder order = PointOrder::morton);
+
+}  // namespace orthopd

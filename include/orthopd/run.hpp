@@ -1,0 +1,64 @@
+#pragma once
+// One run of a scene, from the built model to the run folder:
+//   scene.toml     the resolved scene (every default written out; runs again as it is)
+//   derived.json   point and bond counts, dt_crit, c_m, c_a, memory
+//   series.csv     t, broken bonds, damage points, grip force, energies, grip work
+//   metrics.json   the crack-time metrics; written last, "complete": true only when the
+//                  run reached time.end
+// Files are written to a temporary name and renamed, so a crash never leaves a file that
+// looks complete.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "orthopd/fields.hpp"
+#include "orthopd/metrics.hpp"
+#include "orthopd/model.hpp"
+
+namespace orthopd {
+
+struct RunOptions {
+  std::string out_dir;       // empty: write nothing (tests)
+  bool progress = false;     // progress line on stderr
+  bool log = true;           // summary and phase table on stdout
+};
+
+struct PhaseTimes {
+  double forces = 0, integration = 0, damage = 0, output = 0;  // s
+};
+
+struct RunResult {
+  CrackTimes times;
+  std::vector<DamageCount> damage_at;
+  std::int64_t damage_points_initial = 0;
+  std::int64_t damage_points_final = 0;
+  std::size_t broken_bonds_final = 0;
+  CrackPath path;
+  std::int64_t steps = 0;
+  double t_end = 0;
+  double wall_s = 0;   // whole run, including building the model
+  double loop_s = 0;   // the time loop alone
+  double bond_updates_per_s = 0;  // pairs x steps / loop_s
+  PhaseTimes phases;
+  Fields fields;       // final state
+};
+
+// Called at every sampling step (tests look inside a run through it).
+using SampleHook = std::function<void(double t, const Model&, const Fields&)>;
+
+RunResult run_model(Model& model, const RunOptions& options, const SampleHook& hook = {});
+
+// Derived values of a model as JSON text (what `orthopd info` prints).
+std::string derived_json(const Model& model);
+
+// Metrics of a finished (or failed) run as JSON text.
+std::string metrics_json(const Model& model, const RunResult& result, bool complete,
+                         const std::string& error);
+
+// Stable hash of the resolved scene text (FNV-1a, hex), recorded with results.
+std::string scene_hash(const Scene& scene);
+
+const char* revision();
+
+}  // namespace orthopd

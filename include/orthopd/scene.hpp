@@ -1,0 +1,108 @@
+#pragma once
+// A scene: everything one run needs, as plain validated structs.
+// Parsed once from TOML (scene_loader.hpp); every field below is in SI units.
+// docs/scene-format.md is the user-facing description of the keys.
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace orthopd {
+
+using Vec2 = std::array<double, 2>;
+
+struct Plate {
+  double width = 0;      // m, along x
+  double height = 0;     // m, along y
+  double thickness = 0;  // m (plane stress thickness h)
+};
+
+struct Hole {
+  Vec2 center{0, 0};  // m, plate centre is the origin
+  double radius = 0;  // m
+};
+
+// A pre-existing crack: a straight segment from a to b.
+struct Crack {
+  Vec2 a{0, 0};
+  Vec2 b{0, 0};
+};
+
+struct LatticeSpec {
+  double dx = 0;             // m, lattice spacing
+  double horizon_ratio = 0;  // delta / dx
+};
+
+enum class MaterialModel { classical_isotropic, improved_isotropic, improved_orthotropic };
+
+struct Weibull {
+  double m = 0;        // shape parameter (> 0)
+  std::uint64_t seed = 0;
+};
+
+struct Material {
+  MaterialModel model = MaterialModel::improved_isotropic;
+  // Isotropic models use E1 == E2 == E; the orthotropic model E1 (fiber) and E2 (matrix).
+  double E1 = 0;         // Pa
+  double E2 = 0;         // Pa
+  double theta_deg = 0;  // fiber angle from +x, degrees (orthotropic only)
+  double rho = 0;        // kg/m^3
+  double s_m0 = 0;       // critical stretch of matrix bonds (isotropic: of every bond)
+  double s_a0 = 0;       // critical stretch of fiber bonds (orthotropic only)
+  std::optional<double> G0;  // J/m^2: when given, s_m0 was derived from it (isotropic only)
+  std::optional<Weibull> weibull;
+};
+
+enum class Grips { top_bottom, left_right };
+enum class LoadMode { edge_velocity, strain_rate };
+
+struct Loading {
+  Grips grips = Grips::top_bottom;
+  LoadMode mode = LoadMode::edge_velocity;
+  double velocity = 0;             // m/s, each grip moves outward at this speed
+  double ramp = 0;                 // s, linear ramp of the grip speed from 0 (0: none)
+  bool clamp_transverse = false;   // grip points also held in the other direction
+};
+
+struct TimeControl {
+  std::optional<double> dt;  // s; absent: dt = dt_fraction * dt_crit
+  double dt_fraction = 0.8;  // used only when dt is absent
+  double end = 0;            // s
+  bool allow_unstable_dt = false;  // run even when dt > dt_crit (stability studies)
+};
+
+struct Contact {
+  bool enabled = true;  // short-range repulsive force (MODEL.md section 4)
+};
+
+struct MetricsSpec {
+  double interval = 1e-7;            // s, sampling interval of metrics and series
+  std::vector<double> damage_at;     // s, times at which the damage-point count is reported
+};
+
+struct Scene {
+  std::string name;         // scene name (file stem unless given)
+  std::string description;  // free text
+  std::string source_path;  // file it was read from (for messages)
+  Plate plate;
+  std::vector<Hole> holes;
+  std::vector<Crack> cracks;
+  LatticeSpec lattice;
+  Material material;
+  Loading loading;
+  TimeControl time;
+  Contact contact;
+  MetricsSpec metrics;
+
+  double horizon() const { return lattice.horizon_ratio * lattice.dx; }
+  bool has_fibers() const { return material.model == MaterialModel::improved_orthotropic; }
+  bool has_flaws() const { return !holes.empty() || !cracks.empty(); }
+};
+
+const char* to_string(MaterialModel);
+const char* to_string(Grips);
+const char* to_string(LoadMode);
+
+}  // namespace orthopd

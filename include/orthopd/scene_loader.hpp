@@ -1,0 +1,37 @@
+#pragma once
+// Scene file (TOML) -> validated Scene. Strict: an unknown key is an error with a
+// "did you mean", a value out of range names the file, the key, the value, the allowed
+// range and the unit. Nothing is clamped, nothing is ignored.
+
+#include <string>
+#include <vector>
+
+#include "orthopd/scene.hpp"
+
+namespace orthopd {
+
+// One command-line override: dotted TOML path and value text, e.g. "time.dt" = "5e-9".
+struct Override {
+  std::string key;
+  std::string value;
+};
+
+// Parses "key=value" (as given to --set); throws InputError when malformed.
+Override parse_override(const std::string& text);
+
+// Reads, overrides and validates a scene. Throws InputError (bad content or a missing
+// file; the message starts with the path).
+Scene load_scene(const std::string& path, const std::vector<Override>& overrides = {});
+
+// Same, from TOML text; `origin` names the source in messages.
+Scene parse_scene(const std::string& toml_text, const std::string& origin,
+                  const std::vector<Override>& overrides = {});
+
+// The fully resolved scene (every default written out) as TOML text that
+// load_scene accepts again and that gives the same Scene.
+std::string to_toml(const Scene& scene);
+
+// The same, as a JSON object text.
+std::string to_json(const Scene& scene);
+
+}  // namespace orthopd

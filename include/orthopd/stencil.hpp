@@ -1,0 +1,33 @@
+#pragma once
+// The family of an interior point on the square lattice: every lattice offset (a, b)
+// with |xi| <= delta, its length and its partial-volume weight (paper Eq. 27).
+// Every bond of the scene is one of these offsets, so per-offset constants live here
+// once instead of once per bond.
+
+#include <cstdint>
+#include <vector>
+
+namespace orthopd {
+
+struct Stencil {
+  double dx = 0, delta = 0;
+  std::vector<std::int32_t> a, b;   // lattice offset of j from i
+  std::vector<double> xi_x, xi_y;   // m, reference bond vector
+  std::vector<double> length;       // m, |xi|
+  std::vector<double> weight;       // partial-volume weight w in (0, 1]
+  std::vector<std::uint16_t> reverse;  // index of the offset (-a, -b)
+
+  std::size_t size() const { return a.size(); }
+};
+
+// Offsets ordered by (b, a); included when a^2 + b^2 <= ratio^2 (+1e-9, so that an
+// integer ratio keeps the offsets that lie exactly on the horizon).
+Stencil build_stencil(double dx, double horizon_ratio);
+
+// Partial-volume weight of a neighbour at distance L (paper Eq. 27, r = dx/2).
+double partial_volume_weight(double L, double delta, double dx);
+
+// Offsets parallel to the direction theta (a line: theta and theta + 180 deg agree).
+bool parallel_to(std::int32_t a, std::int32_t b, double theta_rad);
+
+}  // namespace orthopd

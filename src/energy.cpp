@@ -1,0 +1,51 @@
+#include "orthopd/energy.hpp"
+
+#include <cmath>
+
+namespace orthopd {
+
+double canonical_sum(const Lattice& lat, const std::vector<double>& values) {
+  double sum = 0;
+  for (std::int32_t i : lat.canonical) sum += values[i];
+  return sum;
+}
+
+double kinetic_energy(const Model& m, const Fields& f) {
+  const std::size_t n = f.size();
+  std::vector<double> e(n);
+  const double mass = m.scene.material.rho * m.law.volume;
+  for (std::size_t i = 0; i < n; ++i) e[i] = 0.5 * mass * (f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i]);
+  return canonical_sum(m.lattice, e);
+}
+
+double strain_energy(const Model& m, const Fields& f) {
+  const std::int64_t n = static_cast<std::int64_t>(f.size());
+  std::vector<double> e(n);
+  const Bonds& bonds = m.bonds;
+  const Stencil& st = m.stencil;
+  const BondLaw& law = m.law;
+  const bool contact = m.kernel.contact;
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    double sum = 0;
+    for (std::uint32_t b = bonds.offset[i]; b < bonds.offset[i + 1]; ++b) {
+      const std::int32_t j = bonds.neighbor[b];
+      const std::uint16_t k = bonds.stencil[b];
+      const double ex = st.xi_x[k] + (f.ux[j] - f.ux[i]);
+      const double ey = st.xi_y[k] + (f.uy[j] - f.uy[i]);
+      const double l = std::sqrt(ex * ex + ey * ey);
+      const double L = st.length[k];
+      const double s = (l - L) / L;
+      // Each pair is visited from both ends: a quarter of c w V L s^2 V_i from each.
+      if (bonds.intact[b]) sum += 0.25 * law.force_coef[k] * L * s * s;
+      if (contact && l < law.contact_dist[k]) {
+        const double gap = law.contact_dist[k] - l;
+        sum += 0.25 * law.contact_coef[k] * gap * gap;
+      }
+    }
+    e[i] = sum * law.volume;
+  }
+  return canonical_sum(m.lattice, e);
+}
+
+}  // namespace orthopd

@@ -1,0 +1,72 @@
+#include "orthopd/loading.hpp"
+
+#include <algorithm>
+
+namespace orthopd {
+
+double GripLoading::speed(double t) const {
+  if (ramp > 0 && t < ramp) return velocity * t / ramp;
+  return velocity;
+}
+
+double GripLoading::displacement(double t) const {
+  if (ramp > 0 && t < ramp) return 0.5 * velocity * t * t / ramp;
+  return ramp > 0 ? velocity * (t - 0.5 * ramp) : velocity * t;
+}
+
+double GripLoading::acceleration(double t) const {
+  return (ramp > 0 && t < ramp) ? velocity / ramp : 0.0;
+}
+
+void GripLoading::apply(double t, Fields& f) const {
+  const double u = displacement(t), v = speed(t);
+  std::vector<double>& u_axis = axis == 0 ? f.ux : f.uy;
+  std::vector<double>& v_axis = axis == 0 ? f.vx : f.vy;
+  std::vector<double>& u_other = axis == 0 ? f.uy : f.ux;
+  std::vector<double>& v_other = axis == 0 ? f.vy : f.vx;
+  auto hold = [&](const std::vector<std::int32_t>& grip, double sign) {
+    for (std::int32_t i : grip) {
+      u_axis[i] = sign * u;
+      v_axis[i] = sign * v;
+      if (clamp_transverse) {
+        u_other[i] = 0.0;
+        v_other[i] = 0.0;
+      }
+    }
+  };
+  hold(negative, -1.0);
+  hold(positive, +1.0);
+}
+
+GripLoading build_grips(const Scene& scene, const Lattice& lat) {
+  GripLoading g;
+  g.axis = scene.loading.grips == Grips::left_right ? 0 : 1;
+  g.velocity = scene.loading.velocity;
+  g.ramp = scene.loading.ramp;
+  g.clamp_transverse = scene.loading.clamp_transverse;
+  const double half = 0.5 * (g.axis == 0 ? scene.plate.width : scene.plate.height);
+  const double delta = scene.horizon();
+  const std::vector<double>& coord = g.axis == 0 ? lat.x : lat.y;
+  // Canonical order, so the grip lists do not depend on the storage order.
+  for (std::int32_t i : lat.canonical) {
+    if (coord[i] <= -half + delta) g.negative.push_back(i);
+    if (coord[i] >= half - delta) g.positive.push_back(i);
+  }
+  return g;
+}
+
+void set_strain_rate_start(const GripLoading& g, const Lattice& lat, Fields& f) {
+  const std::vector<double>& coord = g.axis == 0 ? lat.x : lat.y;
+  // Inner faces of the grips: the velocity is +-v inside the grips, linear between them.
+  double lo = -1e300, hi = 1e300;
+  for (std::int32_t i : g.negative) lo = std::max(lo, coord[i]);
+  for (std::int32_t i : g.positive) hi = std::min(hi, coord[i]);
+  std::vector<double>& v_axis = g.axis == 0 ? f.vx : f.vy;
+  const double v = g.velocity;  // the loader refuses a ramp with this mode
+  for (std::size_t i = 0; i < lat.size(); ++i) {
+    const double q = std::clamp((coord[i] - lo) / (hi - lo), 0.0, 1.0);
+    v_axis[i] = v * (2.0 * q - 1.0);
+  }
+}
+
+}  // namespace orthopd

@@ -1,0 +1,110 @@
+#include "orthopd/model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "orthopd/crack_cut.hpp"
+#include "orthopd/errors.hpp"
+
+namespace orthopd {
+
+std::size_t Model::bytes() const {
+  const std::size_t n = lattice.size();
+  const std::size_t point_arrays = 6 /*Fields*/ + 2 /*x, y*/ + 1 /*damage_norm*/;
+  return bonds.bytes() + n * (point_arrays * sizeof(double) + 2 * sizeof(std::int32_t) + 2) +
+         lattice.index_of_site.size() * sizeof(std::int32_t);
+}
+
+namespace {
+
+double min_dt_crit(const Model& m) {
+  double worst = 0;  // largest sum_j w V c / |xi| over the points
+  for (std::size_t i = 0; i < m.bonds.points(); ++i) {
+    double sum = 0;
+    for (std::uint32_t b = m.bonds.offset[i]; b < m.bonds.offset[i + 1]; ++b) {
+      const std::uint16_t k = m.bonds.stencil[b];
+      sum += m.law.force_coef[k] / m.stencil.length[k];
+    }
+    worst = std::max(worst, sum);
+  }
+  return std::sqrt(2.0 * m.scene.material.rho / worst);
+}
+
+std::string seconds(double t) {
+  std::ostringstream s;
+  s.precision(6);
+  s << t << " s";
+  return s.str();
+}
+
+}  // namespace
+
+Model build_model(const Scene& scene, PointOrder order) {
+  Model m;
+  m.scene = scene;
+  m.lattice = build_lattice(scene, order);
+  m.stencil = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio);
+  m.law = build_law(scene, m.stencil);
+  m.bonds = build_bonds(scene, m.lattice, m.stencil, m.law);
+  m.grips = build_grips(scene, m.lattice);
+  for (std::int32_t i : m.grips.negative) {
+    if (std::find(m.grips.positive.begin(), m.grips.positive.end(), i) != m.grips.positive.end()) {
+      throw InputError(scene.source_path + ": the two grips (the points within delta = " +
+                       std::to_string(scene.horizon()) + " m of opposite edges) overlap: the plate is too "
+                       "small along the load axis for loading.grips = '" + to_string(scene.loading.grips) + "'");
+    }
+  }
+  m.kernel = kernel_options_for(m.bonds, scene.contact.enabled);
+  m.dt_crit = min_dt_crit(m);
+  const std::string& file = scene.source_path;
+
+  const double interval = scene.metrics.interval;
+  if (scene.time.dt) {
+    m.dt = *scene.time.dt;
+    if (m.dt > m.dt_crit && !scene.time.allow_unstable_dt) {
+      throw InputError(file + ": time.dt = " + seconds(m.dt) + " is above the stable step dt_crit = " +
+                       seconds(m.dt_crit) + " (paper Eq. 29); lower it or set time.allow_unstable_dt = true");
+    }
+    const double ratio = interval / m.dt;
+    m.sample_every = std::llround(ratio);
+    if (m.sample_every < 1 || std::abs(ratio - double(m.sample_every)) > 1e-6 * ratio) {
+      throw InputError(file + ": metrics.interval = " + seconds(interval) +
+                       " must be a whole number of steps of time.dt = " + seconds(m.dt));
+    }
+  } else {
+    // The largest step below dt_fraction * dt_crit that divides the sampling interval.
+    m.sample_every = static_cast<std::int64_t>(std::ceil(interval / (scene.time.dt_fraction * m.dt_crit)));
+    m.dt = interval / double(m.sample_every);
+  }
+  m.steps = static_cast<std::int64_t>(std::ceil(scene.time.end / m.dt - 1e-9));
+
+  const std::size_t n = m.lattice.size();
+  const double delta = scene.horizon();
+  const double hx = 0.5 * scene.plate.width, hy = 0.5 * scene.plate.height;
+  m.near_flaw.assign(n, 0);
+  m.near_edge.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 p{m.lattice.x[i], m.lattice.y[i]};
+    bool flaw = false;
+    for (const Hole& h : scene.holes) {
+      flaw = flaw || std::hypot(p[0] - h.center[0], p[1] - h.center[1]) - h.radius <= delta;
+    }
+    for (const Crack& c : scene.cracks) flaw = flaw || distance_to_segment(p, c.a, c.b) <= delta;
+    m.near_flaw[i] = flaw;
+    m.near_edge[i] = (p[0] <= -hx + delta) || (p[0] >= hx - delta) || (p[1] <= -hy + delta) ||
+                     (p[1] >= hy - delta);
+  }
+  m.damage_norm.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    double sum = 0;
+    for (std::uint32_t b = m.bonds.offset[i]; b < m.bonds.offset[i + 1]; ++b) {
+      sum += m.law.damage_weight[m.bonds.stencil[b]];
+    }
+    m.damage_norm[i] = sum;
+  }
+  return m;
+}
+
+}  // namespace orthopd

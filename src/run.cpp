@@ -1,0 +1,304 @@
+#include "orthopd/run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+#include <omp.h>
+
+#include "orthopd/atomic_file.hpp"
+#include "orthopd/damage.hpp"
+#include "orthopd/energy.hpp"
+#include "orthopd/errors.hpp"
+#include "orthopd/forces.hpp"
+#include "orthopd/integrator.hpp"
+#include "orthopd/scene_loader.hpp"
+
+namespace orthopd {
+
+const char* revision() { return ORTHOPD_REVISION; }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+nlohmann::ordered_json optional_time(const std::optional<double>& t) {
+  return t ? nlohmann::ordered_json(*t) : nlohmann::ordered_json(nullptr);
+}
+
+// The point where a run went non-finite: the first (canonical order) with a non-finite
+// displacement, which is where it started (its neighbours' displacements follow a step
+// later), else the first with a non-finite velocity.
+std::int32_t first_non_finite(const Model& m, const Fields& f) {
+  for (std::int32_t i : m.lattice.canonical) {
+    if (!std::isfinite(f.ux[i]) || !std::isfinite(f.uy[i])) return i;
+  }
+  for (std::int32_t i : m.lattice.canonical) {
+    if (!std::isfinite(f.vx[i]) || !std::isfinite(f.vy[i])) return i;
+  }
+  return -1;
+}
+
+std::string format_g(double v, int precision = 6) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+class Progress {
+ public:
+  Progress(bool enabled, std::int64_t steps, double dt)
+      : enabled_(enabled && ::isatty(2)), steps_(steps), dt_(dt), start_(Clock::now()), last_(start_) {}
+  void update(std::int64_t step, std::size_t broken) {
+    if (!enabled_) return;
+    const auto now = Clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < 0.5 && step != steps_) return;
+    last_ = now;
+    const double elapsed = seconds_since(start_);
+    const double rate = step / std::max(elapsed, 1e-9);
+    std::fprintf(stderr, "\r  t = %7.3f us / %.3f us | %6.0f steps/s | ETA %5.1f s | broken bonds %zu   ",
+                 step * dt_ * 1e6, steps_ * dt_ * 1e6, rate, (steps_ - step) / std::max(rate, 1e-9), broken);
+    if (step == steps_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_;
+  std::int64_t steps_;
+  double dt_;
+  Clock::time_point start_, last_;
+};
+
+}  // namespace
+
+std::string scene_hash(const Scene& scene) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : to_toml(scene)) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+std::string derived_json(const Model& m) {
+  nlohmann::ordered_json d;
+  d["points"] = m.lattice.size();
+  d["lattice_sites"] = static_cast<std::int64_t>(m.lattice.nx) * m.lattice.ny;
+  d["bonds"] = m.bonds.pairs();
+  d["bonds_cut_by_cracks"] = m.bonds.cut_by_cracks;
+  d["family_offsets"] = m.stencil.size();
+  d["horizon_m"] = m.stencil.delta;
+  d["dt_crit_s"] = m.dt_crit;
+  d["dt_s"] = m.dt;
+  d["dt_over_dt_crit"] = m.dt / m.dt_crit;
+  d["steps"] = m.steps;
+  d["sample_every_steps"] = m.sample_every;
+  d["c0"] = m.law.c0;
+  d["c_m"] = m.law.c0;  // matrix micromodulus without the kernel g(xi)
+  d["c_a"] = m.law.c_a;
+  d["fiber_offsets"] = m.law.fiber_offsets;
+  d["fiber_sum_S"] = m.law.fiber_sum;
+  d["grip_points"] = {m.grips.negative.size(), m.grips.positive.size()};
+  d["kernel"] = {{"contact", m.kernel.contact}, {"per_bond_critical_stretch", m.kernel.per_bond_stretch}};
+  d["memory_bytes"] = m.bytes();
+  d["bond_bytes"] = m.bonds.bytes();
+  d["bytes_per_bond"] = m.bonds.pairs() ? double(m.bytes()) / double(m.bonds.pairs()) : 0.0;
+  d["threads"] = omp_get_max_threads();
+  return d.dump(2);
+}
+
+std::string metrics_json(const Model& m, const RunResult& r, bool complete, const std::string& error) {
+  nlohmann::ordered_json j;
+  j["complete"] = complete;
+  j["status"] = complete ? "complete" : "partial";
+  if (!error.empty()) j["error"] = error;
+  j["scene"] = m.scene.name;
+  j["scene_hash"] = scene_hash(m.scene);
+  j["revision"] = revision();
+  j["version"] = ORTHOPD_VERSION;
+  j["t_break"] = optional_time(r.times.t_break);
+  j["t_break_where"] = r.times.t_break ? nlohmann::ordered_json{r.times.break_where[0], r.times.break_where[1]}
+                                       : nlohmann::ordered_json(nullptr);
+  j["t_init"] = optional_time(r.times.t_init);
+  j["t_init_flaw"] = optional_time(r.times.t_init_flaw);
+  j["t_edge"] = optional_time(r.times.t_edge);
+  j["t_fail"] = optional_time(r.times.t_fail);
+  nlohmann::ordered_json at = nlohmann::ordered_json::array();
+  for (const DamageCount& d : r.damage_at) at.push_back({{"t", d.t}, {"damage_points", d.count}});
+  j["damage_points_at"] = at;
+  j["damage_points_initial"] = r.damage_points_initial;
+  j["damage_points_final"] = r.damage_points_final;
+  j["broken_bonds_final"] = r.broken_bonds_final;
+  j["crack_path"] = {{"at", r.path.at},
+                     {"broken_by_stretch", r.path.broken_by_stretch},
+                     {"direction_deg", r.path.direction_deg},
+                     {"alignment", r.path.alignment},
+                     {"damage_x_rms_m", r.path.damage_x_rms},
+                     {"damage_y_rms_m", r.path.damage_y_rms}};
+  j["points"] = m.lattice.size();
+  j["bonds"] = m.bonds.pairs();
+  j["dt"] = m.dt;
+  j["dt_crit"] = m.dt_crit;
+  j["sampling_interval"] = m.dt * double(m.sample_every);
+  j["steps"] = r.steps;
+  j["t_end"] = r.t_end;
+  j["threads"] = omp_get_max_threads();
+  j["wall_s"] = r.wall_s;
+  j["loop_s"] = r.loop_s;
+  j["bond_updates_per_s"] = r.bond_updates_per_s;
+  j["phases_s"] = {{"forces", r.phases.forces},
+                   {"integration", r.phases.integration},
+                   {"damage", r.phases.damage},
+                   {"output", r.phases.output}};
+  return j.dump(2);
+}
+
+RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
+  const auto run_start = Clock::now();
+  const std::size_t n = m.lattice.size();
+  const double dt = m.dt;
+  const bool writes = !opt.out_dir.empty();
+
+  std::unique_ptr<StreamingFile> series;
+  if (writes) {
+    prepare_output_dir(opt.out_dir);
+    // A metrics.json from an earlier run in this folder must not outlive this one.
+    std::remove((opt.out_dir + "/metrics.json").c_str());
+    write_file_atomic(opt.out_dir + "/scene.toml", to_toml(m.scene));
+    write_file_atomic(opt.out_dir + "/derived.json", derived_json(m) + "\n");
+    series = std::make_unique<StreamingFile>(opt.out_dir + "/series.csv");
+    series->write("t,broken_bonds,damage_points,grip_force,kinetic_energy,strain_energy,grip_work\n");
+  }
+
+  RunResult r;
+  Fields& f = r.fields;
+  f = Fields(n);
+  if (m.scene.loading.mode == LoadMode::strain_rate) set_strain_rate_start(m.grips, m.lattice, f);
+  m.grips.apply(0.0, f);
+
+  CrackObserver observer(m);
+  std::vector<double> phi;
+  std::vector<double> damage_times = m.scene.metrics.damage_at;
+  std::size_t next_damage_time = 0;
+  std::sort(damage_times.begin(), damage_times.end());
+
+  VelocityVerlet verlet(m, f);
+  std::size_t broken_now = broken_pairs(m.bonds);
+  std::string error;
+
+  auto stop_non_finite = [&](std::int64_t at_step, double t) {
+    const std::int32_t bad = first_non_finite(m, f);
+    throw NumericalError("non-finite displacement or velocity at step " + std::to_string(at_step) +
+                         " (t = " + format_g(t) + " s), point " + std::to_string(bad) + " at (" +
+                         format_g(m.lattice.x[bad]) + ", " + format_g(m.lattice.y[bad]) +
+                         ") m; dt/dt_crit = " + format_g(dt / m.dt_crit, 4) +
+                         (dt > m.dt_crit ? ": the step is above the stable limit"
+                                         : ": look for colliding points or an extreme material"));
+  };
+  bool path_taken = false;  // the crack path is taken at failure, or at the end
+  auto record = [&](double t, bool sampling) {
+    const auto t0 = Clock::now();
+    compute_damage(m, phi);
+    const std::int64_t count = observer.damage_points(phi);
+    while (next_damage_time < damage_times.size() && damage_times[next_damage_time] <= t + 0.5 * dt) {
+      r.damage_at.push_back({t, count});
+      ++next_damage_time;
+    }
+    if (sampling) {
+      observer.sample(t, phi);
+      if (observer.times().t_fail && !path_taken) {
+        r.path = observer.path(phi);
+        r.path.at = t;
+        path_taken = true;
+      }
+    }
+    r.phases.damage += seconds_since(t0);
+    if (sampling && series) {
+      const auto t1 = Clock::now();
+      std::ostringstream row;
+      row.precision(10);
+      row << t << ',' << broken_now << ',' << count << ',' << verlet.grip_force() << ','
+          << kinetic_energy(m, f) << ',' << strain_energy(m, f) << ',' << verlet.grip_work() << '\n';
+      series->write(row.str());
+      r.phases.output += seconds_since(t1);
+    }
+    if (sampling && hook) hook(t, m, f);
+  };
+
+  Progress progress(opt.progress, m.steps, dt);
+  const auto loop_start = Clock::now();
+  std::int64_t step = 0;
+  try {
+    record(0.0, true);
+    r.damage_points_initial = observer.initial_damage_points();
+    for (step = 1; step <= m.steps; ++step) {
+      const std::int64_t broke = verlet.step();
+      const double t = verlet.time();
+      if (!verlet.finite()) stop_non_finite(step, t);
+      if (broke > 0) {
+        broken_now += static_cast<std::size_t>(broke / 2);
+        observer.bonds_broke(t, m.bonds);
+      }
+      const bool sampling = step % m.sample_every == 0 || step == m.steps;
+      const bool damage_time = next_damage_time < damage_times.size() &&
+                               damage_times[next_damage_time] <= t + 0.5 * dt;
+      if (sampling || damage_time) record(t, sampling);
+      progress.update(step, broken_now);
+    }
+    step = m.steps;
+  } catch (const NumericalError& e) {
+    error = e.what();
+  }
+
+  r.loop_s = seconds_since(loop_start);
+  r.phases.forces = verlet.force_seconds;
+  r.phases.integration = verlet.integration_seconds;
+  r.steps = error.empty() ? m.steps : step;
+  r.t_end = double(r.steps) * dt;
+  r.times = observer.times();
+  r.damage_points_final = phi.empty() ? 0 : observer.damage_points(phi);
+  r.broken_bonds_final = broken_pairs(m.bonds);
+  if (!phi.empty() && !path_taken) {
+    r.path = observer.path(phi);
+    r.path.at = r.t_end;
+  }
+  r.bond_updates_per_s = r.loop_s > 0 ? double(m.bonds.pairs()) * double(r.steps) / r.loop_s : 0.0;
+  r.wall_s = seconds_since(run_start);
+
+  if (writes) {
+    // A failed run keeps its series and says in metrics.json that it is partial.
+    series->commit();
+    write_file_atomic(opt.out_dir + "/metrics.json", metrics_json(m, r, error.empty(), error) + "\n");
+  }
+  if (opt.log) {
+    const double total = r.phases.forces + r.phases.integration + r.phases.damage + r.phases.output;
+    std::printf("%s: %lld steps, %zu points, %zu bonds, %d threads\n", m.scene.name.c_str(),
+                static_cast<long long>(r.steps), n, m.bonds.pairs(), omp_get_max_threads());
+    std::printf("  phase        time [s]   share\n");
+    auto line = [&](const char* name, double s) {
+      std::printf("  %-11s %9.3f  %5.1f %%\n", name, s, total > 0 ? 100.0 * s / total : 0.0);
+    };
+    line("forces", r.phases.forces);
+    line("integration", r.phases.integration);
+    line("damage", r.phases.damage);
+    line("output", r.phases.output);
+    std::printf("  time loop %.3f s, %.3f ms/step, %.3e bond updates/s\n", r.loop_s,
+                1e3 * r.loop_s / std::max<std::int64_t>(r.steps, 1), r.bond_updates_per_s);
+    std::fflush(stdout);
+  }
+  if (!error.empty()) throw NumericalError(error);
+  return r;
+}
+
+}  // namespace orthopd

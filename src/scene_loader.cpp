@@ -1,0 +1,935 @@
+// Scene file (TOML) -> validated Scene, and back (docs/scene-format.md).
+// Every message starts with the scene file and names the dotted key, the value, its
+// unit and the allowed range; where the value came from follows in parentheses:
+// "(line 12)" for the file, "(--set time.dt)" for a command-line override.
+
+#include "orthopd/scene_loader.hpp"
+
+#include "orthopd/law.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include "did_you_mean.hpp"
+#include "orthopd/errors.hpp"
+
+namespace orthopd {
+
+namespace {
+
+template <class E>
+struct EnumName {
+  E value;
+  const char* name;
+};
+
+constexpr EnumName<MaterialModel> model_names[] = {
+    {MaterialModel::classical_isotropic, "classical-isotropic"},
+    {MaterialModel::improved_isotropic, "improved-isotropic"},
+    {MaterialModel::improved_orthotropic, "improved-orthotropic"},
+};
+constexpr EnumName<Grips> grips_names[] = {
+    {Grips::top_bottom, "top-bottom"},
+    {Grips::left_right, "left-right"},
+};
+constexpr EnumName<LoadMode> mode_names[] = {
+    {LoadMode::edge_velocity, "edge-velocity"},
+    {LoadMode::strain_rate, "strain-rate"},
+};
+
+template <class E, std::size_t N>
+const char* name_of(E value, const EnumName<E> (&names)[N]) {
+  for (const auto& n : names)
+    if (n.value == value) return n.name;
+  return "?";
+}
+
+}  // namespace
+
+const char* to_string(MaterialModel m) { return name_of(m, model_names); }
+const char* to_string(Grips g) { return name_of(g, grips_names); }
+const char* to_string(LoadMode m) { return name_of(m, mode_names); }
+
+namespace {
+
+using Node = toml::node;
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+// Shortest text that reads back as the same double ("8.6e+09", "0.02", "nan").
+std::string fmt(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string fmt(const Vec2& p) {
+  std::string out = "[";  // appends, not "[" + temporary: that trips GCC 12's -Wrestrict
+  out += fmt(p[0]);
+  out += ", ";
+  out += fmt(p[1]);
+  return out + "]";
+}
+
+// A TOML basic string; also used to quote string values in messages.
+std::string toml_string(std::string_view s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (c < 0x20 || c == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04X", static_cast<unsigned>(c));
+          out += buf;
+        } else {
+          out += ch;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+const char* type_name(const Node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a float";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    default: return "nothing";
+  }
+}
+
+// A value as the user wrote it, for messages.
+std::string text_of(const Node& n) {
+  if (auto* s = n.as_string()) return toml_string(s->get());
+  if (auto* i = n.as_integer()) return std::to_string(i->get());
+  if (auto* f = n.as_floating_point()) return fmt(f->get());
+  if (auto* b = n.as_boolean()) return b->get() ? "true" : "false";
+  if (auto* a = n.as_array()) {
+    std::string out = "[";
+    for (std::size_t i = 0; i < a->size(); ++i) out += (i ? ", " : "") + text_of(*a->get(i));
+    return out + "]";
+  }
+  if (n.is_table()) return "{...}";
+  std::ostringstream os;
+  n.visit([&](const auto& v) { os << v; });
+  return os.str();
+}
+
+// An allowed interval for a number, and how messages state it.
+struct Range {
+  double lo = -inf, hi = inf;
+  bool lo_open = false, hi_open = false;
+  std::string note;  // appended, e.g. "(delta/dx)"
+
+  bool contains(double v) const {
+    return std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string text() const {
+    std::string t;
+    if (std::isinf(lo) && std::isinf(hi)) t = "must be finite";
+    else if (std::isinf(hi)) t = std::string("must be ") + (lo_open ? "> " : ">= ") + fmt(lo);
+    else if (std::isinf(lo)) t = std::string("must be ") + (hi_open ? "< " : "<= ") + fmt(hi);
+    else
+      t = std::string("must be in ") + (lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) +
+          (hi_open ? ")" : "]");
+    return note.empty() ? t : t + " " + note;
+  }
+};
+
+Range above(double lo) { return {lo, inf, true, false, {}}; }
+Range at_least(double lo) { return {lo, inf, false, false, {}}; }
+Range any_finite() { return {}; }
+
+// A table being read and its dotted name ("material", "holes[0]"; "" for the root).
+struct Section {
+  const toml::table* table = nullptr;
+  std::string path;
+
+  std::string key(std::string_view k) const {
+    return path.empty() ? std::string(k) : path + "." + std::string(k);
+  }
+  const Node* get(std::string_view k) const { return table ? table->get(k) : nullptr; }
+};
+
+bool is_listed(std::string_view k, const std::vector<std::string>& list) {
+  return std::find(list.begin(), list.end(), k) != list.end();
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
+
+  Scene read(const toml::table& root) {
+    const Section top{&root, ""};
+    check_keys(top, {"name", "description", "plate", "holes", "cracks", "lattice", "material",
+                     "loading", "time", "contact", "metrics"});
+    Scene s;
+    s.source_path = origin_;
+    const std::string stem = std::filesystem::path(origin_).stem().string();
+    s.name = opt_string(top, "name").value_or(stem.empty() ? "scene" : stem);
+    if (s.name.empty()) fail(top.get("name"), "name = \"\" is out of range: must not be empty");
+    s.description = opt_string(top, "description").value_or("");
+    read_plate(table(top, "plate", true), s.plate);
+    read_lattice(table(top, "lattice", true), s);
+    read_material(table(top, "material", true), s);
+    read_loading(table(top, "loading", true), s.loading);
+    time_ = table(top, "time", true);
+    read_time(time_, s.time);
+    read_contact(table(top, "contact", false), s.contact);
+    read_metrics(table(top, "metrics", false), s);
+    read_holes(top, s);
+    read_cracks(top, s);
+    return s;
+  }
+
+ private:
+  std::string origin_;
+
+  std::string where(const Node* at) const {
+    if (!at) return "";
+    const auto& src = at->source();
+    if (src.path && *src.path != origin_) return " (" + *src.path + ")";
+    if (src.begin.line > 0) return " (line " + std::to_string(src.begin.line) + ")";
+    return "";
+  }
+
+  // For a rule naming another key: where that key was set, when it was an override.
+  std::string if_override(const Node* other) const {
+    const std::string w = where(other);
+    return w.rfind(" (--set ", 0) == 0 ? w : "";
+  }
+
+  [[noreturn]] void fail(const Node* at, const std::string& what) const {
+    throw InputError(origin_ + ": " + what + where(at));
+  }
+
+  [[noreturn]] void out_of_range(const Node* at, const std::string& key, const std::string& value,
+                                 std::string_view unit, const std::string& rule) const {
+    fail(at, key + " = " + value + (unit.empty() ? "" : " ") + std::string(unit) +
+                 (at ? "" : " (default)") + " is out of range: " + rule);
+  }
+
+  [[noreturn]] void wrong_type(const Node& n, const std::string& key, const std::string& expected) const {
+    const bool scalar = !n.is_table() && !n.is_array();
+    fail(&n, key + (scalar ? " = " + text_of(n) : "") + " has the wrong type: expected " + expected +
+                 ", got " + type_name(n));
+  }
+
+  // Strict keys: anything not allowed here is an error with the nearest allowed key,
+  // looked up first among `preferred` (the keys of the chosen model).
+  void check_keys(const Section& s, const std::vector<std::string>& allowed,
+                  const std::vector<std::string>& preferred = {}) const {
+    if (!s.table) return;
+    for (const auto& [k, v] : *s.table) {
+      if (is_listed(k.str(), allowed)) continue;
+      const bool is_table = v.is_table() || (v.is_array() && v.as_array()->is_array_of_tables() &&
+                                             !v.as_array()->empty());
+      std::string msg = std::string("unknown ") + (is_table ? "table" : "key") + " '" + s.key(k.str()) + "'";
+      auto hint = detail::did_you_mean(k.str(), preferred);
+      if (!hint) hint = detail::did_you_mean(k.str(), allowed);
+      if (hint) msg += " (did you mean '" + *hint + "'?)";
+      fail(&v, msg);
+    }
+  }
+
+  const Node& need(const Section& s, std::string_view k) const {
+    if (const Node* n = s.get(k)) return *n;
+    fail(s.table, "missing required key '" + s.key(k) + "'");
+  }
+
+  Section table(const Section& parent, std::string_view k, bool required) const {
+    const Node* n = parent.get(k);
+    if (!n) {
+      // No position for the root: its "line 1" would point nowhere useful.
+      if (required)
+        fail(parent.path.empty() ? nullptr : parent.table, "missing required table [" + parent.key(k) + "]");
+      return {nullptr, parent.key(k)};
+    }
+    if (!n->is_table()) wrong_type(*n, parent.key(k), "a table");
+    return {n->as_table(), parent.key(k)};
+  }
+
+  std::vector<Section> table_array(const Section& parent, std::string_view k) const {
+    std::vector<Section> out;
+    const Node* n = parent.get(k);
+    if (!n) return out;
+    const auto* arr = n->as_array();
+    if (!arr) wrong_type(*n, parent.key(k), "an array of tables ([[" + std::string(k) + "]])");
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const std::string key = parent.key(k) + "[" + std::to_string(i) + "]";
+      const Node& e = *arr->get(i);
+      if (!e.is_table()) wrong_type(e, key, "a table");
+      out.push_back({e.as_table(), key});
+    }
+    return out;
+  }
+
+  double as_number(const Node& n, const std::string& key) const {
+    if (auto* f = n.as_floating_point()) return f->get();
+    if (auto* i = n.as_integer()) return static_cast<double>(i->get());
+    wrong_type(n, key, "a number");
+  }
+
+  double checked(const Node* n, const std::string& key, double v, std::string_view unit,
+                 const Range& r) const {
+    if (!r.contains(v)) out_of_range(n, key, fmt(v), unit, r.text());
+    return v;
+  }
+
+  double number(const Section& s, std::string_view k, std::string_view unit, const Range& r) const {
+    const Node& n = need(s, k);
+    return checked(&n, s.key(k), as_number(n, s.key(k)), unit, r);
+  }
+
+  double opt_number(const Section& s, std::string_view k, std::string_view unit, const Range& r,
+                    double fallback) const {
+    const Node* n = s.get(k);
+    return n ? checked(n, s.key(k), as_number(*n, s.key(k)), unit, r) : fallback;
+  }
+
+  std::uint64_t count(const Section& s, std::string_view k) const {
+    const Node& n = need(s, k);
+    const auto* i = n.as_integer();
+    if (!i) wrong_type(n, s.key(k), "an integer");
+    if (i->get() < 0) out_of_range(&n, s.key(k), std::to_string(i->get()), "", "must be >= 0");
+    return static_cast<std::uint64_t>(i->get());
+  }
+
+  bool opt_bool(const Section& s, std::string_view k, bool fallback) const {
+    const Node* n = s.get(k);
+    if (!n) return fallback;
+    if (!n->is_boolean()) wrong_type(*n, s.key(k), "a boolean (true or false)");
+    return n->as_boolean()->get();
+  }
+
+  std::optional<std::string> opt_string(const Section& s, std::string_view k) const {
+    const Node* n = s.get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_string()) wrong_type(*n, s.key(k), "a string");
+    return n->as_string()->get();
+  }
+
+  template <class E, std::size_t N>
+  E choice(const Section& s, std::string_view k, const EnumName<E> (&names)[N],
+           std::optional<E> fallback = std::nullopt) const {
+    if (fallback && !s.get(k)) return *fallback;
+    const Node& n = need(s, k);
+    if (!n.is_string()) wrong_type(n, s.key(k), "a string");
+    const std::string& v = n.as_string()->get();
+    std::vector<std::string> allowed;
+    for (const auto& e : names) {
+      if (v == e.name) return e.value;
+      allowed.emplace_back(e.name);
+    }
+    std::string rule = "must be one of";
+    for (std::size_t i = 0; i < allowed.size(); ++i) rule += (i ? ", '" : " '") + allowed[i] + "'";
+    if (auto hint = detail::did_you_mean(v, allowed)) rule += " (did you mean '" + *hint + "'?)";
+    out_of_range(&n, s.key(k), toml_string(v), "", rule);
+  }
+
+  Vec2 point(const Section& s, std::string_view k) const {
+    const Node& n = need(s, k);
+    const auto* arr = n.as_array();
+    const std::string key = s.key(k);
+    if (!arr || arr->size() != 2 || !arr->get(0)->is_number() || !arr->get(1)->is_number())
+      wrong_type(n, key, "[x, y] (two numbers)");
+    const Vec2 p{as_number(*arr->get(0), key), as_number(*arr->get(1), key)};
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1])) out_of_range(&n, key, fmt(p), "m", "must be finite");
+    return p;
+  }
+
+  void read_plate(const Section& p, Plate& plate) {
+    plate_ = p;
+    check_keys(p, {"width", "height", "thickness"});
+    plate.width = number(p, "width", "m", above(0));
+    plate.height = number(p, "height", "m", above(0));
+    plate.thickness = opt_number(p, "thickness", "m", above(0), 1e-3);
+  }
+
+  void read_lattice(const Section& l, Scene& s) const {
+    check_keys(l, {"dx", "horizon_ratio"});
+    s.lattice.dx = number(l, "dx", "m", above(0));
+    s.lattice.horizon_ratio = number(l, "horizon_ratio", "", {1.5, 20, false, false, "(delta/dx)"});
+    // Points sit at cell centres, so the cells must tile the plate exactly.
+    whole_multiple(s, "width", s.plate.width);
+    whole_multiple(s, "height", s.plate.height);
+  }
+
+  void whole_multiple(const Scene& s, std::string_view k, double length) const {
+    const double n = length / s.lattice.dx;
+    const double whole = std::round(n);
+    if (whole >= 1 && std::abs(n - whole) <= 1e-9 * whole) return;
+    out_of_range(plate_.get(k), plate_.key(k), fmt(length), "m",
+                 "must be a whole multiple of lattice.dx = " + fmt(s.lattice.dx) + " m (" +
+                     std::string(k) + "/dx = " + fmt(n) + ")");
+  }
+
+  void read_material(const Section& m, Scene& s) const {
+    static const std::vector<std::string> iso_keys = {"model", "rho", "E", "s0", "G0", "nu", "G12", "weibull"};
+    static const std::vector<std::string> ortho_keys = {"model", "rho", "E1", "E2", "theta", "s_m0",
+                                                        "s_a0", "nu", "G12", "weibull"};
+    std::vector<std::string> all = iso_keys;
+    for (const auto& k : ortho_keys)
+      if (!is_listed(k, all)) all.push_back(k);
+
+    // The model first, so that a typo is matched against that model's keys.
+    std::optional<MaterialModel> model;
+    if (m.get("model")) model = choice(m, "model", model_names);
+    const bool ortho = model == MaterialModel::improved_orthotropic;
+    check_keys(m, all, model ? (ortho ? ortho_keys : iso_keys) : std::vector<std::string>{});
+    if (!model) need(m, "model");
+
+    Material& mat = s.material;
+    mat.model = *model;
+    for (const auto& [k, v] : *m.table) {
+      if (is_listed(k.str(), ortho ? ortho_keys : iso_keys)) continue;
+      const std::string key = m.key(k.str());
+      if (ortho) {
+        const char* use = k == "E" ? "use material.E1 (fiber) and material.E2 (matrix)"
+                                   : "use material.s_m0 (matrix bonds) and material.s_a0 (fiber bonds)";
+        fail(&v, key + " is only used by the isotropic models ('classical-isotropic', "
+                       "'improved-isotropic'); " + use);
+      }
+      const char* use = k == "theta"                ? "isotropic models have no fiber direction"
+                        : (k == "E1" || k == "E2") ? "use material.E"
+                                                    : "use material.s0 (or material.G0)";
+      fail(&v, key + " is only used by model 'improved-orthotropic'; " + use);
+    }
+    if (const Node* g = m.get("G12"))
+      fail(g, m.key("G12") + " is not an input: the bond-based model derives the shear modulus "
+                             "(D66 = D12); remove the key");
+    if (const Node* nu = m.get("nu")) {
+      const double v = as_number(*nu, m.key("nu"));
+      if (!(std::abs(v - 1.0 / 3.0) <= 1e-3))
+        out_of_range(nu, m.key("nu"), fmt(v), "",
+                     "must be 1/3: the bond-based plate model fixes nu12 = 1/3 (omit the key)");
+    }
+
+    mat.rho = number(m, "rho", "kg/m^3", above(0));
+    // Above 1 a bond practically never breaks: elastic studies use that.
+    const Range stretch{0, 1000, true, false, {}};
+    if (ortho) {
+      mat.E1 = number(m, "E1", "Pa", above(0));
+      mat.E2 = number(m, "E2", "Pa", above(0));
+      if (!(mat.E1 > mat.E2))
+        out_of_range(m.get("E1"), m.key("E1"), fmt(mat.E1), "Pa",
+                     "must be > material.E2 = " + fmt(mat.E2) + " Pa" + if_override(m.get("E2")) +
+                         " (E1 is the stiff fiber direction)");
+      mat.theta_deg = number(m, "theta", "deg", {-180, 180, false, false, {}});
+      check_theta(m, s);
+      mat.s_m0 = number(m, "s_m0", "", stretch);
+      mat.s_a0 = number(m, "s_a0", "", stretch);
+    } else {
+      const double E = number(m, "E", "Pa", above(0));
+      mat.E1 = mat.E2 = E;
+      const Node* s0 = m.get("s0");
+      const Node* G0 = m.get("G0");
+      if (s0 && G0) fail(G0, "material.s0 and material.G0 are both given: give one (s0 is derived from G0)");
+      if (!s0 && !G0) fail(m.table, "missing required key 'material.s0' (or 'material.G0')");
+      if (s0) {
+        mat.s_m0 = number(m, "s0", "", stretch);
+      } else {
+        mat.G0 = number(m, "G0", "J/m^2", above(0));
+        mat.s_m0 = stretch_from_energy(mat.model, E, *mat.G0, s.plate.thickness, s.horizon());
+        if (!stretch.contains(mat.s_m0))
+          out_of_range(G0, m.key("G0"), fmt(*mat.G0), "J/m^2",
+                       "it gives s0 = " + fmt(mat.s_m0) + ", which " + stretch.text());
+      }
+      mat.s_a0 = mat.s_m0;
+      mat.theta_deg = 0;
+    }
+
+    const Section w = table(m, "weibull", false);
+    if (w.table) {
+      check_keys(w, {"m", "seed"});
+      Weibull wb;
+      wb.m = number(w, "m", "", above(0));
+      wb.seed = count(w, "seed");
+      mat.weibull = wb;
+    }
+  }
+
+  // Critical stretch from the fracture energy for the model's micromodulus: the energy
+  // of all bonds crossing a unit crack length equals G0.
+  static double stretch_from_energy(MaterialModel model, double E, double G0, double h, double delta) {
+    Material mat;
+    mat.model = model;
+    mat.E1 = mat.E2 = E;
+    return crit_stretch_from_energy(G0, micromodulus_c0(mat, h, delta), h, delta,
+                                    model == MaterialModel::improved_isotropic);
+  }
+
+  // Fibers are modelled by the bonds along theta, so some lattice offset within the
+  // horizon must point that way (theta and theta + 180 are the same fibers).
+  void check_theta(const Section& m, const Scene& s) const {
+    const double pi = std::numbers::pi;
+    const double theta = s.material.theta_deg * pi / 180;
+    const double ratio = s.lattice.horizon_ratio;
+    const int n = static_cast<int>(std::floor(ratio + 1e-9));
+    struct Direction {
+      double deg;  // in [0, 180)
+      int a, b;    // shortest lattice offset along it
+    };
+    std::vector<Direction> dirs;
+    for (int b = 0; b <= n; ++b) {
+      for (int a = -n; a <= n; ++a) {
+        if ((b == 0 && a <= 0) || a * a + b * b > ratio * ratio + 1e-9) continue;
+        // sin(angle(a, b) - theta), written as the stencil's fiber test writes it.
+        const double sine = (a * std::sin(theta) - b * std::cos(theta)) / std::hypot(double(a), double(b));
+        if (std::abs(sine) < 1e-6) return;
+        dirs.push_back({std::atan2(b, a) * 180 / pi, a, b});
+      }
+    }
+    std::sort(dirs.begin(), dirs.end(), [](const Direction& x, const Direction& y) {
+      return x.deg != y.deg ? x.deg < y.deg : x.a * x.a + x.b * x.b < y.a * y.a + y.b * y.b;
+    });
+    dirs.erase(std::unique(dirs.begin(), dirs.end(),
+                           [](const Direction& x, const Direction& y) { return std::abs(x.deg - y.deg) < 1e-9; }),
+               dirs.end());
+    auto rounded = [](double d) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.2f", d);
+      std::string t = buf;
+      t.erase(t.find_last_not_of('0') + 1);
+      if (t.back() == '.') t.pop_back();
+      return t;
+    };
+    // Distance between fiber lines, so 179 is next to 0.
+    const double wanted = std::fmod(std::fmod(s.material.theta_deg, 180) + 180, 180);
+    auto gap = [&](const Direction& d) {
+      const double g = std::abs(d.deg - wanted);
+      return std::min(g, 180 - g);
+    };
+    const Direction nearest = *std::min_element(
+        dirs.begin(), dirs.end(), [&](const Direction& x, const Direction& y) { return gap(x) < gap(y); });
+    constexpr std::size_t max_listed = 24;
+    std::string list;
+    for (std::size_t i = 0; i < dirs.size() && i < max_listed; ++i) list += (i ? ", " : "") + rounded(dirs[i].deg);
+    if (dirs.size() > max_listed) list += ", ... (" + std::to_string(dirs.size()) + " in all)";
+    // The nearest is given in full: theta must match a bond to 1e-6 rad.
+    out_of_range(m.get("theta"), m.key("theta"), fmt(s.material.theta_deg), "deg",
+                 "no lattice bond within the horizon (horizon_ratio = " + fmt(ratio) +
+                     ") lies along it; nearest: " + fmt(nearest.deg) + " (bond offset (" +
+                     std::to_string(nearest.a) + ", " + std::to_string(nearest.b) +
+                     ")); available (rounded): " + list);
+  }
+
+  void read_loading(const Section& l, Loading& load) const {
+    check_keys(l, {"grips", "mode", "velocity", "ramp", "clamp_transverse"});
+    load.grips = choice(l, "grips", grips_names);
+    load.mode = choice(l, "mode", mode_names, std::optional{LoadMode::edge_velocity});
+    load.velocity = number(l, "velocity", "m/s", at_least(0));
+    load.ramp = opt_number(l, "ramp", "s", at_least(0), 0);
+    load.clamp_transverse = opt_bool(l, "clamp_transverse", false);
+    if (load.mode == LoadMode::strain_rate && load.ramp > 0)
+      out_of_range(l.get("ramp"), l.key("ramp"), fmt(load.ramp), "s",
+                   "must be 0 with mode 'strain-rate' (the plate starts at full speed)");
+  }
+
+  void read_time(const Section& t, TimeControl& time) const {
+    check_keys(t, {"end", "dt", "dt_fraction", "allow_unstable_dt"});
+    time.end = number(t, "end", "s", above(0));
+    if (t.get("dt")) {
+      time.dt = number(t, "dt", "s", above(0));
+      if (!(*time.dt < time.end))
+        out_of_range(t.get("dt"), t.key("dt"), fmt(*time.dt), "s",
+                     "must be < time.end = " + fmt(time.end) + " s" + if_override(t.get("end")));
+    }
+    time.dt_fraction = opt_number(t, "dt_fraction", "", {0, 1, true, false, {}}, 0.8);
+    time.allow_unstable_dt = opt_bool(t, "allow_unstable_dt", false);
+  }
+
+  void read_contact(const Section& c, Contact& contact) const {
+    check_keys(c, {"enabled"});
+    contact.enabled = opt_bool(c, "enabled", true);
+  }
+
+  void read_metrics(const Section& m, Scene& s) const {
+    check_keys(m, {"interval", "damage_at"});
+    MetricsSpec& metrics = s.metrics;
+    metrics.interval = opt_number(m, "interval", "s", above(0), 1e-7);
+    if (s.time.dt && metrics.interval < *s.time.dt)
+      out_of_range(m.get("interval"), m.key("interval"), fmt(metrics.interval), "s",
+                   "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
+    metrics.damage_at.clear();
+    if (const Node* n = m.get("damage_at")) {
+      const auto* arr = n->as_array();
+      if (!arr) wrong_type(*n, m.key("damage_at"), "an array of times");
+      const Range r{0, s.time.end, false, false, "(time.end)"};
+      for (std::size_t i = 0; i < arr->size(); ++i) {
+        const std::string key = m.key("damage_at") + "[" + std::to_string(i) + "]";
+        const Node& e = *arr->get(i);
+        metrics.damage_at.push_back(checked(&e, key, as_number(e, key), "s", r));
+      }
+    }
+  }
+
+  std::string plate_extent(const Plate& p) const {
+    return "x in [" + fmt(-p.width / 2) + ", " + fmt(p.width / 2) + "] m, y in [" + fmt(-p.height / 2) +
+           ", " + fmt(p.height / 2) + "] m";
+  }
+
+  static bool on_plate(const Plate& p, const Vec2& q) {
+    const double tol = 1e-9 * std::max(p.width, p.height);
+    return std::abs(q[0]) <= p.width / 2 + tol && std::abs(q[1]) <= p.height / 2 + tol;
+  }
+
+  void read_holes(const Section& top, Scene& s) const {
+    const Plate& p = s.plate;
+    const double tol = 1e-9 * std::max(p.width, p.height);
+    for (const Section& h : table_array(top, "holes")) {
+      check_keys(h, {"center", "radius"});
+      Hole hole;
+      hole.center = point(h, "center");
+      hole.radius = number(h, "radius", "m", above(0));
+      const Vec2& c = hole.center;
+      if (!on_plate(p, c))
+        out_of_range(h.get("center"), h.key("center"), fmt(c), "m",
+                     "must lie inside the plate (" + plate_extent(p) + ")");
+      if (std::abs(c[0]) + hole.radius > p.width / 2 + tol || std::abs(c[1]) + hole.radius > p.height / 2 + tol)
+        out_of_range(h.get("radius"), h.key("radius"), fmt(hole.radius), "m",
+                     "the hole at " + fmt(c) + " m crosses the plate edge: it must lie inside the plate (" +
+                         plate_extent(p) + ")");
+      s.holes.push_back(hole);
+    }
+    if (s.holes.empty()) return;
+
+    // Same rule as the lattice builder: a point is removed when |p - c|^2 < r^2.
+    const auto nx = std::llround(p.width / s.lattice.dx), ny = std::llround(p.height / s.lattice.dx);
+    for (long long j = 0; j < ny; ++j) {
+      for (long long i = 0; i < nx; ++i) {
+        const double x = -p.width / 2 + (static_cast<double>(i) + 0.5) * s.lattice.dx;
+        const double y = -p.height / 2 + (static_cast<double>(j) + 0.5) * s.lattice.dx;
+        const bool removed = std::any_of(s.holes.begin(), s.holes.end(), [&](const Hole& hole) {
+          const double ddx = x - hole.center[0], ddy = y - hole.center[1];
+          return ddx * ddx + ddy * ddy < hole.radius * hole.radius;
+        });
+        if (!removed) return;
+      }
+    }
+    fail(top.get("holes"), "holes remove every lattice point of the plate (" + std::to_string(nx) + " x " +
+                               std::to_string(ny) + " points): nothing is left to simulate");
+  }
+
+  void read_cracks(const Section& top, Scene& s) const {
+    const Plate& p = s.plate;
+    const double dx = s.lattice.dx;
+    const std::string short_rule = "must be >= lattice.dx = " + fmt(dx) +
+                                   " m: a crack shorter than the lattice spacing would cut no or "
+                                   "ill-defined bonds";
+    for (const Section& c : table_array(top, "cracks")) {
+      check_keys(c, {"center", "length", "angle", "a", "b"});
+      const bool polar = c.get("center") || c.get("length") || c.get("angle");
+      const bool ends = c.get("a") || c.get("b");
+      if (polar && ends)
+        fail(c.table, c.path + " gives both forms (center, length, angle and a, b): use one of them");
+      if (!polar && !ends)
+        fail(c.table, c.path + " needs either center, length and angle or the end points a and b");
+      Crack crack;
+      if (polar) {
+        const Vec2 centre = point(c, "center");
+        const double length = number(c, "length", "m", any_finite());
+        const double angle = number(c, "angle", "deg", any_finite());
+        if (!(length >= dx * (1 - 1e-9))) out_of_range(c.get("length"), c.key("length"), fmt(length), "m", short_rule);
+        const double rad = angle * std::numbers::pi / 180;
+        const double hx = 0.5 * length * std::cos(rad), hy = 0.5 * length * std::sin(rad);
+        crack.a = {centre[0] - hx, centre[1] - hy};
+        crack.b = {centre[0] + hx, centre[1] + hy};
+        for (const Vec2& q : {crack.a, crack.b})
+          if (!on_plate(p, q))
+            fail(c.get("center"), c.path + " reaches beyond the plate: its end point " + fmt(q) +
+                                      " m must lie inside the plate or on its edge (" + plate_extent(p) + ")");
+      } else {
+        crack.a = point(c, "a");
+        crack.b = point(c, "b");
+        for (const char* k : {"a", "b"}) {
+          const Vec2& q = *k == 'a' ? crack.a : crack.b;
+          if (!on_plate(p, q))
+            out_of_range(c.get(k), c.key(k), fmt(q), "m",
+                         "must lie inside the plate or on its edge (" + plate_extent(p) + ")");
+        }
+        const double length = std::hypot(crack.b[0] - crack.a[0], crack.b[1] - crack.a[1]);
+        if (!(length >= dx * (1 - 1e-9)))
+          fail(c.table, c.path + " from a = " + fmt(crack.a) + " to b = " + fmt(crack.b) + " m is " + fmt(length) +
+                            " m long" + (length == 0 ? " (zero length)" : "") + ": its length " + short_rule);
+      }
+      s.cracks.push_back(crack);
+    }
+  }
+
+  Section plate_, time_;  // for messages that name their keys
+};
+
+// --- overrides ------------------------------------------------------------------------
+
+struct KeyPart {
+  std::string name;
+  std::optional<std::size_t> index;  // holes[0]
+};
+
+[[noreturn]] void override_error(const std::string& origin, const Override& o, const std::string& what) {
+  throw InputError(origin + ": --set " + o.key + ": " + what);
+}
+
+std::vector<KeyPart> split_key(const std::string& origin, const Override& o) {
+  std::vector<KeyPart> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = o.key.find('.', start);
+    std::string piece = o.key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    KeyPart part;
+    if (const auto open = piece.find('['); open != std::string::npos) {
+      const std::string digits = piece.substr(open + 1, piece.size() - open - 2);
+      if (piece.back() != ']' || digits.empty() || digits.size() > 9 ||
+          digits.find_first_not_of("0123456789") != std::string::npos)
+        override_error(origin, o, "bad index in '" + piece + "' (write e.g. holes[0].radius)");
+      part.index = std::stoul(digits);
+      piece.erase(open);
+    }
+    if (piece.empty() || piece.find_first_of("[] =\"'") != std::string::npos)
+      override_error(origin, o, "bad key: every dotted part must be a plain name");
+    part.name = piece;
+    parts.push_back(part);
+    if (dot == std::string::npos) return parts;
+    start = dot + 1;
+  }
+}
+
+// The override value as a TOML value, else as a plain string; its nodes carry the
+// source "--set <key>" so that later messages point at the override.
+toml::table parse_override_value(const std::string& origin, const Override& o) {
+  const std::string src = "--set " + o.key;
+  try {
+    toml::table t = toml::parse("v = " + o.value, src);
+    if (t.size() == 1 && t.get("v")) return t;
+  } catch (const toml::parse_error&) {
+  }
+  try {
+    return toml::parse("v = " + toml_string(o.value), src);
+  } catch (const toml::parse_error& e) {
+    override_error(origin, o, "the value is not valid text: " + std::string(e.description()));
+  }
+}
+
+toml::table new_table(const std::string& src) {
+  toml::table holder = toml::parse("t = {}", src);
+  toml::table t = std::move(*holder.get_as<toml::table>("t"));
+  t.is_inline(false);
+  return t;
+}
+
+void apply_override(toml::table& root, const Override& o, const std::string& origin) {
+  const std::vector<KeyPart> parts = split_key(origin, o);
+  toml::table holder = parse_override_value(origin, o);
+  Node& value = *holder.get("v");
+  toml::table* cur = &root;
+  std::string path;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const KeyPart& part = parts[i];
+    path += (i ? "." : "") + part.name;
+    const bool last = i + 1 == parts.size();
+    if (last && !part.index) {
+      cur->insert_or_assign(part.name, std::move(value));
+      return;
+    }
+    Node* child = cur->get(part.name);
+    if (!child) {
+      if (part.index) override_error(origin, o, "'" + path + "' does not exist");
+      child = &cur->insert(part.name, new_table("--set " + o.key)).first->second;
+    }
+    if (part.index) {
+      auto* arr = child->as_array();
+      if (!arr) override_error(origin, o, "'" + path + "' is not an array");
+      if (*part.index >= arr->size())
+        override_error(origin, o, "'" + path + "' has " + std::to_string(arr->size()) + " entries");
+      path += '[' + std::to_string(*part.index) + ']';
+      if (last) {
+        arr->replace(arr->cbegin() + static_cast<std::ptrdiff_t>(*part.index), std::move(value));
+        return;
+      }
+      child = arr->get(*part.index);
+    }
+    cur = child->as_table();
+    if (!cur) override_error(origin, o, "'" + path + "' is not a table");
+  }
+}
+
+// --- writing --------------------------------------------------------------------------
+
+using ojson = nlohmann::ordered_json;
+
+ojson point_json(const Vec2& p) { return ojson::array({p[0], p[1]}); }
+
+// The resolved scene in file order; to_toml and to_json both write this.
+ojson scene_json(const Scene& s) {
+  ojson j;
+  j["name"] = s.name;
+  j["description"] = s.description;
+  j["plate"]["width"] = s.plate.width;
+  j["plate"]["height"] = s.plate.height;
+  j["plate"]["thickness"] = s.plate.thickness;
+  j["holes"] = ojson::array();
+  for (const Hole& h : s.holes) {
+    ojson e;
+    e["center"] = point_json(h.center);
+    e["radius"] = h.radius;
+    j["holes"].push_back(e);
+  }
+  j["cracks"] = ojson::array();
+  for (const Crack& c : s.cracks) {
+    ojson e;
+    e["a"] = point_json(c.a);
+    e["b"] = point_json(c.b);
+    j["cracks"].push_back(e);
+  }
+  j["lattice"]["dx"] = s.lattice.dx;
+  j["lattice"]["horizon_ratio"] = s.lattice.horizon_ratio;
+  const Material& m = s.material;
+  ojson& jm = j["material"];
+  jm["model"] = to_string(m.model);
+  jm["rho"] = m.rho;
+  if (s.has_fibers()) {
+    jm["E1"] = m.E1;
+    jm["E2"] = m.E2;
+    jm["theta"] = m.theta_deg;
+    jm["s_m0"] = m.s_m0;
+    jm["s_a0"] = m.s_a0;
+  } else {
+    jm["E"] = m.E1;
+    if (m.G0) jm["G0"] = *m.G0;
+    else jm["s0"] = m.s_m0;
+  }
+  if (m.weibull) {
+    jm["weibull"]["m"] = m.weibull->m;
+    jm["weibull"]["seed"] = m.weibull->seed;
+  }
+  j["loading"]["grips"] = to_string(s.loading.grips);
+  j["loading"]["mode"] = to_string(s.loading.mode);
+  j["loading"]["velocity"] = s.loading.velocity;
+  j["loading"]["ramp"] = s.loading.ramp;
+  j["loading"]["clamp_transverse"] = s.loading.clamp_transverse;
+  j["time"]["end"] = s.time.end;
+  if (s.time.dt) j["time"]["dt"] = *s.time.dt;
+  j["time"]["dt_fraction"] = s.time.dt_fraction;
+  j["time"]["allow_unstable_dt"] = s.time.allow_unstable_dt;
+  j["contact"]["enabled"] = s.contact.enabled;
+  j["metrics"]["interval"] = s.metrics.interval;
+  j["metrics"]["damage_at"] = s.metrics.damage_at;
+  return j;
+}
+
+std::string toml_value(const ojson& v) {
+  switch (v.type()) {
+    case ojson::value_t::string: return toml_string(v.get<std::string>());
+    case ojson::value_t::boolean: return v.get<bool>() ? "true" : "false";
+    case ojson::value_t::number_integer: return std::to_string(v.get<std::int64_t>());
+    case ojson::value_t::number_unsigned: return std::to_string(v.get<std::uint64_t>());
+    case ojson::value_t::number_float: {
+      // Shortest round-trip text; ".0" keeps integral values floats.
+      std::string t = fmt(v.get<double>());
+      if (t.find_first_of(".en") == std::string::npos) t += ".0";
+      return t;
+    }
+    case ojson::value_t::array: {
+      std::string out = "[";
+      for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + toml_value(v[i]);
+      return out + "]";
+    }
+    default: return "{}";  // not produced by scene_json
+  }
+}
+
+bool is_table_array(const ojson& v) {
+  return v.is_array() && !v.empty() && std::all_of(v.begin(), v.end(), [](const ojson& e) { return e.is_object(); });
+}
+
+void write_toml(std::string& out, const ojson& table, const std::string& path) {
+  for (const auto& [k, v] : table.items())
+    if (!v.is_object() && !is_table_array(v)) out += k + " = " + toml_value(v) + "\n";
+  for (const auto& [k, v] : table.items()) {
+    const std::string sub = path.empty() ? k : path + "." + k;
+    if (v.is_object()) {
+      out += "\n[" + sub + "]\n";
+      write_toml(out, v, sub);
+    } else if (is_table_array(v)) {
+      for (const auto& e : v) {
+        out += "\n[[" + sub + "]]\n";
+        write_toml(out, e, sub);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Override parse_override(const std::string& text) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos)
+    throw InputError("--set " + text + ": expected key=value, e.g. --set time.dt=5e-9");
+  auto trim = [](std::string s) {
+    const auto b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
+    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+  };
+  Override o{trim(text.substr(0, eq)), trim(text.substr(eq + 1))};
+  if (o.key.empty()) throw InputError("--set " + text + ": the key before '=' is empty");
+  return o;
+}
+
+Scene parse_scene(const std::string& toml_text, const std::string& origin,
+                  const std::vector<Override>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, origin);
+  } catch (const toml::parse_error& e) {
+    throw InputError(origin + ": TOML syntax error at line " + std::to_string(e.source().begin.line) +
+                     ", column " + std::to_string(e.source().begin.column) + ": " +
+                     std::string(e.description()));
+  }
+  for (const Override& o : overrides) apply_override(root, o, origin);
+  return Reader(origin).read(root);
+}
+
+Scene load_scene(const std::string& path, const std::vector<Override>& overrides) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such scene file");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a scene file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open the scene file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read the scene file");
+  return parse_scene(text.str(), path, overrides);
+}
+
+std::string to_toml(const Scene& scene) {
+  std::string out = "# Resolved scene: every default written out; it loads again as it is.\n";
+  write_toml(out, scene_json(scene), "");
+  return out;
+}
+
+std::string to_json(const Scene& scene) { return scene_json(scene).dump(2); }
+
+}  // namespace orthopd

@@ -1,0 +1,38 @@
+#pragma once
+// Small scenes built in code, shared by the unit and physics tiers.
+
+#include "orthopd/scene.hpp"
+
+namespace orthopd::scenes {
+
+// A flawless improved-isotropic plate that does not break (s0 = 1), grips top and bottom.
+inline Scene elastic_plate(double width = 20e-3, double height = 20e-3, double dx = 0.5e-3) {
+  Scene s;
+  s.name = "elastic-plate";
+  s.source_path = "(test)";
+  s.plate = {width, height, 1e-3};
+  s.lattice = {dx, 3.015};
+  s.material.model = MaterialModel::improved_isotropic;
+  s.material.E1 = s.material.E2 = 8.6e9;
+  s.material.rho = 1800;
+  s.material.s_m0 = s.material.s_a0 = 1.0;
+  s.loading.grips = Grips::top_bottom;
+  s.loading.velocity = 1.0;
+  s.time.end = 2e-6;
+  s.contact.enabled = false;
+  s.metrics.interval = 1e-7;
+  return s;
+}
+
+// The orthotropic material of the paper's concrete plates (E1 = 2 E2), fibers at theta.
+inline Scene orthotropic_plate(double theta_deg, double ratio = 3.015) {
+  Scene s = elastic_plate();
+  s.lattice.horizon_ratio = ratio;
+  s.material.model = MaterialModel::improved_orthotropic;
+  s.material.E1 = 17.2e9;
+  s.material.E2 = 8.6e9;
+  s.material.theta_deg = theta_deg;
+  return s;
+}
+
+}  // namespace orthopd::scenes

@@ -1,0 +1,116 @@
+// The command line: exit codes, messages and the run folder.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Outcome {
+  int code;
+  std::string output;  // stdout and stderr
+};
+
+Outcome orthopd(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("orthopd-cli-" + std::to_string(::getpid()) + ".log");
+  const std::string cmd = std::string(ORTHOPD_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  fs::remove(log);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+}
+
+const std::string fixture = std::string(ORTHOPD_SOURCE_DIR) + "/tests/fixtures/small-crack.toml";
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("orthopd-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+TEST(Cli, RunWritesACompleteRunFolder) {
+  const fs::path out = fresh_dir("run");
+  const Outcome r = orthopd("run " + fixture + " --out " + out.string() + " --threads 2");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* name : {"scene.toml", "derived.json", "series.csv", "metrics.json"}) {
+    EXPECT_TRUE(fs::exists(out / name)) << name;
+    EXPECT_FALSE(fs::exists(out / (std::string(name) + ".part"))) << name;
+  }
+  const nlohmann::json m = read_json(out / "metrics.json");
+  EXPECT_EQ(m["complete"], true);
+  EXPECT_EQ(m["scene"], "small-crack");
+  EXPECT_TRUE(m["t_break"].is_number());
+  EXPECT_TRUE(m["t_init"].is_number());
+  EXPECT_EQ(m["damage_points_at"].size(), 2u);
+  EXPECT_GT(m["bond_updates_per_s"].get<double>(), 0.0);
+  EXPECT_NE(r.output.find("bond updates/s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("forces"), std::string::npos) << r.output;
+  // The resolved scene runs again and gives the same metrics.
+  const fs::path again = fresh_dir("again");
+  ASSERT_EQ(orthopd("run " + (out / "scene.toml").string() + " --out " + again.string()).code, 0);
+  const nlohmann::json m2 = read_json(again / "metrics.json");
+  for (const char* key : {"t_break", "t_init", "t_init_flaw", "t_edge", "t_fail", "damage_points_at",
+                          "broken_bonds_final", "scene_hash"}) {
+    EXPECT_EQ(m[key], m2[key]) << key;
+  }
+  fs::remove_all(out);
+  fs::remove_all(again);
+}
+
+TEST(Cli, InfoPrintsDerivedValues) {
+  const Outcome r = orthopd("info " + fixture);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json d = nlohmann::json::parse(r.output);
+  EXPECT_EQ(d["points"], 40 * 24);
+  EXPECT_GT(d["dt_crit_s"].get<double>(), 2e-8);
+  EXPECT_GT(d["c_m"].get<double>(), 0.0);
+  EXPECT_GT(d["memory_bytes"].get<double>(), 0.0);
+}
+
+TEST(Cli, MissingSceneFileIsBadInput) {
+  const Outcome r = orthopd("run no-such-scene.toml");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("no-such-scene.toml"), std::string::npos) << r.output;
+}
+
+TEST(Cli, UnwritableOutputFolderIsAnIoError) {
+  // A folder below a regular file cannot be created, even by root.
+  const fs::path out = fresh_dir("unwritable");
+  fs::create_directories(out);
+  std::ofstream(out / "file") << "x";
+  const Outcome r = orthopd("run " + fixture + " --out " + (out / "file" / "run").string());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("output folder"), std::string::npos) << r.output;
+  fs::remove_all(out);
+}
+
+TEST(Cli, DtAboveDtCritIsRefused) {
+  const Outcome r = orthopd("info " + fixture + " --set time.dt=1e-6 --set metrics.interval=1e-6");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("dt_crit"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("small-crack.toml"), std::string::npos) << r.output;
+}
+
+TEST(Cli, MalformedOverrideIsBadInput) {
+  const Outcome r = orthopd("info " + fixture + " --set time.dt");
+  EXPECT_EQ(r.code, 2) << r.output;
+  const Outcome unknown = orthopd("info " + fixture + " --set time.dtt=1e-8");
+  EXPECT_EQ(unknown.code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("did you mean"), std::string::npos) << unknown.output;
+}

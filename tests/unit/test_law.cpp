@@ -1,0 +1,93 @@
+// Micromodulus constants and partial volumes (MODEL.md sections 1 and 2).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "../common/test_scenes.hpp"
+#include "orthopd/law.hpp"
+#include "orthopd/stencil.hpp"
+
+using namespace orthopd;
+
+namespace {
+const double pi = std::numbers::pi;
+}
+
+TEST(PartialVolume, PaperEquation27) {
+  const double dx = 1.0, delta = 3.015;
+  EXPECT_EQ(partial_volume_weight(1.0, delta, dx), 1.0);
+  EXPECT_EQ(partial_volume_weight(2.515, delta, dx), 1.0);           // delta - r: still whole
+  EXPECT_NEAR(partial_volume_weight(3.0, delta, dx), 0.515, 1e-15);  // (delta + r - L)/(2r)
+  EXPECT_NEAR(partial_volume_weight(std::sqrt(8.0), delta, dx), 3.515 - std::sqrt(8.0), 1e-15);
+  EXPECT_EQ(partial_volume_weight(3.1, delta, dx), 0.0);
+}
+
+TEST(Stencil, FamilyAtThePaperHorizon) {
+  const Stencil st = build_stencil(1.0, 3.015);
+  EXPECT_EQ(st.size(), 28u);  // 4 x (3 axial + 1 + 2 + 1) offsets
+  const Stencil on_horizon = build_stencil(2e-3, 3.0);  // the beam: |xi| = 3 dx is inside
+  EXPECT_EQ(on_horizon.size(), 28u);
+  for (std::size_t k = 0; k < on_horizon.size(); ++k) {
+    if (on_horizon.a[k] == 3 && on_horizon.b[k] == 0) {
+      EXPECT_DOUBLE_EQ(on_horizon.weight[k], 0.5);
+    }
+    EXPECT_EQ(on_horizon.a[on_horizon.reverse[k]], -on_horizon.a[k]);
+  }
+}
+
+TEST(Micromodulus, ClassicalAndImprovedIsotropic) {
+  Scene s = scenes::elastic_plate();
+  const Stencil st = build_stencil(s.lattice.dx, s.lattice.horizon_ratio);
+  const double h = s.plate.thickness, d = s.horizon(), E = s.material.E1;
+  BondLaw improved = build_law(s, st);
+  EXPECT_DOUBLE_EQ(improved.c0, 315 * E / (8 * pi * h * d * d * d));
+  for (std::size_t k = 0; k < st.size(); ++k) {
+    const double q = st.length[k] / d;
+    EXPECT_DOUBLE_EQ(improved.micromodulus[k], improved.c0 * (1 - q * q) * (1 - q * q));
+    EXPECT_DOUBLE_EQ(improved.force_coef[k], improved.micromodulus[k] * st.weight[k] * s.lattice.dx *
+                                                 s.lattice.dx * h);
+  }
+  s.material.model = MaterialModel::classical_isotropic;
+  BondLaw classical = build_law(s, st);
+  EXPECT_DOUBLE_EQ(classical.c0, 9 * E / (pi * h * d * d * d));
+  for (std::size_t k = 0; k < st.size(); ++k) EXPECT_EQ(classical.micromodulus[k], classical.c0);
+}
+
+TEST(Micromodulus, OrthotropicMatrixAndFiber) {
+  const Scene s = scenes::orthotropic_plate(0.0);
+  const Stencil st = build_stencil(s.lattice.dx, s.lattice.horizon_ratio);
+  const BondLaw law = build_law(s, st);
+  const double E1 = s.material.E1, E2 = s.material.E2, h = s.plate.thickness, d = s.horizon();
+  // The kernel is applied once (MODEL.md: Eq. 22 prints it twice).
+  EXPECT_DOUBLE_EQ(law.c0, 35 * E1 * E2 / ((E1 - E2 / 9) * pi * h * d * d * d));
+  EXPECT_EQ(law.fiber_offsets, 6u);  // +-1, +-2, +-3 along x
+  double S = 0;
+  for (std::size_t k = 0; k < st.size(); ++k) {
+    if (st.b[k] == 0) S += st.length[k] * st.weight[k] * s.lattice.dx * s.lattice.dx * h;
+    EXPECT_EQ(law.is_fiber[k], st.b[k] == 0 ? 1 : 0);
+    EXPECT_EQ(law.crit_stretch[k], st.b[k] == 0 ? s.material.s_a0 : s.material.s_m0);
+  }
+  EXPECT_DOUBLE_EQ(law.fiber_sum, S);
+  EXPECT_DOUBLE_EQ(law.c_a, 2 * E1 * (E1 - E2) / ((E1 - E2 / 9) * S));
+  const Scene diag = scenes::orthotropic_plate(45.0);
+  EXPECT_EQ(build_law(diag, st).fiber_offsets, 4u);  // (1,1), (2,2) and their opposites
+}
+
+TEST(Micromodulus, OrthotropicWithEqualModuliIsTheImprovedIsotropic) {
+  Scene ortho = scenes::orthotropic_plate(0.0);
+  ortho.material.E1 = ortho.material.E2 = 8.6e9;
+  const Scene iso = scenes::elastic_plate();
+  const Stencil st = build_stencil(iso.lattice.dx, iso.lattice.horizon_ratio);
+  const BondLaw a = build_law(ortho, st), b = build_law(iso, st);
+  EXPECT_DOUBLE_EQ(a.c0, b.c0);
+  EXPECT_EQ(a.c_a, 0.0);
+  for (std::size_t k = 0; k < st.size(); ++k) EXPECT_DOUBLE_EQ(a.micromodulus[k], b.micromodulus[k]);
+}
+
+TEST(Micromodulus, CriticalStretchFromFractureEnergy) {
+  // G0 = h c s0^2 delta^4 / 4 (classical, paper Eq. 11-12) and / 24 with the kernel.
+  const double c = 3e20, h = 1e-3, d = 6e-4, s0 = 0.02;
+  EXPECT_NEAR(crit_stretch_from_energy(h * c * s0 * s0 * std::pow(d, 4) / 4, c, h, d, false), s0, 1e-15);
+  EXPECT_NEAR(crit_stretch_from_energy(h * c * s0 * s0 * std::pow(d, 4) / 24, c, h, d, true), s0, 1e-15);
+}

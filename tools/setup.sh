@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs everything OrthoPD builds, tests and reports with, from Debian 12 packages.
+# Idempotent: packages already present are left as they are.
+set -euo pipefail
+packages=(
+  build-essential cmake git pkg-config   # compiler (with OpenMP's libgomp), build, revision stamp
+  libxsimd-dev                           # SIMD kernels (xsimd 8.1)
+  libtomlplusplus-dev                    # scene files (TOML)
+  libcli11-dev                           # command line
+  nlohmann-json3-dev                     # metrics.json, golden files
+  libhdf5-dev                            # field output (HDF5)
+  libgtest-dev libgmock-dev              # tests
+  libbenchmark-dev                       # benchmarks
+  python3                                # tools/ report generators
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  if [ "$(id -u)" != 0 ]; then
+    echo "setup: missing packages ${missing[*]}; run as root (apt-get install)" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+echo "setup: all ${#packages[@]} packages present"
