@@ -31,11 +31,8 @@ double strain_energy(const Model& m, const Fields& f) {
     for (std::uint32_t b = bonds.offset[i]; b < bonds.offset[i + 1]; ++b) {
       const std::int32_t j = bonds.neighbor[b];
       const std::uint16_t k = bonds.stencil[b];
-      const double ex = st.xi_x[k] + (f.ux[j] - f.ux[i]);
-      const double ey = st.xi_y[k] + (f.uy[j] - f.uy[i]);
-      const double l = std::sqrt(ex * ex + ey * ey);
       const double L = st.length[k];
-      const double s = (l - L) / L;
+      const auto [ex, ey, l, s] = deform(st.xi_x[k], st.xi_y[k], L, f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
       // Each pair is visited from both ends: a quarter of c w V L s^2 V_i from each.
       if (bonds.intact[b]) sum += 0.25 * law.force_coef[k] * L * s * s;
       if (contact && l < law.contact_dist[k]) {

@@ -33,12 +33,7 @@ std::int64_t force_loop(const Stencil& st, const BondLaw& law, Bonds& bonds, Fie
     for (std::uint32_t b = offset[i]; b < offset[i + 1]; ++b) {
       const std::int32_t j = neighbor[b];
       const std::uint16_t k = stencil[b];
-      // Deformed bond xi + eta and its length.
-      const double ex = st.xi_x[k] + (ux[j] - uxi);
-      const double ey = st.xi_y[k] + (uy[j] - uyi);
-      const double l = std::sqrt(ex * ex + ey * ey);
-      const double L = st.length[k];
-      const double s = (l - L) / L;
+      const auto [ex, ey, l, s] = deform(st.xi_x[k], st.xi_y[k], st.length[k], ux[j] - uxi, uy[j] - uyi);
       const double s0 = kPerBondStretch ? bond_s0[b] : law.crit_stretch[k];
       if (intact[b] && s > s0) {
         intact[b] = 0;

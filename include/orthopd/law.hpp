@@ -37,6 +37,22 @@ struct BondLaw {
 
 BondLaw build_law(const Scene& scene, const Stencil& stencil);
 
+// The deformed bond xi + eta from i to j, its length l and its stretch
+// s = (|xi + eta| - |xi|) / |xi| (paper Eq. 5). A template over the value type, so the
+// scalar reference, the energy sum and vector kernels share this one definition.
+template <class T>
+struct DeformedBond {
+  T ex, ey, l, s;
+};
+
+template <class T>
+inline DeformedBond<T> deform(T xi_x, T xi_y, T L, T du_x, T du_y) {
+  using std::sqrt;
+  const T ex = xi_x + du_x, ey = xi_y + du_y;
+  const T l = sqrt(ex * ex + ey * ey);
+  return {ex, ey, l, (l - L) / L};
+}
+
 // The micromodulus without kernel of the material's model (MODEL.md section 2 table):
 // c_ij = c0 g(xi) for the improved models, c0 for the classical one.
 double micromodulus_c0(const Material& material, double h, double delta);

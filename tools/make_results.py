@@ -1,0 +1,519 @@
+#!/usr/bin/env python3
+"""Writes docs/results.md: OrthoPD's runs of the paper's scenes beside the paper's numbers.
+
+Reads runs/<scene>/metrics.json and runs/<scene>/scene.toml for every scene in scenes/, plus
+the alternative fiber-angle readings runs/concrete-0-from-load and runs/concrete-45-from-load
+when they exist. Every OrthoPD number in the output comes from those files; the paper's
+numbers are in PAPER below, each with the section and figure it comes from.
+
+    python3 tools/make_results.py [--runs runs] [--out docs/results.md]
+
+Relative paths are taken from the repository root, wherever the script is started from.
+The runs themselves are made by `bash tools/run-paper-scenes.sh`, which calls this script.
+"""
+
+import argparse
+import json
+import math
+import sys
+import tomllib
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+US = 1e-6
+
+# The paper's reported values (Zhou et al. 2022; MODEL.md section 9), in seconds and
+# damage-point counts. Keys: "start" = the crack starts at the flaw (initiation), "edge" = the
+# crack reaches the specimen boundary, "fail" = the specimen fails, "hole" = cracks start at
+# the hole, "n_11_3" = damage points (local damage > 0.5) at 11.3 us.
+PAPER = {
+    "plate-crack-0": {
+        "start": (5.5 * US, "sec. 5.2, Fig. 9a"),
+        "edge": (14.0 * US, "sec. 5.2, Fig. 9c"),
+    },
+    "plate-crack-45": {
+        "start": (11.0 * US, "sec. 5.2, Fig. 10a"),
+        "edge": (15.3 * US, "sec. 5.2, Fig. 10c"),
+    },
+    "plate-hole-0": {
+        "start": (5.5 * US, "sec. 5.2, Fig. 11a"),
+        "fail": (15.0 * US, "sec. 5.2, Fig. 11c"),
+    },
+    "plate-hole-45": {
+        "start": (12.0 * US, "sec. 5.2, Fig. 12a"),
+        "fail": (15.3 * US, "sec. 5.2, Fig. 12c"),
+    },
+    "concrete-iso": {
+        "start": (8.8 * US, "sec. 6.1, Fig. 14a"),
+        "fail": (11.3 * US, "sec. 6.1, Fig. 14e"),
+        "n_11_3": (1330, "sec. 6.4, Fig. 20a"),
+    },
+    "concrete-iso-m10": {
+        "fail": (10.1 * US, "sec. 6.1, Fig. 15a"),
+        "n_11_3": (3800, "sec. 6.4, Fig. 20a"),
+    },
+    "concrete-iso-m20": {
+        "fail": (11.3 * US, "sec. 6.1, Fig. 15b"),
+        "n_11_3": (1920, "sec. 6.4, Fig. 20a"),
+    },
+    "concrete-iso-m30": {
+        "fail": (11.3 * US, "sec. 6.1, Fig. 15c"),
+        "n_11_3": (1740, "sec. 6.4, Fig. 20a"),
+    },
+    "concrete-0": {
+        "start": (7.5 * US, "sec. 6.2, Fig. 16a"),
+        "hole": (13.5 * US, "sec. 6.2, Fig. 16b"),
+        "fail": (19.9 * US, "sec. 6.2, Fig. 16c"),
+        "n_11_3": (84, "sec. 6.4, Fig. 20b"),
+    },
+    "concrete-0-m10": {"fail": (14.8 * US, "sec. 6.2, Fig. 17a")},
+    "concrete-0-m20": {"fail": (18.8 * US, "sec. 6.2, Fig. 17b")},
+    "concrete-0-m30": {"fail": (19.6 * US, "sec. 6.2, Fig. 17c")},
+    "concrete-45": {
+        "start": (7.5 * US, "sec. 6.3, Fig. 18a"),
+        "fail": (12.8 * US, "sec. 6.3, Fig. 18c"),
+        "n_11_3": (168, "sec. 6.4, Fig. 20c"),
+    },
+    "concrete-45-m10": {"fail": (12.2 * US, "sec. 6.3, Fig. 19a")},
+    "concrete-45-m20": {"fail": (12.8 * US, "sec. 6.3, Fig. 19b")},
+    "concrete-45-m30": {"fail": (12.8 * US, "sec. 6.3, Fig. 19c")},
+}
+
+PAPER_LABELS = {"start": "crack starts at the flaw", "edge": "reaches the boundary",
+                "fail": "failure", "hole": "cracks start at the hole"}
+
+# Scene groups of the report, in order; scenes in scenes/ that no group names go to "Other".
+GROUPS = [
+    ("Section 5.2: orthotropic plates (loaded along x)",
+     ["plate-crack-0", "plate-crack-45", "plate-hole-0", "plate-hole-45"]),
+    ("Section 6: isotropic concrete (loaded along y)",
+     ["concrete-iso", "concrete-iso-m10", "concrete-iso-m20", "concrete-iso-m30"]),
+    ("Section 6: 0 deg fibers",
+     ["concrete-0", "concrete-0-m10", "concrete-0-m20", "concrete-0-m30"]),
+    ("Section 6: 45 deg fibers",
+     ["concrete-45", "concrete-45-m10", "concrete-45-m20", "concrete-45-m30"]),
+]
+
+# The other reading of the section 6 fiber angle (measured from the load axis, +y): run by
+# tools/run-paper-scenes.sh as `--set material.theta=...` of the base scene.
+ALT_READINGS = {
+    "concrete-0": ("concrete-0-from-load", 90.0),
+    "concrete-45": ("concrete-45-from-load", 135.0),
+}
+
+DAMAGE_AT = 11.3 * US        # the paper's damage-point time (sec. 6.4)
+DAMAGE_AT_TOLERANCE = 1e-9   # s, when matching metrics.damage_points_at[].t
+ALONG_TOLERANCE_DEG = 15.0   # a crack path "runs along" a direction within this angle
+
+
+class RunError(Exception):
+    pass
+
+
+def display_path(path):
+    """A path as the report may print it: relative to the repository, never a machine path."""
+    try:
+        return path.resolve().relative_to(REPO).as_posix()
+    except ValueError:
+        return path.name
+
+
+def shown(path):
+    """A path for messages: relative to the repository when inside it."""
+    try:
+        return path.resolve().relative_to(REPO).as_posix()
+    except ValueError:
+        return str(path)
+
+
+def repo_path(arg):
+    p = Path(arg)
+    return p if p.is_absolute() else REPO / p
+
+
+def load_run(runs, name):
+    """metrics.json and the resolved scene of runs/<name>; RunError when absent or incomplete."""
+    folder = runs / name
+    metrics_file = folder / "metrics.json"
+    shown_file = shown(metrics_file)
+    if not metrics_file.is_file():
+        raise RunError(f"{shown_file} is missing "
+                       f"(run: bash tools/run-paper-scenes.sh --only {name})")
+    try:
+        metrics = json.loads(metrics_file.read_text())
+    except json.JSONDecodeError as e:
+        raise RunError(f"{shown_file} is not valid JSON ({e})")
+    if metrics.get("complete") is not True:
+        raise RunError(f"{shown_file}: the run is not complete (complete = "
+                       f"{json.dumps(metrics.get('complete'))}, status = "
+                       f"{json.dumps(metrics.get('status'))}); run it again")
+    scene_file = folder / "scene.toml"
+    if not scene_file.is_file():
+        raise RunError(f"{shown(scene_file)} is missing")
+    try:
+        scene = tomllib.loads(scene_file.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise RunError(f"{shown(scene_file)}: {e}")
+    return {"name": name, "metrics": metrics, "scene": scene}
+
+
+# ---- formatting -----------------------------------------------------------------------------
+
+def us(t):
+    return "never" if t is None else f"{t / US:.2f}"
+
+
+def diff_time(t, paper):
+    if t is None:
+        return "never"
+    return f"{t / US:.2f} ({(t - paper) / US:+.2f} us)"
+
+
+def diff_count(n, paper):
+    if n is None:
+        return "not sampled"
+    return f"{n} ({(n - paper) / paper * 100:+.1f} %)"
+
+
+def damage_points_at(metrics, t):
+    for entry in metrics.get("damage_points_at", []):
+        if abs(entry["t"] - t) <= DAMAGE_AT_TOLERANCE:
+            return entry["damage_points"]
+    return None
+
+
+def table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return out
+
+
+def paper_cell(name, key, fmt):
+    entry = PAPER.get(name, {}).get(key)
+    return "—" if entry is None else fmt(entry[0])
+
+
+def orthopd_cell(name, key, value, kind):
+    """OrthoPD's value, with the difference to the paper's when the paper gives one."""
+    entry = PAPER.get(name, {}).get(key)
+    if kind == "count":
+        if entry is None:
+            return "—" if value is None else str(value)
+        return diff_count(value, entry[0])
+    if entry is None:
+        return us(value)
+    return diff_time(value, entry[0])
+
+
+# ---- the physics read from a run ------------------------------------------------------------
+
+def theta_of(run):
+    material = run["scene"].get("material", {})
+    if material.get("model") == "improved-orthotropic":
+        return float(material["theta"])
+    return None
+
+
+def load_axis_deg(run):
+    grips = run["scene"].get("loading", {}).get("grips")
+    return 90.0 if grips == "top-bottom" else 0.0
+
+
+def angle_between(a, b):
+    d = abs(a - b) % 180.0
+    return min(d, 180.0 - d)
+
+
+def expectation(run):
+    """(text, expected direction from +x in degrees) for the crack path of a run."""
+    theta = theta_of(run)
+    if theta is None:
+        across = (load_axis_deg(run) + 90.0) % 180.0
+        line = "y = 0" if across == 0.0 else "x = 0"
+        return (f"isotropic: along the centreline {line}, perpendicular to the load "
+                f"({across:g} deg)"), across
+    along = theta % 180.0
+    return f"along the fibers ({along:g} deg)", along
+
+
+def verdict(run):
+    path = run["metrics"].get("crack_path", {})
+    if not path.get("broken_by_stretch"):
+        return "no crack"
+    _, expected = expectation(run)
+    off = angle_between(path["direction_deg"], expected)
+    word = "yes" if off <= ALONG_TOLERANCE_DEG else "no"
+    return f"{word} ({off:.1f} deg off)"
+
+
+def loading_of(run):
+    scene = run["scene"]
+    loading = scene.get("loading", {})
+    return (loading.get("grips"), loading.get("mode"), loading.get("velocity"),
+            loading.get("ramp"), loading.get("clamp_transverse"),
+            scene.get("time", {}).get("end"))
+
+
+# ---- sections -------------------------------------------------------------------------------
+
+def header_section(runs_shown, all_runs):
+    out = ["# OrthoPD against the paper's cases", "",
+           "<!-- Generated by tools/make_results.py: do not edit by hand. -->",
+           "",
+           "Generated by `tools/make_results.py` from the runs' `metrics.json` and `scene.toml` in "
+           f"`{runs_shown}/`; regenerate (all runs, then this page) with "
+           "`bash tools/run-paper-scenes.sh`. The paper's numbers are the dict `PAPER` at the top "
+           "of the script, each with its section and figure of Zhou et al. (2022); every OrthoPD "
+           "number below is read from the run files.", ""]
+    revisions = {}
+    for run in all_runs:
+        m = run["metrics"]
+        revisions.setdefault((m.get("revision"), m.get("version")), []).append(run["name"])
+    out.append("## Revision and loading")
+    out.append("")
+    if len(revisions) == 1:
+        (rev, ver), names = next(iter(revisions.items()))
+        out.append(f"All {len(names)} runs: revision `{rev}`, version {ver}.")
+    else:
+        out.append("The runs come from more than one revision:")
+        out.append("")
+        out += table(["revision", "version", "runs"],
+                     [(f"`{rev}`", ver, ", ".join(names))
+                      for (rev, ver), names in sorted(revisions.items(), key=str)])
+    out.append("")
+    loadings = {}
+    for run in all_runs:
+        loadings.setdefault(loading_of(run), []).append(run["name"])
+    out.append("Loading, from each run's resolved `scene.toml` (`[loading]`, `time.end`):")
+    out.append("")
+    rows = []
+    for (grips, mode, velocity, ramp, clamp, end), names in loadings.items():
+        rows.append((grips, mode, "—" if velocity is None else f"{velocity:g}",
+                     "—" if ramp is None else f"{ramp / US:g}",
+                     "—" if clamp is None else str(clamp).lower(),
+                     "—" if end is None else us(end), ", ".join(names)))
+    out += table(["grips", "mode", "velocity (m/s, each grip)", "ramp (us)",
+                  "clamp_transverse", "end (us)", "runs"], rows)
+    out.append("")
+    out.append("The loading was chosen by calibrating on concrete-iso alone against the paper's "
+               "initiation, failure and damage-point count ([calibration.md](calibration.md), made by "
+               "`python3 tools/calibrate.py --set time.end=16e-6`); every other scene runs it unchanged. "
+               "Why an edge velocity and not a strain-rate start, and how sensitive the choice is: "
+               "[model-notes.md](model-notes.md), section \"Loading\". Differences from the paper below "
+               "are results, not tuned away.")
+    out.append("")
+    return out
+
+
+TIME_COLUMNS = ["scene", "start: paper", "t_init_flaw", "t_init", "boundary: paper", "t_edge",
+                "failure: paper", "t_fail", "N(11.3 us): paper", "N(11.3 us)"]
+
+
+def time_row(run):
+    name, m = run["name"], run["metrics"]
+    return (name,
+            paper_cell(name, "start", us),
+            orthopd_cell(name, "start", m.get("t_init_flaw"), "time"),
+            us(m.get("t_init")),
+            paper_cell(name, "edge", us), orthopd_cell(name, "edge", m.get("t_edge"), "time"),
+            paper_cell(name, "fail", us), orthopd_cell(name, "fail", m.get("t_fail"), "time"),
+            paper_cell(name, "n_11_3", str),
+            orthopd_cell(name, "n_11_3", damage_points_at(m, DAMAGE_AT), "count"))
+
+
+def times_section(groups, runs_by_name):
+    out = ["## Crack times and damage points", "",
+           "Times in microseconds. OrthoPD's metrics (MODEL.md section 8): `t_init_flaw` is the "
+           "first rise of the damage points within delta of a flaw (the paper's \"crack starts at "
+           "the flaw\"), `t_init` the same over the whole plate (damage at the grips can come "
+           "first), `t_edge` when a damaged cluster from a flaw comes within delta of an outer "
+           "edge (\"reaches the boundary\"), `t_fail` when no path of undamaged points joins the "
+           "grips. In brackets: OrthoPD minus paper (us for times, percent for counts); \"never\": "
+           "it did not happen before the end of the run; \"not sampled\": the run's "
+           "`metrics.damage_at` does not include 11.3 us. Paper sources:", ""]
+    for name, values in PAPER.items():
+        parts = [f"{PAPER_LABELS[key]} {v[0] / US:g} us ({v[1]})" if key != "n_11_3"
+                 else f"{v[0]} damage points at 11.3 us ({v[1]})" for key, v in values.items()]
+        out.append(f"- {name}: " + "; ".join(parts))
+    out.append("")
+    for title, names in groups:
+        out.append(f"### {title}")
+        out.append("")
+        out += table(TIME_COLUMNS, [time_row(runs_by_name[n]) for n in names])
+        out.append("")
+        for name in names:
+            hole = PAPER.get(name, {}).get("hole")
+            if hole:
+                out.append(f"The paper also has cracks starting at the hole of {name} at "
+                           f"{hole[0] / US:.2f} us ({hole[1]}); OrthoPD has no metric that tells "
+                           "hole cracks from crack-tip cracks.")
+                out.append("")
+    return out
+
+
+def path_row(run):
+    p = run["metrics"].get("crack_path", {})
+    text, _ = expectation(run)
+    theta = theta_of(run)
+    return (run["name"], "—" if theta is None else f"{theta:g}", us(p.get("at")),
+            p.get("broken_by_stretch"), f"{p.get('direction_deg', 0.0):.1f}",
+            f"{p.get('alignment', 0.0):.2f}", f"{p.get('damage_y_rms_m', 0.0) * 1e3:.2f}",
+            f"{p.get('damage_x_rms_m', 0.0) * 1e3:.2f}", text, verdict(run))
+
+
+def paths_section(groups, runs_by_name, alt_runs):
+    out = ["## Crack paths", "",
+           "From `crack_path` in metrics.json, taken at `t_fail` or at the end of the run: the "
+           "crack direction (from +x, in [0, 180)) is perpendicular to the dominant direction of "
+           "the bonds broken by stretch; alignment is 1 when all of them are parallel, 0 when "
+           "they point every way; the rms values are the distances of the new damage points from "
+           "y = 0 and x = 0. The paper: isotropic cracks run along the centreline, perpendicular "
+           "to the load (sec. 6.1); with fibers they run along the fiber direction (sec. 5.2, "
+           f"6.2, 6.3). Verdict: \"yes\" within {ALONG_TOLERANCE_DEG:g} deg of that direction. "
+           "For the isotropic plates a crack on the centreline also has a small y rms, against "
+           "the half-height of the plate.", ""]
+    rows = [path_row(runs_by_name[n]) for _, names in groups for n in names]
+    rows += [path_row(r) for r in alt_runs]
+    out += table(["scene", "theta (deg)", "at (us)", "broken bonds", "direction (deg)",
+                  "alignment", "y rms (mm)", "x rms (mm)", "expected", "along it?"], rows)
+    out.append("")
+    return out
+
+
+def fiber_section(runs_by_name, alt_by_base, missing_alt):
+    alt0, alt45 = ALT_READINGS["concrete-0"][1], ALT_READINGS["concrete-45"][1]
+    out = ["## Fiber-angle reading", "",
+           "The paper does not say how its section 6 fiber angle is measured against the load "
+           "(its concrete plates are loaded along y). Its section 6.4 says that the 0 deg and "
+           "45 deg fibers make 90 deg and 45 deg with the load: theta measured from +x, the "
+           "reading of the scenes. The other reading measures theta from the load axis: 0 deg "
+           f"fibers along the load (theta = {alt0:g} deg from +x), 45 deg fibers at 45 deg from "
+           f"+y towards -x (theta = {alt45:g} deg from +x). 45 deg from +x is also 45 deg from "
+           "+y, on the other side: the two 45 deg readings are mirror images, and they differ "
+           "because the pre-existing cracks lie at +45 deg (parallel to the fibers in the "
+           f"first reading, across them in the second). The second reading runs the base scene "
+           "with " + ", ".join(f"`--set material.theta={theta!r}` into `{alt}`"
+                               for alt, theta in ALT_READINGS.values()) +
+           "; theta below is read from each run's `scene.toml`.", ""]
+    for base in ALT_READINGS:
+        out.append(f"### {base}")
+        out.append("")
+        if base not in runs_by_name:
+            out.append(f"{base} is not among the runs.")
+            out.append("")
+            continue
+        alt_name, _ = ALT_READINGS[base]
+        if base in missing_alt:
+            out.append(f"The run {alt_name} (theta from the load axis) is absent: run "
+                       f"`bash tools/run-paper-scenes.sh --only {alt_name}`. Only the reading of "
+                       "the scenes is shown.")
+            out.append("")
+        runs = [runs_by_name[base]] + ([alt_by_base[base]] if base in alt_by_base else [])
+        header = ["quantity", "paper"] + [
+            f"{r['name']}: theta = {theta_of(r):g} deg from +x" for r in runs]
+        rows = []
+        m = [r["metrics"] for r in runs]
+        rows.append(["crack starts at the flaw (t_init_flaw, us)", paper_cell(base, "start", us)]
+                    + [orthopd_cell(base, "start", x.get("t_init_flaw"), "time") for x in m])
+        rows.append(["t_init (us)", "—"] + [us(x.get("t_init")) for x in m])
+        rows.append(["reaches the boundary (t_edge, us)", paper_cell(base, "edge", us)]
+                    + [orthopd_cell(base, "edge", x.get("t_edge"), "time") for x in m])
+        rows.append(["failure (t_fail, us)", paper_cell(base, "fail", us)]
+                    + [orthopd_cell(base, "fail", x.get("t_fail"), "time") for x in m])
+        rows.append(["damage points at 11.3 us", paper_cell(base, "n_11_3", str)]
+                    + [orthopd_cell(base, "n_11_3", damage_points_at(x, DAMAGE_AT), "count")
+                       for x in m])
+        rows.append(["crack direction (deg from +x)", "along the fibers"]
+                    + [f"{x['crack_path']['direction_deg']:.1f}" for x in m])
+        rows.append(["along its fibers?", "yes"] + [verdict(r) for r in runs])
+        out += table(header, rows)
+        out.append("")
+    return out
+
+
+def throughput_section(all_runs):
+    out = ["## Throughput", "",
+           "Bond updates per second over the time loop (`bond_updates_per_s`), the time-loop "
+           "and wall-clock seconds and the thread count, from metrics.json.", ""]
+    rows = []
+    for run in all_runs:
+        m = run["metrics"]
+        rows.append((run["name"], f"{m['bond_updates_per_s']:.3e}", f"{m['loop_s']:.1f}",
+                     f"{m['wall_s']:.1f}", m["threads"], m["points"], m["bonds"], m["steps"]))
+    out += table(["scene", "bond updates/s", "loop (s)", "wall (s)", "threads", "points",
+                  "bonds", "steps"], rows)
+    out.append("")
+    return out
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(
+        description="Write docs/results.md from runs/<scene>/metrics.json "
+                    "(relative paths are taken from the repository root).")
+    parser.add_argument("--runs", default="runs", help="folder of the runs (default: runs)")
+    parser.add_argument("--out", default="docs/results.md",
+                        help="the page to write (default: docs/results.md)")
+    parser.add_argument("--scenes", default="scenes",
+                        help="folder of the scenes whose runs are required (default: scenes)")
+    args = parser.parse_args(argv)
+    runs = repo_path(args.runs)
+    out_file = repo_path(args.out)
+    scene_dir = repo_path(args.scenes)
+
+    names = sorted(p.stem for p in scene_dir.glob("*.toml"))
+    if not names:
+        sys.exit(f"make_results: no scenes in {shown(scene_dir)}/")
+    grouped = {n for _, ns in GROUPS for n in ns}
+    groups = [(title, [n for n in ns if n in names]) for title, ns in GROUPS]
+    groups = [(t, ns) for t, ns in groups if ns]
+    others = [n for n in names if n not in grouped]
+    if others:
+        groups.append(("Other scenes", others))
+
+    errors, runs_by_name = [], {}
+    if not any((runs / name / "metrics.json").is_file() for name in names):
+        print(f"make_results: no runs in {shown(runs)}/ "
+              "(make them: bash tools/run-paper-scenes.sh)", file=sys.stderr)
+        return 1
+    for name in names:
+        try:
+            runs_by_name[name] = load_run(runs, name)
+        except RunError as e:
+            errors.append(str(e))
+    alt_by_base, missing_alt = {}, []
+    for base, (alt, theta) in ALT_READINGS.items():
+        if base not in names:
+            continue
+        if not (runs / alt / "metrics.json").is_file():
+            missing_alt.append(base)
+            continue
+        try:
+            run = load_run(runs, alt)
+        except RunError as e:
+            errors.append(str(e))
+            continue
+        if theta_of(run) is None or not math.isclose(theta_of(run), theta):
+            errors.append(f"{shown(runs / alt / 'scene.toml')}: material.theta is "
+                          f"{theta_of(run)}, the reading from the load axis needs {theta:g}")
+            continue
+        alt_by_base[base] = run
+    if errors:
+        print("make_results: cannot write the results:", file=sys.stderr)
+        for e in errors:
+            print(f"  {e}", file=sys.stderr)
+        return 1
+
+    all_runs = [runs_by_name[n] for _, ns in groups for n in ns] + list(alt_by_base.values())
+    lines = header_section(display_path(runs), all_runs)
+    lines += times_section(groups, runs_by_name)
+    lines += paths_section(groups, runs_by_name, list(alt_by_base.values()))
+    lines += fiber_section(runs_by_name, alt_by_base, missing_alt)
+    lines += throughput_section(all_runs)
+    out_file.parent.mkdir(parents=True, exist_ok=True)
+    out_file.write_text("\n".join(lines).rstrip() + "\n")
+    print(f"make_results: wrote {shown(out_file)} ({len(all_runs)} runs)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# Runs the paper's scenes and writes docs/results.md.
+#
+#   bash tools/run-paper-scenes.sh [--only PATTERN] [--threads N]
+#
+# Runs `build/orthopd run scenes/<name>.toml --out runs/<name>` for every scene in scenes/,
+# then the other reading of the section 6 fiber angle (theta from the load axis):
+# concrete-0 with material.theta = 90 into runs/concrete-0-from-load and concrete-45 with
+# material.theta = 135 into runs/concrete-45-from-load; then tools/make_results.py.
+# Builds nothing (build first: cmake --build build --target orthopd). Stops at the first
+# failing run with its exit code; each run's output is in runs/<name>/run.log.
+#
+#   --only PATTERN   only the runs whose name matches the shell glob PATTERN
+#                    ('concrete-iso*', plate-crack-0, concrete-45-from-load)
+#   --threads N      OpenMP threads of each run (default: orthopd's, all cores)
+#   --runs DIR       folder of the runs (default: runs)
+#   --results FILE   the page tools/make_results.py writes (default: docs/results.md)
+#   --set KEY=VALUE  passed to every run (repeatable), for quick checks: such runs are not the
+#                    paper's scenes, so their page goes to DIR/results.md unless --results says
+#                    otherwise. Paper scenes need their damage times inside a shortened run:
+#                    --set time.end=2e-6 --set 'metrics.damage_at=[]'
+# The solver is build/orthopd, or $ORTHOPD when set. Relative paths are from the repository root.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+usage() { sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; }
+
+only="" threads="" runs="runs" results="" sets=()
+while (($#)); do
+  case "$1" in
+    --only) only="${2:?--only needs a pattern}"; shift 2 ;;
+    --threads) threads="${2:?--threads needs a number}"; shift 2 ;;
+    --runs) runs="${2:?--runs needs a folder}"; shift 2 ;;
+    --results) results="${2:?--results needs a file}"; shift 2 ;;
+    --set) sets+=(--set "${2:?--set needs key=value}"); shift 2 ;;
+    -h | --help) usage; exit 0 ;;
+    *) echo "run-paper-scenes: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+if [[ -n "$threads" && ! "$threads" =~ ^[1-9][0-9]*$ ]]; then
+  echo "run-paper-scenes: --threads must be a positive integer, not '$threads'" >&2
+  exit 2
+fi
+if [[ -z "$results" ]]; then
+  if ((${#sets[@]})); then results="$runs/results.md"; else results="docs/results.md"; fi
+fi
+
+bin="${ORTHOPD:-build/orthopd}"
+if [[ ! -x "$bin" ]]; then
+  echo "run-paper-scenes: $bin is not built (cmake --build build --target orthopd)" >&2
+  exit 1
+fi
+
+# name|scene file|extra --set of that run
+jobs=()
+while read -r name; do
+  jobs+=("$name|scenes/$name.toml|")
+done < <(for scene in scenes/*.toml; do basename "$scene" .toml; done | LC_ALL=C sort)
+jobs+=("concrete-0-from-load|scenes/concrete-0.toml|material.theta=90.0")
+jobs+=("concrete-45-from-load|scenes/concrete-45.toml|material.theta=135.0")
+
+selected=()
+for job in "${jobs[@]}"; do
+  name="${job%%|*}"
+  # shellcheck disable=SC2053  # $only is a glob on purpose
+  if [[ -z "$only" || "$name" == $only ]]; then selected+=("$job"); fi
+done
+if ((${#selected[@]} == 0)); then
+  echo "run-paper-scenes: no run matches --only '$only'" >&2
+  exit 2
+fi
+
+# One line of the run's results, read from its metrics.json.
+summary() {
+  python3 - "$1" <<'EOF' 2>/dev/null || true
+import json, sys
+m = json.load(open(sys.argv[1]))
+us = lambda t: "never" if t is None else f"{t * 1e6:.2f} us"
+print(f"t_init_flaw {us(m['t_init_flaw'])}, t_edge {us(m['t_edge'])}, t_fail {us(m['t_fail'])}")
+EOF
+}
+
+count=${#selected[@]} i=0
+for job in "${selected[@]}"; do
+  IFS='|' read -r name scene extra <<<"$job"
+  i=$((i + 1))
+  out="$runs/$name"
+  mkdir -p "$out"
+  cmd=("$bin" run "$scene" --out "$out")
+  [[ -n "$threads" ]] && cmd+=(--threads "$threads")
+  [[ -n "$extra" ]] && cmd+=(--set "$extra")
+  ((${#sets[@]})) && cmd+=("${sets[@]}")
+  start=$SECONDS
+  rc=0
+  "${cmd[@]}" >"$out/run.log" 2>&1 || rc=$?
+  if ((rc != 0)); then
+    echo "[$i/$count] $name: FAILED (exit $rc) after $((SECONDS - start)) s; $out/run.log:" >&2
+    tail -n 5 "$out/run.log" | sed 's/^/    /' >&2
+    exit "$rc"
+  fi
+  echo "[$i/$count] $name: ok in $((SECONDS - start)) s: $(summary "$out/metrics.json")"
+done
+
+python3 tools/make_results.py --runs "$runs" --out "$results"
