@@ -9,6 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(ORTHOPD_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ORTHOPD_BUILD_BENCHMARKS "Build the Google Benchmark harness (bench/)" ON)
 
 # Results must not depend on whether the compiler fuses a*b+c: the golden crack times
 # are compared bit for bit across machines, so contraction is off everywhere.
@@ -31,6 +32,19 @@ endif()
 
 file(GLOB ORTHOPD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 add_library(orthopd_core STATIC ${ORTHOPD_SOURCES})
+
+# The force kernel is built once per x86 instruction set and chosen at run time, so one
+# binary runs the widest set of whatever machine it lands on (simd_isa.hpp). Only these
+# files get the flags: nothing else may use instructions the CPU might lack.
+find_package(xsimd REQUIRED)  # header-only use: its xtl link dependency is not needed
+target_include_directories(orthopd_core PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  target_compile_definitions(orthopd_core PRIVATE ORTHOPD_X86_KERNELS=1)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/forces_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/forces_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-Wno-maybe-uninitialized")  # GCC 12 header: _mm512_sqrt_pd
+else()
+  target_compile_definitions(orthopd_core PRIVATE ORTHOPD_X86_KERNELS=0)
+endif()
 target_include_directories(orthopd_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_definitions(orthopd_core PRIVATE
   ORTHOPD_REVISION="${ORTHOPD_REVISION}" ORTHOPD_VERSION="${PROJECT_VERSION}")
@@ -39,6 +53,10 @@ target_link_libraries(orthopd_core PUBLIC OpenMP::OpenMP_CXX
 
 add_executable(orthopd apps/orthopd/main.cpp)
 target_link_libraries(orthopd PRIVATE orthopd_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(ORTHOPD_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
 
 if(ORTHOPD_BUILD_TESTS)
   enable_testing()

@@ -1,60 +1,99 @@
 #include "orthopd/bonds.hpp"
 
+#include <algorithm>
+#include <bit>
+
 #include "orthopd/crack_cut.hpp"
 #include "orthopd/weibull.hpp"
 
 namespace orthopd {
 
 std::size_t Bonds::bytes() const {
-  return offset.size() * sizeof(offset[0]) + neighbor.size() * sizeof(neighbor[0]) +
-         stencil.size() * sizeof(stencil[0]) + intact.size() * sizeof(intact[0]) +
-         crit_stretch.size() * sizeof(double);
+  return neighbor.size() * sizeof(neighbor[0]) + intact.size() * sizeof(intact[0]) +
+         run_start.size() * sizeof(run_start[0]) + crit_stretch.size() * sizeof(double);
+}
+
+double Bonds::run_fraction() const {
+  std::size_t runs = 0;
+  for (std::int32_t r : run_start) runs += r >= 0;
+  return run_start.empty() ? 0.0 : double(runs) / double(run_start.size());
 }
 
 Bonds build_bonds(const Scene& scene, const Lattice& lat, const Stencil& st, const BondLaw& law) {
   Bonds bonds;
   const std::size_t n = lat.size();
-  bonds.offset.resize(n + 1);
-  bonds.neighbor.reserve(n * st.size());
-  bonds.stencil.reserve(n * st.size());
+  bonds.points = n;
+  bonds.family = st.size();
+  bonds.tiles = (n + Bonds::tile - 1) / Bonds::tile;
+  const std::size_t slots = bonds.tiles * bonds.family * Bonds::tile;
+  bonds.neighbor.resize(slots);
+  bonds.intact.assign(bonds.tiles * bonds.family, 0);
+  // Lanes past the last point point at point 0: in range for gathers, never intact.
+  for (std::size_t s = 0; s < slots; ++s) bonds.neighbor[s] = 0;
+
   const double tol = 1e-9 * lat.dx;
-  std::size_t cut_directed = 0;
+  std::size_t directed = 0, cut_directed = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    bonds.offset[i] = static_cast<std::uint32_t>(bonds.neighbor.size());
     for (std::size_t k = 0; k < st.size(); ++k) {
       const std::int32_t j = lat.find(lat.ix[i] + st.a[k], lat.iy[i] + st.b[k]);
-      if (j < 0) continue;
+      if (j < 0) {
+        bonds.neighbor[bonds.slot(i, k)] = static_cast<std::int32_t>(i);
+        continue;
+      }
       const Vec2 p{lat.x[i], lat.y[i]}, q{lat.x[j], lat.y[j]};
       bool cut = false;
       for (const Crack& c : scene.cracks) cut = cut || crack_cuts(c, p, q, tol);
-      bonds.neighbor.push_back(j);
-      bonds.stencil.push_back(static_cast<std::uint16_t>(k));
-      bonds.intact.push_back(cut ? 0 : 1);
+      bonds.neighbor[bonds.slot(i, k)] = j;
+      bonds.set_intact(i, k, !cut);
+      ++directed;
       cut_directed += cut;
     }
   }
-  bonds.offset[n] = static_cast<std::uint32_t>(bonds.neighbor.size());
+  bonds.pair_count = directed / 2;
+  std::int32_t reach = 0;
+  for (std::size_t i = 0; i < n && reach >= 0; ++i) {
+    bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+      if (st.forward[k] || reach < 0) return;
+      reach = j < std::int32_t(i) ? std::max(reach, std::int32_t(i) - j) : -1;
+    });
+  }
+  bonds.backward_reach = reach;
+  bonds.run_start.assign(bonds.tiles * bonds.family, -1);
+  for (std::size_t t = 0; t < n / Bonds::tile; ++t) {  // full tiles only
+    for (std::size_t k = 0; k < st.size(); ++k) {
+      const std::int32_t* j = &bonds.neighbor[(t * st.size() + k) * Bonds::tile];
+      bool consecutive = true;
+      for (std::size_t lane = 0; lane < Bonds::tile; ++lane) {
+        // A lane without a bond points at its own point and breaks the run.
+        consecutive = consecutive && j[lane] == j[0] + std::int32_t(lane) &&
+                      j[lane] != std::int32_t(t * Bonds::tile + lane);
+      }
+      if (consecutive) bonds.run_start[t * st.size() + k] = j[0];
+    }
+  }
   bonds.cut_by_cracks = cut_directed / 2;
 
   if (scene.material.weibull) {
     const Weibull& wb = *scene.material.weibull;
     std::vector<double> factor(n);
     for (std::size_t i = 0; i < n; ++i) factor[i] = weibull_factor(wb.m, wb.seed, lat.ix[i], lat.iy[i]);
-    bonds.crit_stretch.resize(bonds.directed());
+    // Empty slots keep the offset's value, so a kernel may load them like any other.
+    bonds.crit_stretch.assign(slots, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
-      for (std::uint32_t b = bonds.offset[i]; b < bonds.offset[i + 1]; ++b) {
-        const double mean = 0.5 * (factor[i] + factor[bonds.neighbor[b]]);  // symmetric in i, j
-        bonds.crit_stretch[b] = law.crit_stretch[bonds.stencil[b]] * mean;
-      }
+      for (std::size_t k = 0; k < st.size(); ++k) bonds.crit_stretch[bonds.slot(i, k)] = law.crit_stretch[k];
+      bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+        const double mean = 0.5 * (factor[i] + factor[j]);  // symmetric in i, j
+        bonds.crit_stretch[bonds.slot(i, k)] = law.crit_stretch[k] * mean;
+      });
     }
   }
   return bonds;
 }
 
 std::size_t broken_pairs(const Bonds& bonds) {
-  std::size_t broken = 0;
-  for (std::uint8_t mu : bonds.intact) broken += (mu == 0);
-  return broken / 2;
+  std::size_t intact = 0;
+  for (std::uint8_t byte : bonds.intact) intact += static_cast<std::size_t>(std::popcount(byte));
+  return bonds.pair_count - intact / 2;
 }
 
 }  // namespace orthopd

@@ -28,18 +28,17 @@ double strain_energy(const Model& m, const Fields& f) {
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     double sum = 0;
-    for (std::uint32_t b = bonds.offset[i]; b < bonds.offset[i + 1]; ++b) {
-      const std::int32_t j = bonds.neighbor[b];
-      const std::uint16_t k = bonds.stencil[b];
+    bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
       const double L = st.length[k];
-      const auto [ex, ey, l, s] = deform(st.xi_x[k], st.xi_y[k], L, f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
+      const auto [ex, ey, l, s, inv_l] =
+          deform(st.xi_x[k], st.xi_y[k], L, st.inv_length[k], f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
       // Each pair is visited from both ends: a quarter of c w V L s^2 V_i from each.
-      if (bonds.intact[b]) sum += 0.25 * law.force_coef[k] * L * s * s;
+      if (bonds.is_intact(i, k)) sum += 0.25 * law.force_coef[k] * L * s * s;
       if (contact && l < law.contact_dist[k]) {
         const double gap = law.contact_dist[k] - l;
         sum += 0.25 * law.contact_coef[k] * gap * gap;
       }
-    }
+    });
     e[i] = sum * law.volume;
   }
   return canonical_sum(m.lattice, e);

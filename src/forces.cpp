@@ -2,68 +2,143 @@
 
 #include <cmath>
 
+#include "force_kernels.hpp"
+
 namespace orthopd {
 
-KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled) {
-  return KernelOptions{contact_enabled, !bonds.crit_stretch.empty()};
+KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa) {
+  return KernelOptions{contact_enabled, !bonds.crit_stretch.empty(), isa, bonds.backward_reach >= 0};
 }
+
+namespace kernels {
 
 namespace {
 
-// One kernel; the options are template parameters, so a scene that does not need a
-// feature runs no branch and reads no array for it.
-template <bool kContact, bool kPerBondStretch>
-std::int64_t force_loop(const Stencil& st, const BondLaw& law, Bonds& bonds, Fields& fld) {
-  const std::int64_t n = static_cast<std::int64_t>(bonds.points());
-  const std::uint32_t* offset = bonds.offset.data();
-  const std::int32_t* neighbor = bonds.neighbor.data();
-  const std::uint16_t* stencil = bonds.stencil.data();
-  std::uint8_t* intact = bonds.intact.data();
-  const double* bond_s0 = bonds.crit_stretch.data();
-  const double* ux = fld.ux.data();
-  const double* uy = fld.uy.data();
-  double* fx = fld.fx.data();
-  double* fy = fld.fy.data();
+// The reference: one point at a time, its bonds in stencil order. The options are
+// template parameters, so a scene that does not need a feature pays nothing for it.
+template <bool kContact, bool kPerBondStretch, bool kEnergy>
+std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) {
+  const Stencil& st = a.stencil;
+  const BondLaw& law = a.law;
+  Bonds& bonds = a.bonds;
+  const double* ux = a.fields.ux.data();
+  const double* uy = a.fields.uy.data();
+  double* fx = a.fields.fx.data();
+  double* fy = a.fields.fy.data();
   std::int64_t broke = 0;
 
-#pragma omp parallel for schedule(static) reduction(+ : broke)
-  for (std::int64_t i = 0; i < n; ++i) {
+  // A vector kernel's last partial tile (under 8 points) runs here without threads.
+#pragma omp parallel for schedule(static) reduction(+ : broke) if (end - begin > Bonds::tile)
+  for (std::int64_t ii = std::int64_t(begin); ii < std::int64_t(end); ++ii) {
+    const std::size_t i = std::size_t(ii);
     const double uxi = ux[i], uyi = uy[i];
-    double sum_x = 0.0, sum_y = 0.0;
-    for (std::uint32_t b = offset[i]; b < offset[i + 1]; ++b) {
-      const std::int32_t j = neighbor[b];
-      const std::uint16_t k = stencil[b];
-      const auto [ex, ey, l, s] = deform(st.xi_x[k], st.xi_y[k], st.length[k], ux[j] - uxi, uy[j] - uyi);
-      const double s0 = kPerBondStretch ? bond_s0[b] : law.crit_stretch[k];
-      if (intact[b] && s > s0) {
-        intact[b] = 0;
-        ++broke;
+    double sum_x = 0.0, sum_y = 0.0, energy = 0.0;
+    for (std::size_t k = 0; k < bonds.family; ++k) {
+      const std::size_t b = bonds.slot(i, k);
+      const std::int32_t j = bonds.neighbor[b];
+      if (j == std::int32_t(i)) continue;  // no bond at this offset
+      const auto [ex, ey, l, s, inv_l] =
+          deform(st.xi_x[k], st.xi_y[k], st.length[k], st.inv_length[k], ux[j] - uxi, uy[j] - uyi);
+      const double s0 = kPerBondStretch ? bonds.crit_stretch[b] : law.crit_stretch[k];
+      bool intact = bonds.is_intact(i, k);
+      if (intact && s > s0) {
+        bonds.set_intact(i, k, false);  // each end breaks its own half, from the same stretch
+        intact = false;
+        broke += st.forward[k];
       }
-      double magnitude = intact[b] ? law.force_coef[k] * s : 0.0;
+      double magnitude = intact ? law.force_coef[k] * s : 0.0;
+      if constexpr (kEnergy) {
+        if (intact) energy += 0.25 * law.force_coef[k] * st.length[k] * s * s;
+      }
       if constexpr (kContact) {
         const double d = law.contact_dist[k];
-        if (l < d) magnitude -= law.contact_coef[k] * (d - l);
+        if (l < d) {
+          magnitude -= law.contact_coef[k] * (d - l);
+          if constexpr (kEnergy) energy += 0.25 * law.contact_coef[k] * (d - l) * (d - l);
+        }
       }
-      const double per_length = magnitude / l;
+      const double per_length = magnitude * inv_l;
       sum_x += per_length * ex;
       sum_y += per_length * ey;
     }
     fx[i] = sum_x;
     fy[i] = sum_y;
+    if constexpr (kEnergy) a.point_energy[i] = energy * law.volume;
   }
   return broke;
 }
 
 }  // namespace
 
-std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const BondLaw& law,
-                            Bonds& bonds, Fields& fld) {
-  if (opt.contact) {
-    return opt.per_bond_stretch ? force_loop<true, true>(st, law, bonds, fld)
-                                : force_loop<true, false>(st, law, bonds, fld);
+std::int64_t forces_scalar(const ForceArgs& a, std::size_t begin, std::size_t end) {
+  if (begin >= end) return 0;
+  const int variant = (a.contact ? 4 : 0) + (a.per_bond_stretch ? 2 : 0) + (a.point_energy ? 1 : 0);
+  switch (variant) {
+    case 0: return force_loop<false, false, false>(a, begin, end);
+    case 1: return force_loop<false, false, true>(a, begin, end);
+    case 2: return force_loop<false, true, false>(a, begin, end);
+    case 3: return force_loop<false, true, true>(a, begin, end);
+    case 4: return force_loop<true, false, false>(a, begin, end);
+    case 5: return force_loop<true, false, true>(a, begin, end);
+    case 6: return force_loop<true, true, false>(a, begin, end);
+    default: return force_loop<true, true, true>(a, begin, end);
   }
-  return opt.per_bond_stretch ? force_loop<false, true>(st, law, bonds, fld)
-                              : force_loop<false, false>(st, law, bonds, fld);
+}
+
+void damage_scalar(const DamageArgs& a, std::size_t begin, std::size_t end) {
+#pragma omp parallel for schedule(static) if (end - begin > Bonds::tile)
+  for (std::int64_t ii = std::int64_t(begin); ii < std::int64_t(end); ++ii) {
+    const std::size_t i = std::size_t(ii);
+    double intact = 0;
+    for (std::size_t k = 0; k < a.bonds.family; ++k) {
+      if (a.bonds.is_intact(i, k)) intact += a.law.damage_weight[k];
+    }
+    a.phi[i] = a.damage_norm[i] > 0 ? 1.0 - intact / a.damage_norm[i] : 1.0;
+  }
+}
+
+#if !ORTHOPD_X86_KERNELS
+// Builds without the x86 variants never select them (available_isas()).
+std::int64_t forces_sse2(const ForceArgs& a) { return forces_scalar(a, 0, a.bonds.points); }
+std::int64_t forces_avx2(const ForceArgs& a) { return forces_scalar(a, 0, a.bonds.points); }
+std::int64_t forces_avx512(const ForceArgs& a) { return forces_scalar(a, 0, a.bonds.points); }
+void damage_sse2(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
+void damage_avx2(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
+void damage_avx512(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
+#endif
+
+}  // namespace kernels
+
+std::size_t kernel_scratch_bytes(const KernelOptions& opt, const Bonds& bonds, bool energy) {
+  if (opt.isa == Isa::scalar || !opt.pairs || bonds.backward_reach < 0) return 0;
+  const std::size_t w = kernels::pair_ring_width(bonds.backward_reach), planes = bonds.family / 2;
+  return planes * ((w + Bonds::tile) * sizeof(double) * (energy ? 4 : 2) + w / 8 + 2);
+}
+
+std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const BondLaw& law,
+                            Bonds& bonds, Fields& fld, double* point_energy) {
+  const kernels::ForceArgs a{st, law, bonds, fld, point_energy, opt.contact, opt.per_bond_stretch,
+                             opt.pairs && bonds.backward_reach >= 0};
+  switch (opt.isa) {
+    case Isa::sse2: return kernels::forces_sse2(a);
+    case Isa::avx2: return kernels::forces_avx2(a);
+    case Isa::avx512: return kernels::forces_avx512(a);
+    case Isa::scalar: break;
+  }
+  return kernels::forces_scalar(a, 0, bonds.points);
+}
+
+void compute_damage(Isa isa, const Bonds& bonds, const BondLaw& law, const std::vector<double>& damage_norm,
+                    std::vector<double>& phi) {
+  phi.resize(bonds.points);
+  const kernels::DamageArgs a{bonds, law, damage_norm, phi};
+  switch (isa) {
+    case Isa::sse2: return kernels::damage_sse2(a);
+    case Isa::avx2: return kernels::damage_avx2(a);
+    case Isa::avx512: return kernels::damage_avx512(a);
+    case Isa::scalar: break;
+  }
+  kernels::damage_scalar(a, 0, bonds.points);
 }
 
 }  // namespace orthopd

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "orthopd/denormals.hpp"
+#include "orthopd/energy.hpp"
 #include "orthopd/forces.hpp"
 
 namespace orthopd {
@@ -16,13 +17,16 @@ double seconds_since(Clock::time_point t0) {
 
 // Returns false when a velocity became NaN or Inf: checked here, where the values are in
 // registers anyway, so a failing run stops at the step it fails.
+// The kick is v += (dt / 2 rho) f: one multiplication, since a division costs as much as
+// the rest of the loop.
 bool half_kick(Fields& f, double dt, double rho) {
   const std::int64_t n = static_cast<std::int64_t>(f.size());
+  const double kick = 0.5 * dt / rho;
   bool finite = true;
 #pragma omp parallel for schedule(static) reduction(&& : finite)
   for (std::int64_t i = 0; i < n; ++i) {
-    f.vx[i] += 0.5 * dt * f.fx[i] / rho;
-    f.vy[i] += 0.5 * dt * f.fy[i] / rho;
+    f.vx[i] += kick * f.fx[i];
+    f.vy[i] += kick * f.fy[i];
     finite = finite && std::isfinite(f.vx[i] + f.vy[i]);
   }
   return finite;
@@ -30,24 +34,33 @@ bool half_kick(Fields& f, double dt, double rho) {
 
 void half_kick_and_drift(Fields& f, double dt, double rho) {
   const std::int64_t n = static_cast<std::int64_t>(f.size());
+  const double kick = 0.5 * dt / rho;
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
-    f.vx[i] += 0.5 * dt * f.fx[i] / rho;
-    f.vy[i] += 0.5 * dt * f.fy[i] / rho;
+    f.vx[i] += kick * f.fx[i];
+    f.vy[i] += kick * f.fy[i];
     f.ux[i] += dt * f.vx[i];
     f.uy[i] += dt * f.vy[i];
   }
 }
 }  // namespace
 
-VelocityVerlet::VelocityVerlet(Model& model, Fields& fields) : model_(model), f_(fields) {
+VelocityVerlet::VelocityVerlet(Model& model, Fields& fields, bool track_energy) : model_(model), f_(fields) {
   flush_subnormals_to_zero();
+  if (track_energy) point_energy_.resize(f_.size());
   model_.grips.apply(0.0, f_);
-  compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_);
+  forces(track_energy);
   update_grip_power();
 }
 
-std::int64_t VelocityVerlet::step() {
+std::int64_t VelocityVerlet::forces(bool with_energy) {
+  double* energy = with_energy && !point_energy_.empty() ? point_energy_.data() : nullptr;
+  const std::int64_t broke = compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy);
+  if (energy) strain_energy_ = canonical_sum(model_.lattice, point_energy_);
+  return broke;
+}
+
+std::int64_t VelocityVerlet::step(bool with_energy) {
   const double dt = model_.dt, rho = model_.scene.material.rho;
   ++step_;
   const double t = time();
@@ -57,7 +70,7 @@ std::int64_t VelocityVerlet::step() {
   integration_seconds += seconds_since(t0);
 
   t0 = Clock::now();
-  const std::int64_t broke = compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_);
+  const std::int64_t broke = forces(with_energy);
   force_seconds += seconds_since(t0);
 
   t0 = Clock::now();

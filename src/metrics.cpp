@@ -14,6 +14,11 @@ constexpr double cluster_threshold = 0.2;
 
 CrackObserver::CrackObserver(const Model& model) : model_(model), initially_intact_(model.bonds.intact) {}
 
+bool CrackObserver::broke_since_start(const Bonds& bonds, std::size_t i, std::size_t k) const {
+  const std::size_t byte = bonds.flag_byte(i, k);
+  return (initially_intact_[byte] & ~bonds.intact[byte] & bonds.flag_bit(i)) != 0;
+}
+
 std::int64_t CrackObserver::damage_points(const std::vector<double>& phi) const {
   std::int64_t count = 0;
   for (double p : phi) count += p > damage_point_threshold;
@@ -26,9 +31,9 @@ void CrackObserver::bonds_broke(double t, const Bonds& bonds) {
   // Where: the first newly broken bond in canonical order of its first point.
   const Lattice& lat = model_.lattice;
   for (std::int32_t i : lat.canonical) {
-    for (std::uint32_t b = bonds.offset[i]; b < bonds.offset[i + 1]; ++b) {
-      if (initially_intact_[b] && !bonds.intact[b]) {
-        const std::int32_t j = bonds.neighbor[b];
+    for (std::size_t k = 0; k < bonds.family; ++k) {
+      if (broke_since_start(bonds, i, k)) {
+        const std::int32_t j = bonds.neighbor[bonds.slot(i, k)];
         times_.break_where = {0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j])};
         return;
       }
@@ -79,13 +84,12 @@ bool CrackObserver::cluster_reaches_edge(const std::vector<double>& phi) const {
     const std::int32_t i = stack.back();
     stack.pop_back();
     if (model_.near_edge[i]) return true;
-    for (std::uint32_t b = bonds.offset[i]; b < bonds.offset[i + 1]; ++b) {
-      const std::int32_t j = bonds.neighbor[b];
+    bonds.for_each_bond(i, [&](std::size_t, std::int32_t j) {
       if (!seen[j] && phi[j] > cluster_threshold) {
         seen[j] = 1;
         stack.push_back(j);
       }
-    }
+    });
   }
   return false;
 }
@@ -107,13 +111,12 @@ bool CrackObserver::grips_disconnected(const std::vector<double>& phi) const {
     const std::int32_t i = stack.back();
     stack.pop_back();
     if (target[i]) return false;
-    for (std::uint32_t b = bonds.offset[i]; b < bonds.offset[i + 1]; ++b) {
-      const std::int32_t j = bonds.neighbor[b];
-      if (bonds.intact[b] && !seen[j] && phi[j] <= damage_point_threshold) {
+    bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+      if (bonds.is_intact(i, k) && !seen[j] && phi[j] <= damage_point_threshold) {
         seen[j] = 1;
         stack.push_back(j);
       }
-    }
+    });
   }
   return true;
 }
@@ -129,10 +132,9 @@ CrackPath CrackObserver::path(const std::vector<double>& phi) const {
   // Orientation tensor of the broken bond directions (each pair seen from both ends).
   double txx = 0, tyy = 0, txy = 0;
   std::size_t directed = 0;
-  for (std::size_t i = 0; i < bonds.points(); ++i) {
-    for (std::uint32_t b = bonds.offset[i]; b < bonds.offset[i + 1]; ++b) {
-      if (!initially_intact_[b] || bonds.intact[b]) continue;
-      const std::uint16_t k = bonds.stencil[b];
+  for (std::size_t i = 0; i < bonds.points; ++i) {
+    for (std::size_t k = 0; k < bonds.family; ++k) {
+      if (!broke_since_start(bonds, i, k)) continue;
       const double nx = st.xi_x[k] / st.length[k], ny = st.xi_y[k] / st.length[k];
       txx += nx * nx;
       tyy += ny * ny;

@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 
+#include <omp.h>
+
 #include "orthopd/crack_cut.hpp"
 #include "orthopd/errors.hpp"
 
@@ -13,20 +15,20 @@ namespace orthopd {
 std::size_t Model::bytes() const {
   const std::size_t n = lattice.size();
   const std::size_t point_arrays = 6 /*Fields*/ + 2 /*x, y*/ + 1 /*damage_norm*/;
-  return bonds.bytes() + n * (point_arrays * sizeof(double) + 2 * sizeof(std::int32_t) + 2) +
-         lattice.index_of_site.size() * sizeof(std::int32_t);
+  // Points: fields, positions, damage norm, lattice coordinates (2 x int32), canonical
+  // order (int32), near_flaw and near_edge flags; the kernel's scratch on every thread.
+  return bonds.bytes() + n * (point_arrays * sizeof(double) + 3 * sizeof(std::int32_t) + 2) +
+         lattice.index_of_site.size() * sizeof(std::int32_t) +
+         std::size_t(omp_get_max_threads()) * kernel_scratch_bytes(kernel, bonds, /*energy=*/true);
 }
 
 namespace {
 
 double min_dt_crit(const Model& m) {
   double worst = 0;  // largest sum_j w V c / |xi| over the points
-  for (std::size_t i = 0; i < m.bonds.points(); ++i) {
+  for (std::size_t i = 0; i < m.bonds.points; ++i) {
     double sum = 0;
-    for (std::uint32_t b = m.bonds.offset[i]; b < m.bonds.offset[i + 1]; ++b) {
-      const std::uint16_t k = m.bonds.stencil[b];
-      sum += m.law.force_coef[k] / m.stencil.length[k];
-    }
+    m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) { sum += m.law.force_coef[k] / m.stencil.length[k]; });
     worst = std::max(worst, sum);
   }
   return std::sqrt(2.0 * m.scene.material.rho / worst);
@@ -41,7 +43,7 @@ std::string seconds(double t) {
 
 }  // namespace
 
-Model build_model(const Scene& scene, PointOrder order) {
+Model build_model(const Scene& scene, PointOrder order, Isa isa) {
   Model m;
   m.scene = scene;
   m.lattice = build_lattice(scene, order);
@@ -56,7 +58,7 @@ Model build_model(const Scene& scene, PointOrder order) {
                        "small along the load axis for loading.grips = '" + to_string(scene.loading.grips) + "'");
     }
   }
-  m.kernel = kernel_options_for(m.bonds, scene.contact.enabled);
+  m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);
   m.dt_crit = min_dt_crit(m);
   const std::string& file = scene.source_path;
 
@@ -99,9 +101,7 @@ Model build_model(const Scene& scene, PointOrder order) {
   m.damage_norm.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     double sum = 0;
-    for (std::uint32_t b = m.bonds.offset[i]; b < m.bonds.offset[i + 1]; ++b) {
-      sum += m.law.damage_weight[m.bonds.stencil[b]];
-    }
+    m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) { sum += m.law.damage_weight[k]; });
     m.damage_norm[i] = sum;
   }
   return m;

@@ -110,10 +110,14 @@ std::string derived_json(const Model& m) {
   d["fiber_offsets"] = m.law.fiber_offsets;
   d["fiber_sum_S"] = m.law.fiber_sum;
   d["grip_points"] = {m.grips.negative.size(), m.grips.positive.size()};
-  d["kernel"] = {{"contact", m.kernel.contact}, {"per_bond_critical_stretch", m.kernel.per_bond_stretch}};
+  d["kernel"] = {{"isa", to_string(m.kernel.isa)},
+                 {"bond_layout", m.kernel.isa == Isa::scalar ? "reference" : (m.kernel.pairs ? "pairs" : "per-point")},
+                 {"contact", m.kernel.contact},
+                 {"per_bond_critical_stretch", m.kernel.per_bond_stretch}};
   d["memory_bytes"] = m.bytes();
   d["bond_bytes"] = m.bonds.bytes();
   d["bytes_per_bond"] = m.bonds.pairs() ? double(m.bytes()) / double(m.bonds.pairs()) : 0.0;
+  d["neighbour_runs"] = m.bonds.run_fraction();  // share of vector loads that need no gather
   d["threads"] = omp_get_max_threads();
   return d.dump(2);
 }
@@ -154,6 +158,7 @@ std::string metrics_json(const Model& m, const RunResult& r, bool complete, cons
   j["steps"] = r.steps;
   j["t_end"] = r.t_end;
   j["threads"] = omp_get_max_threads();
+  j["kernel"] = to_string(m.kernel.isa);
   j["wall_s"] = r.wall_s;
   j["loop_s"] = r.loop_s;
   j["bond_updates_per_s"] = r.bond_updates_per_s;
@@ -193,7 +198,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   std::size_t next_damage_time = 0;
   std::sort(damage_times.begin(), damage_times.end());
 
-  VelocityVerlet verlet(m, f);
+  VelocityVerlet verlet(m, f, /*track_energy=*/writes);
   std::size_t broken_now = broken_pairs(m.bonds);
   std::string error;
 
@@ -229,7 +234,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
       std::ostringstream row;
       row.precision(10);
       row << t << ',' << broken_now << ',' << count << ',' << verlet.grip_force() << ','
-          << kinetic_energy(m, f) << ',' << strain_energy(m, f) << ',' << verlet.grip_work() << '\n';
+          << kinetic_energy(m, f) << ',' << verlet.strain_energy() << ',' << verlet.grip_work() << '\n';
       series->write(row.str());
       r.phases.output += seconds_since(t1);
     }
@@ -243,14 +248,14 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     record(0.0, true);
     r.damage_points_initial = observer.initial_damage_points();
     for (step = 1; step <= m.steps; ++step) {
-      const std::int64_t broke = verlet.step();
+      const bool sampling = step % m.sample_every == 0 || step == m.steps;
+      const std::int64_t broke = verlet.step(/*with_energy=*/sampling && writes);
       const double t = verlet.time();
       if (!verlet.finite()) stop_non_finite(step, t);
       if (broke > 0) {
-        broken_now += static_cast<std::size_t>(broke / 2);
+        broken_now += static_cast<std::size_t>(broke);
         observer.bonds_broke(t, m.bonds);
       }
-      const bool sampling = step % m.sample_every == 0 || step == m.steps;
       const bool damage_time = next_damage_time < damage_times.size() &&
                                damage_times[next_damage_time] <= t + 0.5 * dt;
       if (sampling || damage_time) record(t, sampling);
@@ -283,8 +288,9 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   }
   if (opt.log) {
     const double total = r.phases.forces + r.phases.integration + r.phases.damage + r.phases.output;
-    std::printf("%s: %lld steps, %zu points, %zu bonds, %d threads\n", m.scene.name.c_str(),
-                static_cast<long long>(r.steps), n, m.bonds.pairs(), omp_get_max_threads());
+    std::printf("%s: %lld steps, %zu points, %zu bonds, %d threads, %s kernel\n", m.scene.name.c_str(),
+                static_cast<long long>(r.steps), n, m.bonds.pairs(), omp_get_max_threads(),
+                to_string(m.kernel.isa));
     std::printf("  phase        time [s]   share\n");
     auto line = [&](const char* name, double s) {
       std::printf("  %-11s %9.3f  %5.1f %%\n", name, s, total > 0 ? 100.0 * s / total : 0.0);
@@ -293,6 +299,9 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     line("integration", r.phases.integration);
     line("damage", r.phases.damage);
     line("output", r.phases.output);
+    std::printf("  memory %.1f MB (%.1f B per bond), %s bond layout\n", double(m.bytes()) / 1e6,
+                double(m.bytes()) / double(std::max<std::size_t>(m.bonds.pairs(), 1)),
+                m.kernel.isa == Isa::scalar ? "reference" : (m.kernel.pairs ? "pair" : "per-point"));
     std::printf("  time loop %.3f s, %.3f ms/step, %.3e bond updates/s\n", r.loop_s,
                 1e3 * r.loop_s / std::max<std::int64_t>(r.steps, 1), r.bond_updates_per_s);
     std::fflush(stdout);

@@ -1,5 +1,7 @@
 #include "orthopd/stencil.hpp"
 
+#include "orthopd/law.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -29,12 +31,16 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       if ((a == 0 && b == 0) || double(a * a + b * b) > limit) continue;
       st.a.push_back(a);
       st.b.push_back(b);
+      st.forward.push_back(b > 0 || (b == 0 && a > 0));
       st.xi_x.push_back(a * dx);
       st.xi_y.push_back(b * dx);
-      // Exact lattice distance; a horizon ending exactly on an offset keeps weight 1/2.
-      // Computed as the kernel computes a deformed length, so the reference state has s = 0 exactly.
-      const double L = std::sqrt(st.xi_x.back() * st.xi_x.back() + st.xi_y.back() * st.xi_y.back());
-      st.length.push_back(L);
+      // The length as the kernel computes a deformed length (law.hpp: deform), so the
+      // reference state has s = 0 exactly; the weight takes the correctly rounded
+      // distance, so a horizon ending exactly on an offset keeps weight 1/2.
+      const double l2 = st.xi_x.back() * st.xi_x.back() + st.xi_y.back() * st.xi_y.back();
+      st.length.push_back(l2 * inverse_sqrt(l2));
+      st.inv_length.push_back(1.0 / st.length.back());
+      const double L = std::sqrt(l2);
       st.weight.push_back(partial_volume_weight(std::min(L, st.delta), st.delta, dx));
     }
   }

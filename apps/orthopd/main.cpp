@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   CLI::App app{"OrthoPD: orthotropic bond-based peridynamic fracture solver"};
   app.require_subcommand(1);
 
-  std::string scene_path, out_dir, order = "morton";
+  std::string scene_path, out_dir, order = "row-major", kernel = "auto";
   std::vector<std::string> sets;
   int threads = 0;
 
@@ -39,7 +39,10 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "output folder (default: runs/<scene name>)");
   run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
   run->add_option("--set", sets, "override a scene key: --set time.dt=5e-9 (repeatable)");
-  run->add_option("--point-order", order, "storage order of the points (results do not depend on it)")
+  run->add_option("--kernel", kernel, "force kernel build: auto (widest this CPU runs), scalar, sse2, avx2, avx512")
+      ->default_str("auto");
+  run->add_option("--point-order", order, "storage order of the points: row-major (fastest) or morton; results do not depend on it")
+      ->default_str("row-major")
       ->check(CLI::IsMember({"morton", "row-major"}));
 
   CLI::App* info = app.add_subcommand("info", "print the derived values of a scene without running it");
@@ -57,7 +60,7 @@ int main(int argc, char** argv) {
     if (threads > 0) omp_set_num_threads(threads);
     const orthopd::Scene scene = orthopd::load_scene(scene_path, parse_overrides(sets));
     const auto point_order = order == "row-major" ? orthopd::PointOrder::row_major : orthopd::PointOrder::morton;
-    orthopd::Model model = orthopd::build_model(scene, point_order);
+    orthopd::Model model = orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel));
     if (info->parsed()) {
       std::cout << orthopd::derived_json(model) << "\n";
       return orthopd::exit_ok;

@@ -1,13 +1,25 @@
 #pragma once
-// The bonds of a scene as flat structure-of-arrays, rows in the lattice's (Morton) point
-// order with per-point offsets: the bonds of point i are offset[i] .. offset[i+1]-1, each
-// pair stored once from each end, so a point's force is a sum over its own row and no two
-// threads ever write the same value. Within a row bonds follow the stencil order, so a
-// point sums its forces in the same order whatever the storage order of the points.
+// The bonds of a scene as flat structure-of-arrays in tiles of 8 points.
 //
-// A bond holds only its topology (neighbour, stencil offset, intact flag); the constants
-// of its offset are in BondLaw. A per-bond critical stretch exists only in scenes with
-// Weibull heterogeneity.
+// Points are stored in the lattice's (Morton) order and grouped in tiles of
+// `Bonds::tile` consecutive points. Every point has one slot per stencil offset; a tile
+// stores its slots offset-major, so the k-th bonds of the 8 points of a tile are
+// contiguous:
+//
+//   slot(i, k) = (tile(i) * family + k) * 8 + lane(i)
+//
+// A vector kernel loads the k-th bond of 8 points at once and multiplies them by the
+// k-th offset's constants (one broadcast each: the bond law is per offset, law.hpp),
+// and each point still sums its bonds in stencil order, whatever the storage order of
+// the points, the instruction set or the thread count. Each pair is stored from both
+// ends, so a point's force is a sum over its own slots and no two threads write the
+// same value.
+//
+// A slot holds its neighbour's stored index (4 B); an offset that leads out of the
+// plate or into a hole holds the point itself, which is never a bond (a kernel can
+// gather through it and gets zero stretch). The intact flags are bits: one byte per
+// (tile, offset), bit = lane. Bonds cut by a pre-existing crack exist and are broken.
+// A per-bond critical stretch exists only in scenes with Weibull heterogeneity.
 
 #include <cstdint>
 #include <vector>
@@ -20,25 +32,64 @@
 namespace orthopd {
 
 struct Bonds {
-  std::vector<std::uint32_t> offset;    // size points + 1
-  std::vector<std::int32_t> neighbor;   // j, stored index
-  std::vector<std::uint16_t> stencil;   // offset index into Stencil / BondLaw
-  std::vector<std::uint8_t> intact;     // mu: 1 intact, 0 broken (forever)
-  std::vector<double> crit_stretch;     // per bond; empty unless the scene is heterogeneous
-  std::size_t cut_by_cracks = 0;        // bonds (pairs) broken at t = 0 by pre-existing cracks
+  static constexpr std::size_t tile = 8;  // points per tile: 8 doubles, one AVX-512 vector
 
-  std::size_t points() const { return offset.empty() ? 0 : offset.size() - 1; }
-  std::size_t directed() const { return neighbor.size(); }
-  std::size_t pairs() const { return neighbor.size() / 2; }
+  std::size_t points = 0;   // stored points
+  std::size_t family = 0;   // slots per point (stencil offsets)
+  std::size_t tiles = 0;    // ceil(points / tile); lanes past the last point are empty slots
+  std::size_t pair_count = 0;            // bonds, each pair once
+  std::size_t cut_by_cracks = 0;         // pairs broken at t = 0 by pre-existing cracks
+  std::vector<std::int32_t> neighbor;    // per slot: j, or the point itself (no bond)
+  std::vector<std::uint8_t> intact;      // per (tile, offset): bit lane set while intact
+  // Per (tile, offset): j when the 8 neighbours are consecutive stored points (j, j+1, ...,
+  // j+7), so a kernel loads them as one vector and never reads their slots; else -1 (the
+  // kernel gathers them one by one). Row-major storage makes most of them runs, Morton
+  // order few.
+  std::vector<std::int32_t> run_start;
+  // Largest i - j over the backward bonds (stencil.hpp: forward) when every backward
+  // neighbour j is stored before its point i, as in row-major order; else -1.
+  std::int32_t backward_reach = -1;
+  std::vector<double> crit_stretch;      // per slot; empty unless the scene is heterogeneous
+
+  std::size_t slot(std::size_t i, std::size_t k) const {
+    return ((i / tile) * family + k) * tile + i % tile;
+  }
+  std::size_t flag_byte(std::size_t i, std::size_t k) const { return (i / tile) * family + k; }
+  std::uint8_t flag_bit(std::size_t i) const { return std::uint8_t(1u << (i % tile)); }
+
+  bool exists(std::size_t i, std::size_t k) const {
+    return neighbor[slot(i, k)] != static_cast<std::int32_t>(i);
+  }
+  bool is_intact(std::size_t i, std::size_t k) const {
+    return (intact[flag_byte(i, k)] & flag_bit(i)) != 0;
+  }
+  void set_intact(std::size_t i, std::size_t k, bool value) {
+    std::uint8_t& byte = intact[flag_byte(i, k)];
+    byte = value ? std::uint8_t(byte | flag_bit(i)) : std::uint8_t(byte & ~flag_bit(i));
+  }
+
+  // Calls f(k, j) for every bond of point i, in stencil order.
+  template <class F>
+  void for_each_bond(std::size_t i, F&& f) const {
+    const std::size_t base = (i / tile) * family * tile + i % tile;
+    for (std::size_t k = 0; k < family; ++k) {
+      const std::int32_t j = neighbor[base + k * tile];
+      if (j != static_cast<std::int32_t>(i)) f(k, j);
+    }
+  }
+
+  std::size_t pairs() const { return pair_count; }
+  std::size_t directed() const { return 2 * pair_count; }
   std::size_t bytes() const;
+  double run_fraction() const;  // share of (tile, offset) neighbour sets that are runs
 };
 
-// Builds the rows, cuts the bonds that cross a pre-existing crack, and draws the
+// Builds the slots, cuts the bonds that cross a pre-existing crack, and draws the
 // per-bond critical stretch when the scene has Weibull heterogeneity.
 Bonds build_bonds(const Scene& scene, const Lattice& lattice, const Stencil& stencil,
                   const BondLaw& law);
 
-// Number of broken pairs.
+// Number of broken pairs (cut by cracks included).
 std::size_t broken_pairs(const Bonds& bonds);
 
 }  // namespace orthopd

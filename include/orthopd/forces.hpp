@@ -1,27 +1,49 @@
 #pragma once
 // The force kernel: for every point, the sum over its bonds of the bond law (law.hpp),
 // breaking every intact bond whose stretch exceeds its critical stretch on the way.
-// This scalar loop is the reference every faster kernel is tested against.
+//
+// One definition of the arithmetic, several builds of it: the scalar reference loop
+// (src/forces.cpp) and vector variants for SSE2, AVX2 and AVX-512 (src/simd_forces.hpp)
+// that take the k-th bonds of 8 points at once. All of them give the same bits.
 
 #include <cstdint>
 
 #include "orthopd/bonds.hpp"
 #include "orthopd/fields.hpp"
 #include "orthopd/law.hpp"
+#include "orthopd/simd_isa.hpp"
 #include "orthopd/stencil.hpp"
 
 namespace orthopd {
 
-// What a scene needs from the kernel, chosen once per run.
+// What a scene needs from the kernel, chosen once per run: a scene that does not need a
+// feature runs no branch and reads no array for it. Fibers need no option: they are
+// constants of their stencil offsets.
 struct KernelOptions {
-  bool contact = false;         // short-range repulsive force
+  bool contact = false;           // short-range repulsive force
   bool per_bond_stretch = false;  // Weibull critical stretch per bond
+  Isa isa = Isa::scalar;          // which build of the kernel runs
+  // Vector builds: compute each pair once (needs every backward neighbour stored before
+  // its point, as row-major order does), else each bond from both ends. Same bits.
+  bool pairs = false;
 };
 
-KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled);
+// The pair layout whenever the storage order allows it.
+KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa);
 
-// Writes f from u; returns the number of bonds (directed) that broke in this call.
+// Writes f from u; returns the number of bonds (pairs) that broke in this call.
+// With point_energy (one value per point), also writes each point's share of the strain
+// energy, J (a quarter of c w V L s^2 V per intact bond from each end, and the contact
+// potential), computed from the same stretches the forces use.
 std::int64_t compute_forces(const KernelOptions& options, const Stencil& stencil,
-                            const BondLaw& law, Bonds& bonds, Fields& fields);
+                            const BondLaw& law, Bonds& bonds, Fields& fields,
+                            double* point_energy = nullptr);
+
+// Scratch memory the kernel holds per thread (the pair layout's ring of pair terms).
+std::size_t kernel_scratch_bytes(const KernelOptions& options, const Bonds& bonds, bool energy);
+
+// Local damage (damage.hpp) with the given kernel build.
+void compute_damage(Isa isa, const Bonds& bonds, const BondLaw& law,
+                    const std::vector<double>& damage_norm, std::vector<double>& phi);
 
 }  // namespace orthopd

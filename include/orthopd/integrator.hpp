@@ -4,6 +4,7 @@
 // so that kinetic + strain - grip work can be checked for conservation.
 
 #include <cstdint>
+#include <vector>
 
 #include "orthopd/fields.hpp"
 #include "orthopd/model.hpp"
@@ -13,11 +14,16 @@ namespace orthopd {
 class VelocityVerlet {
  public:
   // Takes the fields as they are (initial velocities included), applies the grips at
-  // t = 0 and computes the first forces.
-  VelocityVerlet(Model& model, Fields& fields);
+  // t = 0 and computes the first forces (and the strain energy, with track_energy).
+  VelocityVerlet(Model& model, Fields& fields, bool track_energy = false);
 
-  // Advances one step; returns the number of directed bonds that broke in it.
-  std::int64_t step();
+  // Advances one step; returns the number of bonds (pairs) that broke in it. With
+  // with_energy (only in a run that tracks energy) the force kernel also sums the strain
+  // energy: runs pay for it on their sampling steps only.
+  std::int64_t step(bool with_energy = false);
+
+  // Strain energy (J) at the last step computed with energy, or at t = 0.
+  double strain_energy() const { return strain_energy_; }
 
   double time() const { return double(step_) * model_.dt; }
   std::int64_t steps_done() const { return step_; }
@@ -30,8 +36,12 @@ class VelocityVerlet {
  private:
   void update_grip_power();
 
+  std::int64_t forces(bool with_energy);
+
   Model& model_;
   Fields& f_;
+  std::vector<double> point_energy_;  // allocated only when the run tracks energy
+  double strain_energy_ = 0;
   std::int64_t step_ = 0;
   bool finite_ = true;
   double grip_force_ = 0, grip_power_ = 0, grip_work_ = 0;

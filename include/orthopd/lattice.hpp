@@ -1,6 +1,6 @@
 #pragma once
 // The material points of a scene: cell centres of the square lattice, holes removed,
-// stored in Morton order (or row-major order, to test that results do not depend on it).
+// stored in row-major or Morton order (results do not depend on it).
 
 #include <cstdint>
 #include <vector>
@@ -34,6 +34,12 @@ struct Lattice {
 // True when the point p lies inside the hole (strictly: |p - c|^2 < r^2).
 bool inside(const Hole& hole, const Vec2& p);
 
-Lattice build_lattice(const Scene& scene, PointOrder order = PointOrder::morton);
+// Row-major by default: it puts the 8 neighbours of a tile along most offsets at
+// consecutive indices (one vector load instead of a gather) and every backward neighbour
+// before its point, which the pair kernel needs. Morton order is kept for comparison: the
+// benchmarks (bench/, README "Speed") measure both, and results do not depend on it.
+constexpr PointOrder default_point_order = PointOrder::row_major;
+
+Lattice build_lattice(const Scene& scene, PointOrder order = default_point_order);
 
 }  // namespace orthopd

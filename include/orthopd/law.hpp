@@ -7,6 +7,7 @@
 //   contact, when l < d_ij:  F_ij -= (k_ij / delta) (d_ij - l) e,  d_ij = min(0.9 L, 1.35 dx)
 // with e = (xi + eta)/l the unit vector from i to j in the deformed state.
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -37,20 +38,49 @@ struct BondLaw {
 
 BondLaw build_law(const Scene& scene, const Stencil& stencil);
 
-// The deformed bond xi + eta from i to j, its length l and its stretch
+// First guess of 1/sqrt(x) from the bits of x (relative error below 3.5e-2 for normal
+// positive x). Specialised for double here and for xsimd batches in the vector kernels.
+template <class T>
+struct InverseSqrtGuess;
+
+// Halving the exponent through the integer bits: magic - bits / 2 (Lomont's constant).
+inline constexpr std::uint64_t inverse_sqrt_magic = 0x5FE6EB50C7B537A9;
+
+template <>
+struct InverseSqrtGuess<double> {
+  static double of(double x) {
+    return std::bit_cast<double>(inverse_sqrt_magic - (std::bit_cast<std::uint64_t>(x) >> 1));
+  }
+};
+
+// 1/sqrt(x) by four Newton steps from the guess (each squares the error: 3.5e-2, 1.8e-3,
+// 5e-6, 4e-11, then rounding): multiplications and subtractions only.
+// A divide or square root costs as much as 15 multiplications on the CPUs OrthoPD runs on
+// (they do not widen with the vector), and these operations give the same bits in
+// every build of the kernel. Relative error within a few ulp (tests/unit/test_law.cpp).
+template <class T>
+inline T inverse_sqrt(T x) {
+  const T half_x = T(0.5) * x;
+  T y = InverseSqrtGuess<T>::of(x);
+  for (int step = 0; step < 4; ++step) y = y * (T(1.5) - half_x * y * y);
+  return y;
+}
+
+// The deformed bond xi + eta from i to j, its length l, 1/l and its stretch
 // s = (|xi + eta| - |xi|) / |xi| (paper Eq. 5). A template over the value type, so the
 // scalar reference, the energy sum and vector kernels share this one definition.
 template <class T>
 struct DeformedBond {
-  T ex, ey, l, s;
+  T ex, ey, l, s, inv_l;
 };
 
 template <class T>
-inline DeformedBond<T> deform(T xi_x, T xi_y, T L, T du_x, T du_y) {
-  using std::sqrt;
+inline DeformedBond<T> deform(T xi_x, T xi_y, T L, T inv_L, T du_x, T du_y) {
   const T ex = xi_x + du_x, ey = xi_y + du_y;
-  const T l = sqrt(ex * ex + ey * ey);
-  return {ex, ey, l, (l - L) / L};
+  const T l2 = ex * ex + ey * ey;
+  const T inv_l = inverse_sqrt(l2);
+  const T l = l2 * inv_l;
+  return {ex, ey, l, (l - L) * inv_L, inv_l};  // l - L is exact while l is within 2x of L
 }
 
 // The micromodulus without kernel of the material's model (MODEL.md section 2 table):

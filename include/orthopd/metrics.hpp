@@ -53,7 +53,8 @@ class CrackObserver {
   bool grips_disconnected(const std::vector<double>& phi) const;
 
   const Model& model_;
-  std::vector<std::uint8_t> initially_intact_;
+  std::vector<std::uint8_t> initially_intact_;  // Bonds::intact at t = 0 (bit per slot)
+  bool broke_since_start(const Bonds& bonds, std::size_t i, std::size_t k) const;
   std::vector<std::uint8_t> initially_damaged_;
   CrackTimes times_;
   bool first_sample_ = true;

@@ -11,6 +11,7 @@
 #include "orthopd/law.hpp"
 #include "orthopd/loading.hpp"
 #include "orthopd/scene.hpp"
+#include "orthopd/simd_isa.hpp"
 #include "orthopd/stencil.hpp"
 
 namespace orthopd {
@@ -36,6 +37,8 @@ struct Model {
 
 // Builds the model; throws InputError when dt exceeds dt_crit (unless the scene allows
 // it) or the metrics interval is not a whole number of steps.
-Model build_model(const Scene& scene, PointOrder order = PointOrder::morton);
+// The force kernel build is the widest this CPU runs unless one is named (all builds
+// give the same bits).
+Model build_model(const Scene& scene, PointOrder order = default_point_order, Isa isa = best_isa());
 
 }  // namespace orthopd

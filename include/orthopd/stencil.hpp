@@ -14,8 +14,13 @@ struct Stencil {
   std::vector<std::int32_t> a, b;   // lattice offset of j from i
   std::vector<double> xi_x, xi_y;   // m, reference bond vector
   std::vector<double> length;       // m, |xi|
+  std::vector<double> inv_length;   // 1/m, 1/|xi|
   std::vector<double> weight;       // partial-volume weight w in (0, 1]
   std::vector<std::uint16_t> reverse;  // index of the offset (-a, -b)
+  // 1 for the half of the offsets with b > 0, or b = 0 and a > 0: a pair belongs to the
+  // end that sees it along a forward offset (it is counted there, and the pair kernel
+  // computes it there once).
+  std::vector<std::uint8_t> forward;
 
   std::size_t size() const { return a.size(); }
 };

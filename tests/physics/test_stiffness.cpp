@@ -35,11 +35,10 @@ Stiffness from_bond_data(const Model& m) {
   const double theta = m.scene.material.theta_deg * std::numbers::pi / 180.0;
   const std::int32_t i = m.lattice.find(m.lattice.nx / 2, m.lattice.ny / 2);
   Stiffness D;
-  for (std::uint32_t b = m.bonds.offset[i]; b < m.bonds.offset[i + 1]; ++b) {
-    const std::uint16_t k = m.bonds.stencil[b];
+  m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) {
     const double L = m.stencil.length[k];
     accumulate(D, m.law.force_coef[k], L, m.stencil.xi_x[k] / L, m.stencil.xi_y[k] / L, theta);
-  }
+  });
   return D;
 }
 
@@ -119,13 +118,12 @@ TEST(Stiffness, FiberPartIsExactOnTheLattice) {
       const double t = theta * std::numbers::pi / 180.0;
       const std::int32_t i = m.lattice.find(m.lattice.nx / 2, m.lattice.ny / 2);
       Stiffness fiber;
-      for (std::uint32_t b = m.bonds.offset[i]; b < m.bonds.offset[i + 1]; ++b) {
-        const std::uint16_t k = m.bonds.stencil[b];
-        if (!m.law.is_fiber[k]) continue;
+      m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) {
+        if (!m.law.is_fiber[k]) return;
         const double L = m.stencil.length[k];
         accumulate(fiber, m.law.c_a * m.stencil.weight[k] * m.law.volume, L, m.stencil.xi_x[k] / L,
                    m.stencil.xi_y[k] / L, t);
-      }
+      });
       const double E1 = s.material.E1, E2 = s.material.E2;
       EXPECT_NEAR(fiber.D11, E1 * (E1 - E2) / (E1 - E2 / 9), 1e-12 * E1);
       EXPECT_NEAR(fiber.D22, 0.0, 1e-12 * E1);

@@ -61,20 +61,13 @@ TEST(CrackCut, CrackThroughLatticePointsCutsSymmetrically) {
   const Bonds bonds = build_bonds(s, lat, st, law);
   ASSERT_GT(bonds.cut_by_cracks, 0u);
   // Both halves of every pair agree.
-  for (std::size_t i = 0; i < bonds.points(); ++i) {
-    for (std::uint32_t b = bonds.offset[i]; b < bonds.offset[i + 1]; ++b) {
-      const std::int32_t j = bonds.neighbor[b];
-      const std::uint16_t back = st.reverse[bonds.stencil[b]];
-      bool found = false;
-      for (std::uint32_t c = bonds.offset[j]; c < bonds.offset[j + 1]; ++c) {
-        if (bonds.stencil[c] == back) {
-          EXPECT_EQ(bonds.intact[b], bonds.intact[c]);
-          EXPECT_EQ(bonds.neighbor[c], static_cast<std::int32_t>(i));
-          found = true;
-        }
-      }
-      EXPECT_TRUE(found);
-    }
+  for (std::size_t i = 0; i < bonds.points; ++i) {
+    bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+      const std::size_t back = st.reverse[k];
+      ASSERT_TRUE(bonds.exists(j, back));
+      EXPECT_EQ(bonds.is_intact(i, k), bonds.is_intact(j, back));
+      EXPECT_EQ(bonds.neighbor[bonds.slot(j, back)], static_cast<std::int32_t>(i));
+    });
   }
   // The lattice point at the crack centre side (19.9, -0.1) mm lies on the crack: it keeps
   // its bond to the left face (up-left neighbour) and loses the one to the right face.
@@ -83,8 +76,8 @@ TEST(CrackCut, CrackThroughLatticePointsCutsSymmetrically) {
   EXPECT_NEAR(lat.x[on], 19.9e-3, 1e-12);
   EXPECT_NEAR(lat.y[on], -0.1e-3, 1e-12);
   auto intact_to = [&](int da, int db) {
-    for (std::uint32_t b = bonds.offset[on]; b < bonds.offset[on + 1]; ++b) {
-      if (st.a[bonds.stencil[b]] == da && st.b[bonds.stencil[b]] == db) return int(bonds.intact[b]);
+    for (std::size_t k = 0; k < st.size(); ++k) {
+      if (st.a[k] == da && st.b[k] == db) return bonds.exists(on, k) ? int(bonds.is_intact(on, k)) : -1;
     }
     return -1;
   };

@@ -19,7 +19,7 @@ TEST(Morton, InterleavesBits) {
 }
 
 TEST(Lattice, PointsAreInMortonOrder) {
-  const Lattice lat = build_lattice(scenes::elastic_plate(10e-3, 6e-3, 0.5e-3));
+  const Lattice lat = build_lattice(scenes::elastic_plate(10e-3, 6e-3, 0.5e-3), PointOrder::morton);
   ASSERT_EQ(lat.size(), 20u * 12u);
   for (std::size_t p = 1; p < lat.size(); ++p) {
     EXPECT_LT(morton_code(lat.ix[p - 1], lat.iy[p - 1]), morton_code(lat.ix[p], lat.iy[p]));

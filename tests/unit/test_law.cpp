@@ -1,8 +1,10 @@
 // Micromodulus constants and partial volumes (MODEL.md sections 1 and 2).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "../common/test_scenes.hpp"
 #include "orthopd/law.hpp"
@@ -90,4 +92,29 @@ TEST(Micromodulus, CriticalStretchFromFractureEnergy) {
   const double c = 3e20, h = 1e-3, d = 6e-4, s0 = 0.02;
   EXPECT_NEAR(crit_stretch_from_energy(h * c * s0 * s0 * std::pow(d, 4) / 4, c, h, d, false), s0, 1e-15);
   EXPECT_NEAR(crit_stretch_from_energy(h * c * s0 * s0 * std::pow(d, 4) / 24, c, h, d, true), s0, 1e-15);
+}
+
+TEST(BondDeformation, InverseSqrtIsWithinTwoUlpOverTheWholeRange) {
+  // The kernels' 1/sqrt(x) (four Newton steps from the bit guess) against long double.
+  std::mt19937_64 rng(7);
+  double worst = 0;
+  for (int n = 0; n < 200000; ++n) {
+    const double mantissa = 1.0 + double(rng() >> 11) * 0x1.0p-53;
+    const double x = std::ldexp(mantissa, int(rng() % 2000) - 1000);
+    const long double exact = 1.0L / std::sqrt(static_cast<long double>(x));
+    worst = std::max(worst, double(std::abs(inverse_sqrt(x) / exact - 1.0L)));
+  }
+  EXPECT_LE(worst, 2 * 0x1.0p-52);  // measured: 4.4e-16 over 1e7 samples
+}
+
+TEST(BondDeformation, ReferenceStateHasExactlyZeroStretch) {
+  // The stencil's lengths are computed as the kernel computes a deformed length.
+  for (double ratio : {2.015, 3.015, 4.015, 5.015}) {
+    const Stencil st = build_stencil(0.2e-3, ratio);
+    for (std::size_t k = 0; k < st.size(); ++k) {
+      const auto b = deform(st.xi_x[k], st.xi_y[k], st.length[k], st.inv_length[k], 0.0, 0.0);
+      EXPECT_EQ(b.s, 0.0) << "offset " << st.a[k] << "," << st.b[k];
+      EXPECT_NEAR(st.length[k], std::hypot(st.xi_x[k], st.xi_y[k]), 1e-15 * st.length[k]);
+    }
+  }
 }

@@ -50,9 +50,10 @@ TEST(Weibull, BondCriticalStretchDoesNotDependOnStorageOrder) {
     const Bonds bonds = build_bonds(s, lat, st, law);
     std::map<std::tuple<int, int, int>, double> out;  // (site i, site j, offset) -> s0
     for (std::size_t i = 0; i < lat.size(); ++i)
-      for (std::uint32_t b = bonds.offset[i]; b < bonds.offset[i + 1]; ++b)
-        out[{lat.site(lat.ix[i], lat.iy[i]), lat.site(lat.ix[bonds.neighbor[b]], lat.iy[bonds.neighbor[b]]),
-             bonds.stencil[b]}] = bonds.crit_stretch[b];
+      bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+        out[{lat.site(lat.ix[i], lat.iy[i]), lat.site(lat.ix[j], lat.iy[j]), int(k)}] =
+            bonds.crit_stretch[bonds.slot(i, k)];
+      });
     return out;
   };
   const auto morton = by_site(PointOrder::morton), rows = by_site(PointOrder::row_major);

@@ -1,0 +1,68 @@
+// Whole-scene benchmarks: the time loop of a full run (forces, integration, damage and
+// metrics; no files written), timed by the run itself (RunResult::loop_s).
+//
+//   Scene/concrete-iso/<config>/<threads>   2,000 steps of the paper's 70k plate
+//   Scaling/dx=<mm>/<config>/<threads>      200 steps at dx = 0.5, 0.2, 0.1, 0.05 mm
+//                                           (11,200 to 1.1 million lattice sites)
+//
+// Counters: ms per step, bond updates per second (pairs x steps / loop time), point
+// steps per second, ns per point-step, and bytes per bond of the whole model.
+#include <benchmark/benchmark.h>
+
+#include <omp.h>
+
+#include "bench_common.hpp"
+#include "orthopd/run.hpp"
+
+using namespace orthopd;
+
+namespace {
+
+void report(benchmark::State& state, const Model& m, const RunResult& r) {
+  const double steps = double(r.steps), points = double(m.lattice.size());
+  state.counters["ms_per_step"] = 1e3 * r.loop_s / steps;
+  state.counters["bond_updates_per_s"] = double(m.bonds.pairs()) * steps / r.loop_s;
+  state.counters["point_steps_per_s"] = points * steps / r.loop_s;
+  state.counters["ns_per_point_step"] = 1e9 * r.loop_s / (points * steps);
+  state.counters["points"] = points;
+  state.counters["bytes_per_bond"] = double(m.bytes()) / double(m.bonds.pairs());
+  state.counters["forces_share"] = r.phases.forces / r.loop_s;
+  state.counters["threads"] = double(state.range(0));
+}
+
+void run_scene(benchmark::State& state, Scene scene, bench::Config c) {
+  omp_set_num_threads(int(state.range(0)));
+  for (auto _ : state) {
+    Model m = bench::build(scene, c);  // a fresh model each time: runs break bonds
+    RunOptions quiet;
+    quiet.log = false;
+    const RunResult r = run_model(m, quiet);
+    state.SetIterationTime(r.loop_s);
+    report(state, m, r);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bench::add_context();
+  const Scene plate = bench::paper_scene("concrete-iso", {"time.end=2e-5"});
+  for (const bench::Config& c : bench::configs()) {
+    benchmark::RegisterBenchmark(("Scene/concrete-iso/" + c.name).c_str(), run_scene, plate, c)
+        ->Arg(1)->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+  }
+  // Scaling, for the fastest configuration of the vector builds and the reference.
+  const std::vector<bench::Config> all = bench::configs();
+  for (const char* dx : {"0.5e-3", "0.2e-3", "0.1e-3", "0.05e-3"}) {
+    const Scene s = bench::paper_scene(
+        "concrete-iso", {std::string("lattice.dx=") + dx, "time.end=2e-6", "metrics.damage_at=[1e-6]"});
+    for (const bench::Config& c : all) {
+      if (c.name != all.back().name) continue;
+      benchmark::RegisterBenchmark(("Scaling/dx=" + std::string(dx) + "/" + c.name).c_str(), run_scene, s, c)
+          ->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}

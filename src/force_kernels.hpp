@@ -1,0 +1,50 @@
+#pragma once
+// Entry points of each build of the force and damage kernels (internal to the library).
+
+#include <cstdint>
+#include <vector>
+
+#include "orthopd/bonds.hpp"
+#include "orthopd/fields.hpp"
+#include "orthopd/law.hpp"
+#include "orthopd/stencil.hpp"
+
+namespace orthopd::kernels {
+
+struct ForceArgs {
+  const Stencil& stencil;
+  const BondLaw& law;
+  Bonds& bonds;
+  Fields& fields;
+  double* point_energy;  // null: no energy
+  bool contact, per_bond_stretch;
+  bool pairs;            // pair layout (Bonds::backward_reach >= 0), else per point
+};
+
+struct DamageArgs {
+  const Bonds& bonds;
+  const BondLaw& law;
+  const std::vector<double>& damage_norm;
+  std::vector<double>& phi;
+};
+
+// Entries of the pair kernel's ring: a power of two above the backward reach and two tiles.
+inline std::size_t pair_ring_width(std::int32_t backward_reach) {
+  std::size_t w = 64;
+  while (w < std::size_t(backward_reach) + 2 * Bonds::tile) w *= 2;
+  return w;
+}
+
+// The scalar reference over the points [begin, end).
+std::int64_t forces_scalar(const ForceArgs& a, std::size_t begin, std::size_t end);
+void damage_scalar(const DamageArgs& a, std::size_t begin, std::size_t end);
+
+// Vector builds over every point (they leave a last partial tile to the scalar loop).
+std::int64_t forces_sse2(const ForceArgs& a);
+std::int64_t forces_avx2(const ForceArgs& a);
+std::int64_t forces_avx512(const ForceArgs& a);
+void damage_sse2(const DamageArgs& a);
+void damage_avx2(const DamageArgs& a);
+void damage_avx512(const DamageArgs& a);
+
+}  // namespace orthopd::kernels

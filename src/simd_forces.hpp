@@ -1,0 +1,444 @@
+#pragma once
+// The vector builds of the force and damage kernels, written once over xsimd batches.
+// Included by one translation unit per instruction set (forces_sse2.cpp, ...), each
+// compiled with that set's flags and providing Lanes<A>, the three operations xsimd 8.1
+// does not have: a gather through 32-bit indices, and masks to and from lane bits.
+//
+// A batch holds the k-th bond of N consecutive points of a tile (N = 8, 4 or 2). Every
+// lane performs the scalar reference's operations in the scalar reference's order, so
+// the results are the same bits; lanes without a bond (the slot points at its own point)
+// see zero stretch and add exactly zero.
+
+#include <atomic>
+#include <bit>
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+#include <omp.h>
+
+#include <xsimd/xsimd.hpp>
+
+#include "force_kernels.hpp"
+
+namespace orthopd::kernels {
+
+template <class A>
+struct Lanes;  // gather(base, idx), mask(bits), bits(mask): one specialisation per set
+
+}  // namespace orthopd::kernels
+
+namespace orthopd {
+// The bit-level first guess of inverse_sqrt (law.hpp), lane by lane.
+template <class A>
+struct InverseSqrtGuess<xsimd::batch<double, A>> {
+  using B = xsimd::batch<double, A>;
+  using U = xsimd::batch<std::uint64_t, A>;
+  static B of(const B& x) {
+    const U bits = xsimd::bitwise_cast<U>(x);
+    return xsimd::bitwise_cast<B>(U(inverse_sqrt_magic) - (bits >> 1));
+  }
+};
+}  // namespace orthopd
+
+namespace orthopd::kernels {
+
+// The per-offset tables as plain pointers, taken once per call: the kernels store intact
+// bytes, which may alias anything, and the compiler would otherwise reload every vector's
+// data pointer after each store.
+struct OffsetTables {
+  const double *xi_x, *xi_y, *length, *inv_length;
+  const double *crit_stretch, *force_coef, *contact_dist, *contact_coef;
+  const double* bond_s0;
+  const std::uint8_t* forward;
+  explicit OffsetTables(const ForceArgs& a)
+      : xi_x(a.stencil.xi_x.data()), xi_y(a.stencil.xi_y.data()), length(a.stencil.length.data()),
+        inv_length(a.stencil.inv_length.data()), crit_stretch(a.law.crit_stretch.data()),
+        force_coef(a.law.force_coef.data()), contact_dist(a.law.contact_dist.data()),
+        contact_coef(a.law.contact_coef.data()), bond_s0(a.bonds.crit_stretch.data()),
+        forward(a.stencil.forward.data()) {}
+};
+
+// What one bond (the k-th of N points) adds to its point: the force density
+// (per_length * e) and, with energy, the strain energy and contact potential terms.
+template <class B>
+struct BondTerms {
+  B fx, fy, energy_bond, energy_contact;
+  unsigned intact;  // lane bits after this step
+};
+
+// The bond law on the k-th bonds of the N points from lane i0 on: stretch, breaking
+// (the intact bits of this (tile, offset) byte, from bit g on), force and energy. With
+// kWriteBits false the bits are read only and nothing is counted (a pair kernel's halo).
+template <class A, bool kContact, bool kPerBondStretch, bool kEnergy, bool kWriteBits = true>
+inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std::size_t k, std::size_t slot,
+                                                     std::size_t g, const xsimd::batch<double, A>& uxj,
+                                                     const xsimd::batch<double, A>& uyj,
+                                                     const xsimd::batch<double, A>& uxi,
+                                                     const xsimd::batch<double, A>& uyi, std::uint8_t& flags,
+                                                     std::int64_t& broke) {
+  using B = xsimd::batch<double, A>;
+  constexpr unsigned all_lanes = (1u << B::size) - 1;
+  const auto [ex, ey, l, s, inv_l] =
+      deform(B(o.xi_x[k]), B(o.xi_y[k]), B(o.length[k]), B(o.inv_length[k]), uxj - uxi, uyj - uyi);
+  const B s0 = kPerBondStretch ? B::load_unaligned(o.bond_s0 + slot) : B(o.crit_stretch[k]);
+  std::atomic_ref<std::uint8_t> shared_flags(flags);  // a pair kernel's halo reads it from the other thread
+  const unsigned bits = shared_flags.load(std::memory_order_relaxed);
+  const auto was_intact = Lanes<A>::mask((bits >> g) & all_lanes);
+  const auto over = s > s0;
+  if constexpr (kWriteBits) {
+    if (xsimd::any(was_intact && over)) {
+      const unsigned breaking = Lanes<A>::bits(was_intact && over);
+      shared_flags.store(std::uint8_t(bits & ~(breaking << g)), std::memory_order_relaxed);
+      if (o.forward[k]) broke += std::popcount(breaking);
+    }
+  }
+  const auto is_intact = was_intact && !over;
+  B magnitude = xsimd::select(is_intact, B(o.force_coef[k]) * s, B(0.0));
+  BondTerms<B> out{B(0.0), B(0.0), B(0.0), B(0.0), Lanes<A>::bits(is_intact)};
+  if constexpr (kEnergy) {
+    out.energy_bond = xsimd::select(is_intact, B(0.25 * o.force_coef[k] * o.length[k]) * s * s, B(0.0));
+  }
+  if constexpr (kContact) {
+    const B d(o.contact_dist[k]);
+    const auto close = l < d;
+    magnitude = xsimd::select(close, magnitude - B(o.contact_coef[k]) * (d - l), magnitude);
+    if constexpr (kEnergy) {
+      out.energy_contact = xsimd::select(close, B(0.25 * o.contact_coef[k]) * (d - l) * (d - l), B(0.0));
+    }
+  }
+  const B per_length = magnitude * inv_l;
+  out.fx = per_length * ex;
+  out.fy = per_length * ey;
+  return out;
+}
+
+// The neighbours' displacements of the k-th bonds: one load when they are consecutive
+// points, else lane by lane.
+template <class A>
+inline void neighbour_displacements(const double* ux, const double* uy, const std::int32_t* neighbor,
+                                    std::int32_t run_start, std::size_t g, xsimd::batch<double, A>& uxj,
+                                    xsimd::batch<double, A>& uyj) {
+  using B = xsimd::batch<double, A>;
+  if (run_start >= 0) {
+    uxj = B::load_unaligned(ux + run_start + g);
+    uyj = B::load_unaligned(uy + run_start + g);
+  } else {
+    uxj = Lanes<A>::gather(ux, neighbor);
+    uyj = Lanes<A>::gather(uy, neighbor);
+  }
+}
+
+// Per-point layout: every bond computed from both of its ends, each point summing its
+// own slots. Works in any storage order.
+template <class A, bool kContact, bool kPerBondStretch, bool kEnergy>
+std::int64_t simd_force_loop(const ForceArgs& a) {
+  using B = xsimd::batch<double, A>;
+  constexpr std::size_t N = B::size, T = Bonds::tile;
+  static_assert(T % N == 0);
+  Bonds& bonds = a.bonds;
+  const std::int64_t full_tiles = std::int64_t(bonds.points / T);
+  std::int64_t broke = 0;
+
+#pragma omp parallel reduction(+ : broke)
+  {
+  // Thread-local copies: the compiler would reload shared ones after every byte store.
+  const std::size_t K = bonds.family;
+  const OffsetTables o(a);
+  const double* const ux = a.fields.ux.data();
+  const double* const uy = a.fields.uy.data();
+  double* const fx = a.fields.fx.data();
+  double* const fy = a.fields.fy.data();
+  double* const point_energy = a.point_energy;
+  const std::int32_t* const neighbors = bonds.neighbor.data();
+  const std::int32_t* const runs = bonds.run_start.data();
+  std::uint8_t* const flags_of = bonds.intact.data();
+  const double volume = a.law.volume;
+  const std::int64_t tiles = full_tiles;
+#pragma omp for schedule(static)
+  for (std::int64_t t = 0; t < tiles; ++t) {
+    for (std::size_t g = 0; g < T; g += N) {
+      const std::size_t i0 = std::size_t(t) * T + g;
+      const B uxi = B::load_unaligned(ux + i0), uyi = B::load_unaligned(uy + i0);
+      B sum_x(0.0), sum_y(0.0), energy(0.0);
+      for (std::size_t k = 0; k < K; ++k) {
+        const std::size_t slot = (std::size_t(t) * K + k) * T + g;
+        B uxj, uyj;
+        neighbour_displacements<A>(ux, uy, neighbors + slot, runs[std::size_t(t) * K + k], g, uxj, uyj);
+        const BondTerms<B> b = bond_terms<A, kContact, kPerBondStretch, kEnergy>(
+            o, k, slot, g, uxj, uyj, uxi, uyi, flags_of[std::size_t(t) * K + k], broke);
+        sum_x += b.fx;
+        sum_y += b.fy;
+        if constexpr (kEnergy) energy = energy + b.energy_bond + b.energy_contact;
+      }
+      sum_x.store_unaligned(fx + i0);
+      sum_y.store_unaligned(fy + i0);
+      if constexpr (kEnergy) (energy * B(volume)).store_unaligned(point_energy + i0);
+    }
+  }
+  }
+  // The last, partial tile.
+  return broke + forces_scalar(a, std::size_t(full_tiles) * T, bonds.points);
+}
+
+// Pair layout, for storage orders where every backward neighbour comes first (row-major:
+// Bonds::backward_reach >= 0). Each pair is computed once, at its forward end, into a
+// ring of the last W points' pair terms (W > backward_reach, so it stays in L2); a point
+// then sums its slots in stencil order: its forward pairs from its own ring entries, its
+// backward ones as minus its neighbours' (the pair seen from j is -e, the same bits
+// negated). The backward slots' intact bits are copied from the pair's, so every slot
+// keeps its state as in the per-point layout.
+//
+// Threads take contiguous ranges of tiles; each first recomputes, read-only, the pairs of
+// the backward_reach points before its range (its halo) into its own ring.
+struct PairRing {
+  std::size_t width = 0, mask = 0, planes = 0;
+  std::vector<double> fx, fy, energy_bond, energy_contact;  // [plane][width + tile]
+  std::vector<std::uint8_t> intact;                          // [plane][width/8 + 2] bits
+
+  void reserve(std::int32_t reach, std::size_t forward_offsets, bool energy) {
+    const std::size_t w = pair_ring_width(reach);
+    if (w != width || planes != forward_offsets || (energy && energy_bond.empty())) {
+      width = w;
+      mask = w - 1;
+      planes = forward_offsets;
+      // One tile past the end mirrors the first, so any 8 consecutive entries are one load.
+      const std::size_t stride = w + Bonds::tile;
+      fx.assign(planes * stride, 0.0);
+      fy.assign(planes * stride, 0.0);
+      if (energy) {
+        energy_bond.assign(planes * stride, 0.0);
+        energy_contact.assign(planes * stride, 0.0);
+      }
+      intact.assign(planes * (w / 8 + 2), 0);
+    }
+  }
+  std::size_t stride() const { return width + Bonds::tile; }
+  std::size_t bit_stride() const { return width / 8 + 2; }
+};
+
+template <class A, bool kContact, bool kPerBondStretch, bool kEnergy>
+std::int64_t simd_pair_loop(const ForceArgs& a) {
+  using B = xsimd::batch<double, A>;
+  constexpr std::size_t N = B::size, T = Bonds::tile;
+  constexpr unsigned all_lanes = (1u << N) - 1;
+  Bonds& bonds = a.bonds;
+  const Stencil& st = a.stencil;
+  const std::size_t K = bonds.family;
+  const std::int64_t full_tiles = std::int64_t(bonds.points / T);
+  std::int64_t broke = 0;
+
+  // Plane of each forward offset, and of each backward offset's reverse.
+  std::vector<std::int32_t> plane(K, -1);
+  std::vector<std::size_t> forward_k;
+  std::size_t forward_offsets = 0;
+  for (std::size_t k = 0; k < K; ++k) {
+    if (st.forward[k]) {
+      plane[k] = std::int32_t(forward_offsets++);
+      forward_k.push_back(k);
+    }
+  }
+  for (std::size_t k = 0; k < K; ++k) {
+    if (!st.forward[k]) plane[k] = plane[st.reverse[k]];
+  }
+
+#pragma omp parallel reduction(+ : broke)
+  {
+    thread_local PairRing ring;
+    ring.reserve(bonds.backward_reach, forward_offsets, kEnergy);
+    const std::size_t K = bonds.family;
+    const std::size_t forward_count = forward_offsets;
+    const std::size_t* const forward_list = forward_k.data();
+    double* const point_energy = a.point_energy;
+    const std::int64_t threads = omp_get_num_threads(), id = omp_get_thread_num();
+    const std::int64_t first = full_tiles * id / threads, last = full_tiles * (id + 1) / threads;
+    const std::int64_t halo_tiles = (bonds.backward_reach + std::int64_t(T) - 1) / std::int64_t(T);
+    // Plain pointers: the compiler must not reload them after every byte store.
+    const std::size_t stride = ring.stride(), bit_stride = ring.bit_stride(), width = ring.width,
+                      ring_mask = ring.mask;
+    double* const ring_fx = ring.fx.data();
+    double* const ring_fy = ring.fy.data();
+    double* const ring_eb = kEnergy ? ring.energy_bond.data() : nullptr;
+    double* const ring_ec = kEnergy ? ring.energy_contact.data() : nullptr;
+    std::uint8_t* const ring_intact = ring.intact.data();
+    const double* const ux = a.fields.ux.data();
+    const double* const uy = a.fields.uy.data();
+    double* const fx = a.fields.fx.data();
+    double* const fy = a.fields.fy.data();
+    const std::int32_t* const neighbors = bonds.neighbor.data();
+    const std::int32_t* const runs = bonds.run_start.data();
+    std::uint8_t* const flags_of = bonds.intact.data();
+    const std::int32_t* const plane_of = plane.data();
+    const std::uint8_t* const forward = st.forward.data();
+    const double volume = a.law.volume;
+    const OffsetTables o(a);
+    std::vector<unsigned> tile_intact(K);  // each forward offset's bits after this step
+    unsigned* const after = tile_intact.data();
+
+    // Pass 1 on one tile: its forward pairs into the ring.
+    auto compute_pairs = [&](std::int64_t t, auto write_bits) {
+      constexpr bool kWrite = decltype(write_bits)::value;
+      const std::size_t pos = (std::size_t(t) * T) & ring_mask;  // a multiple of the tile
+      for (std::size_t g = 0; g < T; g += N) {
+        const std::size_t i0 = std::size_t(t) * T + g;
+        const B uxi = B::load_unaligned(ux + i0), uyi = B::load_unaligned(uy + i0);
+        for (std::size_t f = 0; f < forward_count; ++f) {
+          const std::size_t k = forward_list[f];
+          const std::size_t slot = (std::size_t(t) * K + k) * T + g;
+          B uxj, uyj;
+          neighbour_displacements<A>(ux, uy, neighbors + slot, runs[std::size_t(t) * K + k], g, uxj, uyj);
+          const BondTerms<B> b = bond_terms<A, kContact, kPerBondStretch, kEnergy, kWrite>(
+              o, k, slot, g, uxj, uyj, uxi, uyi, flags_of[std::size_t(t) * K + k], broke);
+          const std::size_t at = std::size_t(plane_of[k]) * stride + pos + g;
+          b.fx.store_unaligned(ring_fx + at);
+          b.fy.store_unaligned(ring_fy + at);
+          if constexpr (kEnergy) {
+            b.energy_bond.store_unaligned(ring_eb + at);
+            b.energy_contact.store_unaligned(ring_ec + at);
+          }
+          if (pos == 0) {  // the mirror past the end
+            b.fx.store_unaligned(ring_fx + at + width);
+            b.fy.store_unaligned(ring_fy + at + width);
+            if constexpr (kEnergy) {
+              b.energy_bond.store_unaligned(ring_eb + at + width);
+              b.energy_contact.store_unaligned(ring_ec + at + width);
+            }
+          }
+          after[f] = (g == 0 ? 0u : after[f]) | (b.intact << g);
+        }
+      }
+      for (std::size_t f = 0; f < forward_count; ++f) {
+        std::uint8_t* bits = ring_intact + std::size_t(plane_of[forward_list[f]]) * bit_stride;
+        bits[pos / 8] = std::uint8_t(after[f]);
+        if (pos == 0) bits[width / 8] = std::uint8_t(after[f]);
+      }
+    };
+
+    for (std::int64_t t = std::max<std::int64_t>(0, first - halo_tiles); t < first; ++t) {
+      compute_pairs(t, std::false_type{});
+    }
+    for (std::int64_t t = first; t < last; ++t) {
+      compute_pairs(t, std::true_type{});
+      // Pass 2: each point sums its slots in stencil order.
+      for (std::size_t g = 0; g < T; g += N) {
+        const std::size_t i0 = std::size_t(t) * T + g;
+        B sum_x(0.0), sum_y(0.0), energy(0.0);
+        for (std::size_t k = 0; k < K; ++k) {
+          const std::size_t p = std::size_t(plane_of[k]) * stride;
+          if (forward[k]) {
+            const std::size_t r = p + (i0 & ring_mask);
+            sum_x += B::load_unaligned(ring_fx + r);
+            sum_y += B::load_unaligned(ring_fy + r);
+            if constexpr (kEnergy) {
+              energy = energy + B::load_unaligned(ring_eb + r) + B::load_unaligned(ring_ec + r);
+            }
+            continue;
+          }
+          const std::size_t slot = (std::size_t(t) * K + k) * T + g;
+          const std::int32_t* neighbor = neighbors + slot;
+          const std::uint8_t* ring_bits = ring_intact + std::size_t(plane_of[k]) * bit_stride;
+          unsigned mu = 0;
+          B fx_j, fy_j, eb_j(0.0), ec_j(0.0);
+          const std::int32_t run_start = runs[std::size_t(t) * K + k];
+          if (run_start >= 0) {
+            const std::size_t r = std::size_t(run_start + std::int32_t(g)) & ring_mask;
+            fx_j = B::load_unaligned(ring_fx + p + r);
+            fy_j = B::load_unaligned(ring_fy + p + r);
+            if constexpr (kEnergy) {
+              eb_j = B::load_unaligned(ring_eb + p + r);
+              ec_j = B::load_unaligned(ring_ec + p + r);
+            }
+            const unsigned two_bytes = unsigned(ring_bits[r / 8]) | (unsigned(ring_bits[r / 8 + 1]) << 8);
+            mu = (two_bytes >> (r % 8)) & all_lanes;
+          } else {
+            alignas(64) double lx[N], ly[N], lb[N], lc[N];
+            for (std::size_t lane = 0; lane < N; ++lane) {
+              const std::int32_t j = neighbor[lane];
+              const bool bond = j != std::int32_t(i0 + lane);  // else no bond: adds nothing
+              const std::size_t r = std::size_t(j) & ring_mask;
+              lx[lane] = bond ? ring_fx[p + r] : 0.0;
+              ly[lane] = bond ? ring_fy[p + r] : 0.0;
+              if constexpr (kEnergy) {
+                lb[lane] = bond ? ring_eb[p + r] : 0.0;
+                lc[lane] = bond ? ring_ec[p + r] : 0.0;
+              }
+              if (bond && ((ring_bits[r / 8] >> (r % 8)) & 1u)) mu |= 1u << lane;
+            }
+            fx_j = B::load_aligned(lx);
+            fy_j = B::load_aligned(ly);
+            if constexpr (kEnergy) {
+              eb_j = B::load_aligned(lb);
+              ec_j = B::load_aligned(lc);
+            }
+          }
+          sum_x -= fx_j;
+          sum_y -= fy_j;
+          if constexpr (kEnergy) energy = energy + eb_j + ec_j;
+          // This end's half of the pair takes the pair's state.
+          std::uint8_t& flags = flags_of[std::size_t(t) * K + k];
+          flags = std::uint8_t((flags & ~(all_lanes << g)) | (mu << g));
+        }
+        sum_x.store_unaligned(fx + i0);
+        sum_y.store_unaligned(fy + i0);
+        if constexpr (kEnergy) (energy * B(volume)).store_unaligned(point_energy + i0);
+      }
+    }
+  }
+  // The last, partial tile: its points' backward pairs are recomputed there, with the
+  // same result, and its forward pairs have no neighbour after it in the full tiles.
+  return broke + forces_scalar(a, std::size_t(full_tiles) * T, bonds.points);
+}
+
+template <class A>
+std::int64_t simd_forces(const ForceArgs& a) {
+  const int variant = (a.contact ? 4 : 0) + (a.per_bond_stretch ? 2 : 0) + (a.point_energy ? 1 : 0);
+  if (a.pairs) {
+    switch (variant) {
+      case 0: return simd_pair_loop<A, false, false, false>(a);
+      case 1: return simd_pair_loop<A, false, false, true>(a);
+      case 2: return simd_pair_loop<A, false, true, false>(a);
+      case 3: return simd_pair_loop<A, false, true, true>(a);
+      case 4: return simd_pair_loop<A, true, false, false>(a);
+      case 5: return simd_pair_loop<A, true, false, true>(a);
+      case 6: return simd_pair_loop<A, true, true, false>(a);
+      default: return simd_pair_loop<A, true, true, true>(a);
+    }
+  }
+  switch (variant) {
+    case 0: return simd_force_loop<A, false, false, false>(a);
+    case 1: return simd_force_loop<A, false, false, true>(a);
+    case 2: return simd_force_loop<A, false, true, false>(a);
+    case 3: return simd_force_loop<A, false, true, true>(a);
+    case 4: return simd_force_loop<A, true, false, false>(a);
+    case 5: return simd_force_loop<A, true, false, true>(a);
+    case 6: return simd_force_loop<A, true, true, false>(a);
+    default: return simd_force_loop<A, true, true, true>(a);
+  }
+}
+
+// phi = 1 - sum_k mu_k w_k V / sum_k w_k V, the k-th bonds of N points at a time.
+template <class A>
+void simd_damage(const DamageArgs& a) {
+  using B = xsimd::batch<double, A>;
+  constexpr std::size_t N = B::size, T = Bonds::tile;
+  constexpr unsigned all_lanes = (1u << N) - 1;
+  const std::size_t K = a.bonds.family;
+  const std::uint8_t* intact = a.bonds.intact.data();
+  const std::int64_t full_tiles = std::int64_t(a.bonds.points / T);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t t = 0; t < full_tiles; ++t) {
+    for (std::size_t g = 0; g < T; g += N) {
+      B sum(0.0);
+      for (std::size_t k = 0; k < K; ++k) {
+        const auto mu = Lanes<A>::mask((intact[std::size_t(t) * K + k] >> g) & all_lanes);
+        sum = xsimd::select(mu, sum + B(a.law.damage_weight[k]), sum);
+      }
+      const std::size_t i0 = std::size_t(t) * T + g;
+      const B norm = B::load_unaligned(a.damage_norm.data() + i0);
+      xsimd::select(norm > B(0.0), B(1.0) - sum / norm, B(1.0)).store_unaligned(a.phi.data() + i0);
+    }
+  }
+  damage_scalar(a, std::size_t(full_tiles) * T, a.bonds.points);
+}
+
+}  // namespace orthopd::kernels

@@ -1,0 +1,157 @@
+// Every build of the force and damage kernels (SSE2, AVX2, AVX-512: those this CPU runs)
+// against the scalar reference, on a field that stretches bonds past their critical
+// stretch and pushes points into contact: forces, broken bonds, energies and damage must
+// be the same bits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+
+#include <omp.h>
+
+#include "../common/test_scenes.hpp"
+#include "orthopd/damage.hpp"
+#include "orthopd/energy.hpp"
+#include "orthopd/forces.hpp"
+#include "orthopd/model.hpp"
+
+using namespace orthopd;
+
+namespace {
+
+struct Variant {
+  bool contact, weibull;
+};
+
+Scene kernel_scene(const Variant& v) {
+  Scene s = scenes::elastic_plate(20e-3, 20e-3, 0.5e-3);
+  s.holes.push_back({{4e-3, 3e-3}, 2.2e-3});
+  s.cracks.push_back({{-6e-3, -4e-3}, {-1e-3, -2e-3}});
+  s.material.s_m0 = s.material.s_a0 = 2e-3;
+  if (v.weibull) s.material.weibull = Weibull{5.0, 11};
+  s.contact.enabled = v.contact;
+  return s;
+}
+
+// A stretch of about the critical stretch plus noise of a third of dx: some bonds break,
+// some pairs come closer than the contact distance.
+Fields deformed_field(const Model& m, unsigned seed) {
+  Fields f(m.lattice.size());
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> noise(-0.33 * m.lattice.dx, 0.33 * m.lattice.dx);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    f.ux[i] = 2e-3 * m.lattice.x[i] + (i % 7 == 0 ? noise(rng) : 1e-3 * noise(rng));
+    f.uy[i] = -1e-3 * m.lattice.y[i] + (i % 11 == 0 ? noise(rng) : 1e-3 * noise(rng));
+  }
+  return f;
+}
+
+// Pairs closer than their contact distance.
+int close_pairs(const Model& m, const Fields& f) {
+  int close = 0;
+  for (std::size_t i = 0; i < m.bonds.points; ++i) {
+    m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+      const auto b = deform(m.stencil.xi_x[k], m.stencil.xi_y[k], m.stencil.length[k], m.stencil.inv_length[k],
+                            f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
+      close += m.stencil.forward[k] && b.l < m.law.contact_dist[k];
+    });
+  }
+  return close;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+class KernelBuilds : public ::testing::TestWithParam<Isa> {};
+
+struct Layout {
+  PointOrder order;
+  bool pairs;
+  int threads;
+  const char* name;
+};
+
+// Per-point slots in Morton and row-major order, and the pair layout (row-major only) on
+// 1, 2 and 3 threads: the pair kernel's threads recompute a halo of their neighbours'
+// pairs, which 3 threads on a small plate exercise at several boundaries.
+const Layout layouts[] = {{PointOrder::morton, false, 2, "per-point, Morton"},
+                          {PointOrder::row_major, false, 2, "per-point, row-major"},
+                          {PointOrder::row_major, true, 1, "pairs, 1 thread"},
+                          {PointOrder::row_major, true, 2, "pairs, 2 threads"},
+                          {PointOrder::row_major, true, 3, "pairs, 3 threads"}};
+
+class ThreadCount {
+ public:
+  explicit ThreadCount(int n) : saved_(omp_get_max_threads()) { omp_set_num_threads(n); }
+  ~ThreadCount() { omp_set_num_threads(saved_); }
+
+ private:
+  int saved_;
+};
+
+TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
+  const Isa isa = GetParam();
+  if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
+  for (const Layout& layout : layouts)
+  for (const Variant v : {Variant{false, false}, Variant{true, false}, Variant{false, true}, Variant{true, true}}) {
+    for (const bool energy : {false, true}) {
+      SCOPED_TRACE(std::string(layout.name) + ", contact " + (v.contact ? "on" : "off") + ", weibull " +
+                   (v.weibull ? "on" : "off") + ", energy " + (energy ? "on" : "off"));
+      const ThreadCount threads(layout.threads);
+      const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar);
+      ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
+      ASSERT_EQ(base.bonds.backward_reach >= 0, layout.order == PointOrder::row_major);
+      if (layout.order == PointOrder::row_major) {
+        EXPECT_GT(base.bonds.run_fraction(), 0.5);
+      } else {
+        EXPECT_LT(base.bonds.run_fraction(), 0.1);  // Morton order rarely puts 8 neighbours in a row
+      }
+      Model ref = base, fast = base;
+      fast.kernel.isa = isa;
+      fast.kernel.pairs = layout.pairs;
+      Fields f_ref = deformed_field(base, 3), f_fast = f_ref;
+      std::vector<double> e_ref(f_ref.size()), e_fast(f_ref.size());
+      const std::int64_t broke_ref =
+          compute_forces(ref.kernel, ref.stencil, ref.law, ref.bonds, f_ref, energy ? e_ref.data() : nullptr);
+      const std::int64_t broke_fast =
+          compute_forces(fast.kernel, fast.stencil, fast.law, fast.bonds, f_fast, energy ? e_fast.data() : nullptr);
+      EXPECT_GT(broke_ref, 50);
+      if (v.contact) EXPECT_GT(close_pairs(ref, f_ref), 20);
+      EXPECT_EQ(broke_fast, broke_ref);
+      EXPECT_EQ(fast.bonds.intact, ref.bonds.intact);
+      EXPECT_TRUE(same_bits(f_fast.fx, f_ref.fx));
+      EXPECT_TRUE(same_bits(f_fast.fy, f_ref.fy));
+      if (energy) {
+        EXPECT_TRUE(same_bits(e_fast, e_ref));
+        // The energy the kernel sums is the one energy.hpp defines.
+        EXPECT_EQ(canonical_sum(ref.lattice, e_ref), strain_energy(ref, f_ref));
+      }
+      std::vector<double> phi_ref, phi_fast;
+      compute_damage(ref, phi_ref);
+      compute_damage(fast, phi_fast);
+      EXPECT_TRUE(same_bits(phi_fast, phi_ref));
+      EXPECT_GT(*std::max_element(phi_ref.begin(), phi_ref.end()), 0.0);
+    }
+  }
+}
+
+TEST_P(KernelBuilds, CarryANonFiniteDisplacementIntoTheForce) {
+  // The integrator detects a failing run from its forces: a NaN must not be masked.
+  const Isa isa = GetParam();
+  if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
+  Model m = build_model(kernel_scene({true, false}), PointOrder::morton, isa);
+  Fields f(m.lattice.size());
+  const std::int32_t i = m.lattice.find(m.lattice.nx / 2, 2);
+  f.ux[i] = std::nan("");
+  compute_forces(m.kernel, m.stencil, m.law, m.bonds, f);
+  EXPECT_TRUE(std::isnan(f.fx[i]));
+  m.bonds.for_each_bond(i, [&](std::size_t, std::int32_t j) { EXPECT_TRUE(std::isnan(f.fx[j])) << j; });
+}
+
+INSTANTIATE_TEST_SUITE_P(Isa, KernelBuilds, ::testing::Values(Isa::sse2, Isa::avx2, Isa::avx512),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
+
+}  // namespace

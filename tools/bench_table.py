@@ -1,0 +1,87 @@
+#!/usr/bin/env python3
+"""Markdown summary of one benchmark result folder (kernels.json, scene.json) from
+tools/bench.sh: whole-scene throughput with ratios to the scalar reference of the same
+run, kernel variants, scaling with the number of points, and memory per bond."""
+import json
+import sys
+from pathlib import Path
+
+
+def medians(path):
+    """name (without the _median suffix) -> benchmark entry, medians only."""
+    data = json.loads(Path(path).read_text())
+    out = {}
+    for b in data["benchmarks"]:
+        if b.get("aggregate_name") == "median":
+            out[b["run_name"]] = b
+    return data["context"], out
+
+
+def split(name):
+    # Scene/concrete-iso/avx512/pairs/row-major/2/manual_time
+    parts = name.split("/")
+    return parts
+
+
+def main():
+    folder = Path(sys.argv[1])
+    ctx, scene = medians(folder / "scene.json")
+    _, kernels = medians(folder / "kernels.json")
+    print(f"Revision `{ctx.get('orthopd_revision')}`, {ctx.get('cpu_model')}, {ctx.get('num_cpus')} cores, "
+          f"kernel builds {ctx.get('orthopd_isas')}; medians of 3 repetitions (`bash tools/bench.sh`).\n")
+
+    runs = {n: b for n, b in scene.items() if n.startswith("Scene/")}
+    ref = {int(split(n)[-2]): b for n, b in runs.items() if "/scalar/" in n}
+    ref1 = ref.get(1, {}).get("ms_per_step")
+    print("**Whole run, concrete-iso (68,024 points, 940,980 bonds), 2,000 steps**\n")
+    print("| kernel | layout | order | threads | time loop [s] | ms/step | bond updates/s | x scalar (1 thread) | x own 1 thread |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|")
+    one = {}
+    for n, b in runs.items():
+        p = split(n)
+        if int(p[-2]) == 1:
+            one[tuple(p[2:5])] = b["ms_per_step"]
+    for n, b in sorted(runs.items(), key=lambda kv: (split(kv[0])[2:5], int(split(kv[0])[-2]))):
+        p = split(n)
+        isa, layout, order, threads = p[2], p[3], p[4], int(p[5])
+        ms = b["ms_per_step"]
+        own = one.get((isa, layout, order))
+        print(f"| {isa} | {layout} | {order} | {threads} | {ms * 2000 / 1e3:.2f} | {ms:.3f} | {b['bond_updates_per_s']:.3g} | "
+              f"{ref1 / ms:.1f} | {own / ms:.2f} |" if ref1 and own else "")
+    print()
+
+    scaling = {n: b for n, b in scene.items() if n.startswith("Scaling/")}
+    if scaling:
+        base = None
+        rows = []
+        for n, b in scaling.items():
+            rows.append((b["points"], n, b))
+            if abs(b["points"] - 68024) < 1:
+                base = b["ns_per_point_step"]
+        rows.sort()
+        print("**Scaling with the number of points (200 steps, 2 threads)**\n")
+        print("| dx [mm] | points | ns per point-step | vs 68k points | bytes/bond |")
+        print("|---:|---:|---:|---:|---:|")
+        for points, n, b in rows:
+            dx = float(split(n)[1].split("=")[1]) * 1e3
+            rel = f"{b['ns_per_point_step'] / base:.2f}" if base else "-"
+            print(f"| {dx:g} | {int(points):,} | {b['ns_per_point_step']:.1f} | {rel} | {b['bytes_per_bond']:.1f} |")
+        print()
+
+    print("**Force kernel, one evaluation of the 70k plate (ms; bond updates/s)**\n")
+    variants = ["Forces/iso", "Forces/iso-no-contact", "Forces/weibull", "Forces/fiber", "ForcesWithEnergy/iso", "Damage/iso"]
+    configs = sorted({"/".join(split(n)[2:5]) for n in kernels})
+    print("| kernel/layout/order | threads | " + " | ".join(v.replace("Forces/", "").replace("WithEnergy/iso", "iso + energy").replace("Damage/iso", "damage") for v in variants) + " |")
+    print("|---|---:|" + "---:|" * len(variants))
+    for c in configs:
+        for threads in (1, 2):
+            cells = []
+            for v in variants:
+                b = kernels.get(f"{v}/{c}/{threads}/real_time")
+                cells.append(f"{b['real_time']:.2f} ({b['bond_updates_per_s']:.2g})" if b else "-")
+            print(f"| {c} | {threads} | " + " | ".join(cells) + " |")
+    print()
+
+
+if __name__ == "__main__":
+    main()
