@@ -19,6 +19,9 @@ find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)   # scene files
 find_package(CLI11 REQUIRED)          # command line
 find_package(nlohmann_json REQUIRED)  # metrics.json, derived values, golden files
+enable_language(C)                    # FindHDF5 probes its library with the C compiler
+find_package(HDF5 REQUIRED COMPONENTS C)  # fields.h5 (Debian's serial libhdf5 1.10)
+find_package(PNG REQUIRED)            # damage images
 
 # Revision stamped into metrics.json and golden files.
 execute_process(COMMAND git rev-parse --short=12 HEAD
@@ -34,8 +37,8 @@ add_library(orthopd_core STATIC ${ORTHOPD_SOURCES})
 target_include_directories(orthopd_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_definitions(orthopd_core PRIVATE
   ORTHOPD_REVISION="${ORTHOPD_REVISION}" ORTHOPD_VERSION="${PROJECT_VERSION}")
-target_link_libraries(orthopd_core PUBLIC OpenMP::OpenMP_CXX
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_link_libraries(orthopd_core PUBLIC OpenMP::OpenMP_CXX hdf5::hdf5
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PNG::PNG)
 
 add_executable(orthopd apps/orthopd/main.cpp)
 target_link_libraries(orthopd PRIVATE orthopd_core CLI11::CLI11 nlohmann_json::nlohmann_json)
