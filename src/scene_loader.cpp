@@ -185,7 +185,7 @@ class Reader {
   Scene read(const toml::table& root) {
     const Section top{&root, ""};
     check_keys(top, {"name", "description", "plate", "holes", "cracks", "lattice", "material",
-                     "loading", "time", "contact", "metrics"});
+                     "loading", "time", "contact", "metrics", "output"});
     Scene s;
     s.source_path = origin_;
     const std::string stem = std::filesystem::path(origin_).stem().string();
@@ -200,6 +200,7 @@ class Reader {
     read_time(time_, s.time);
     read_contact(table(top, "contact", false), s.contact);
     read_metrics(table(top, "metrics", false), s);
+    read_output(table(top, "output", false), s);
     read_holes(top, s);
     read_cracks(top, s);
     return s;
@@ -587,6 +588,88 @@ class Reader {
     }
   }
 
+  // Times at which something is written: each in [0, time.end].
+  std::vector<double> times(const Section& t, std::string_view k, const Scene& s) const {
+    std::vector<double> out;
+    const Node* n = t.get(k);
+    if (!n) return out;
+    const auto* arr = n->as_array();
+    if (!arr) wrong_type(*n, t.key(k), "an array of times");
+    const Range r{0, s.time.end, false, false, "(time.end)"};
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const std::string key = t.key(k) + "[" + std::to_string(i) + "]";
+      const Node& e = *arr->get(i);
+      out.push_back(checked(&e, key, as_number(e, key), "s", r));
+    }
+    return out;
+  }
+
+  void read_output(const Section& o, Scene& s) const {
+    check_keys(o, {"fields", "snapshot_at", "snapshot_interval", "images", "image_at", "image_scale"});
+    OutputSpec& out = s.output;
+    out = OutputSpec{};
+    if (const Node* n = o.get("fields")) {
+      const auto* arr = n->as_array();
+      if (!arr) wrong_type(*n, o.key("fields"), "an array of field names");
+      const std::vector<std::string> names{"displacement", "damage", "velocity"};
+      for (std::size_t i = 0; i < arr->size(); ++i) {
+        const std::string key = o.key("fields") + "[" + std::to_string(i) + "]";
+        const Node& e = *arr->get(i);
+        if (!e.is_string()) wrong_type(e, key, "a string");
+        const std::string& v = e.as_string()->get();
+        bool* flag = v == "displacement" ? &out.displacement
+                     : v == "damage"     ? &out.damage
+                     : v == "velocity"   ? &out.velocity
+                                         : nullptr;
+        if (!flag) {
+          std::string rule = "must be one of 'displacement', 'damage', 'velocity'";
+          if (auto hint = detail::did_you_mean(v, names)) rule += " (did you mean '" + *hint + "'?)";
+          out_of_range(&e, key, toml_string(v), "", rule);
+        }
+        if (*flag) fail(&e, key + " = " + toml_string(v) + " is listed twice");
+        *flag = true;
+      }
+    }
+    out.snapshot_at = times(o, "snapshot_at", s);
+    if (const Node* n = o.get("snapshot_interval")) {
+      const std::string key = o.key("snapshot_interval");
+      const double v = checked(n, key, as_number(*n, key), "s", {0, s.time.end, true, false, "(time.end)"});
+      if (s.time.dt && v < *s.time.dt)
+        out_of_range(n, key, fmt(v), "s", "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
+      out.snapshot_interval = v;
+    }
+    const bool snapshot_times = !out.snapshot_at.empty() || out.snapshot_interval;
+    if (out.any_field() && !snapshot_times)
+      fail(o.get("fields"), o.key("fields") + " needs snapshot times: give output.snapshot_at or "
+                                              "output.snapshot_interval");
+    if (!out.any_field() && snapshot_times) {
+      const char* k = o.get("snapshot_at") ? "snapshot_at" : "snapshot_interval";
+      fail(o.get(k), o.key(k) + " needs output.fields: list the fields to write (\"displacement\", "
+                                "\"damage\", \"velocity\")");
+    }
+
+    out.image_at = times(o, "image_at", s);
+    out.images = opt_bool(o, "images", !out.image_at.empty());
+    if (out.images && out.image_at.empty())
+      fail(o.get("images"), o.key("images") + " = true needs output.image_at: the times of the images");
+    // Default: the plate at least 600 pixels wide.
+    const auto nx = std::llround(s.plate.width / s.lattice.dx);
+    out.image_scale = static_cast<int>(std::clamp<long long>((600 + nx - 1) / nx, 1, 16));
+    if (const Node* n = o.get("image_scale")) {
+      const std::string key = o.key("image_scale");
+      const auto* i = n->as_integer();
+      if (!i) wrong_type(*n, key, "an integer");
+      if (i->get() < 1 || i->get() > 16)
+        out_of_range(n, key, std::to_string(i->get()), "", "must be in [1, 16] (pixels per lattice spacing)");
+      out.image_scale = static_cast<int>(i->get());
+    }
+    constexpr long long max_pixels = 8192;
+    if (out.wants_images() && nx * out.image_scale > max_pixels)
+      out_of_range(o.get("image_scale"), o.key("image_scale"), std::to_string(out.image_scale), "",
+                   "gives a plate " + std::to_string(nx * out.image_scale) + " pixels wide: must be <= " +
+                       std::to_string(max_pixels) + " pixels (" + std::to_string(nx) + " lattice sites)");
+  }
+
   std::string plate_extent(const Plate& p) const {
     return "x in [" + fmt(-p.width / 2) + ", " + fmt(p.width / 2) + "] m, y in [" + fmt(-p.height / 2) +
            ", " + fmt(p.height / 2) + "] m";
@@ -841,6 +924,21 @@ ojson scene_json(const Scene& s) {
   return j;
 }
 
+ojson output_json(const OutputSpec& o) {
+  ojson j;
+  ojson fields = ojson::array();
+  if (o.displacement) fields.push_back("displacement");
+  if (o.damage) fields.push_back("damage");
+  if (o.velocity) fields.push_back("velocity");
+  j["fields"] = fields;
+  j["snapshot_at"] = o.snapshot_at;
+  if (o.snapshot_interval) j["snapshot_interval"] = *o.snapshot_interval;
+  j["images"] = o.images;
+  j["image_at"] = o.image_at;
+  j["image_scale"] = o.image_scale;
+  return j;
+}
+
 std::string toml_value(const ojson& v) {
   switch (v.type()) {
     case ojson::value_t::string: return toml_string(v.get<std::string>());
@@ -924,12 +1022,24 @@ Scene load_scene(const std::string& path, const std::vector<Override>& overrides
   return parse_scene(text.str(), path, overrides);
 }
 
-std::string to_toml(const Scene& scene) {
+std::string physics_toml(const Scene& scene) {
   std::string out = "# Resolved scene: every default written out; it loads again as it is.\n";
   write_toml(out, scene_json(scene), "");
   return out;
 }
 
-std::string to_json(const Scene& scene) { return scene_json(scene).dump(2); }
+std::string to_toml(const Scene& scene) {
+  std::string out = physics_toml(scene);
+  ojson output;
+  output["output"] = output_json(scene.output);
+  write_toml(out, output, "");
+  return out;
+}
+
+std::string to_json(const Scene& scene) {
+  ojson j = scene_json(scene);
+  j["output"] = output_json(scene.output);
+  return j.dump(2);
+}
 
 }  // namespace orthopd

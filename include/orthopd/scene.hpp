@@ -82,6 +82,23 @@ struct MetricsSpec {
   std::vector<double> damage_at;     // s, times at which the damage-point count is reported
 };
 
+// What a run writes besides its metrics (docs/scene-format.md, [output]). Nothing by
+// default: no field file, no images. Output never changes the results, so the scene hash
+// leaves it out.
+struct OutputSpec {
+  bool displacement = false, damage = false, velocity = false;  // fields in fields.h5
+  std::vector<double> snapshot_at;           // s, field snapshots
+  std::optional<double> snapshot_interval;   // s, also a snapshot every interval from t = 0
+  bool images = false;                       // damage images at image_at
+  std::vector<double> image_at;              // s
+  int image_scale = 1;                       // pixels per lattice spacing
+
+  bool any_field() const { return displacement || damage || velocity; }
+  bool wants_fields() const { return any_field() && (!snapshot_at.empty() || snapshot_interval); }
+  bool wants_images() const { return images && !image_at.empty(); }
+  bool any() const { return wants_fields() || wants_images(); }
+};
+
 struct Scene {
   std::string name;         // scene name (file stem unless given)
   std::string description;  // free text
@@ -95,6 +112,7 @@ struct Scene {
   TimeControl time;
   Contact contact;
   MetricsSpec metrics;
+  OutputSpec output;
 
   double horizon() const { return lattice.horizon_ratio * lattice.dx; }
   bool has_fibers() const { return material.model == MaterialModel::improved_orthotropic; }

@@ -31,7 +31,10 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin,
 // load_scene accepts again and that gives the same Scene.
 std::string to_toml(const Scene& scene);
 
-// The same, as a JSON object text.
+// The same without the [output] table: what a run's results depend on (the scene hash).
+std::string physics_toml(const Scene& scene);
+
+// The same as to_toml, as a JSON object text.
 std::string to_json(const Scene& scene);
 
 }  // namespace orthopd
