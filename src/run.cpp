@@ -18,6 +18,7 @@
 #include "orthopd/errors.hpp"
 #include "orthopd/forces.hpp"
 #include "orthopd/integrator.hpp"
+#include "orthopd/run_output.hpp"
 #include "orthopd/scene_loader.hpp"
 
 namespace orthopd {
@@ -82,7 +83,7 @@ class Progress {
 
 std::string scene_hash(const Scene& scene) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : to_toml(scene)) {
+  for (unsigned char c : physics_toml(scene)) {  // output options do not change results
     h ^= c;
     h *= 0x100000001b3ULL;
   }
@@ -175,6 +176,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     prepare_output_dir(opt.out_dir);
     // A metrics.json from an earlier run in this folder must not outlive this one.
     std::remove((opt.out_dir + "/metrics.json").c_str());
+    RunOutput::remove_stale(opt.out_dir);
     write_file_atomic(opt.out_dir + "/scene.toml", to_toml(m.scene));
     write_file_atomic(opt.out_dir + "/derived.json", derived_json(m) + "\n");
     series = std::make_unique<StreamingFile>(opt.out_dir + "/series.csv");
@@ -182,6 +184,12 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   }
 
   RunResult r;
+  std::unique_ptr<RunOutput> output;  // only what the scene's [output] asks for
+  if (writes) {
+    const auto t0 = Clock::now();
+    output = RunOutput::create(m, opt.out_dir);
+    r.phases.output += seconds_since(t0);
+  }
   Fields& f = r.fields;
   f = Fields(n);
   if (m.scene.loading.mode == LoadMode::strain_rate) set_strain_rate_start(m.grips, m.lattice, f);
@@ -226,12 +234,20 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     r.phases.damage += seconds_since(t0);
     if (sampling && series) {
       const auto t1 = Clock::now();
+      const SeriesRow s{t, static_cast<std::int64_t>(broken_now), count, verlet.grip_force(),
+                        kinetic_energy(m, f), strain_energy(m, f), verlet.grip_work()};
       std::ostringstream row;
       row.precision(10);
-      row << t << ',' << broken_now << ',' << count << ',' << verlet.grip_force() << ','
-          << kinetic_energy(m, f) << ',' << strain_energy(m, f) << ',' << verlet.grip_work() << '\n';
+      row << s.t << ',' << s.broken_bonds << ',' << s.damage_points << ',' << s.grip_force << ','
+          << s.kinetic_energy << ',' << s.strain_energy << ',' << s.grip_work << '\n';
       series->write(row.str());
+      if (output) output->sample(s);
       r.phases.output += seconds_since(t1);
+    }
+    if (output) {
+      const auto t2 = Clock::now();
+      output->write(std::llround(t / dt), t, f, phi);
+      r.phases.output += seconds_since(t2);
     }
     if (sampling && hook) hook(t, m, f);
   };
@@ -253,7 +269,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
       const bool sampling = step % m.sample_every == 0 || step == m.steps;
       const bool damage_time = next_damage_time < damage_times.size() &&
                                damage_times[next_damage_time] <= t + 0.5 * dt;
-      if (sampling || damage_time) record(t, sampling);
+      if (sampling || damage_time || (output && output->due(step))) record(t, sampling);
       progress.update(step, broken_now);
     }
     step = m.steps;
@@ -279,7 +295,9 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   if (writes) {
     // A failed run keeps its series and says in metrics.json that it is partial.
     series->commit();
-    write_file_atomic(opt.out_dir + "/metrics.json", metrics_json(m, r, error.empty(), error) + "\n");
+    const std::string metrics = metrics_json(m, r, error.empty(), error);
+    if (output) output->finish(error.empty(), error, metrics);
+    write_file_atomic(opt.out_dir + "/metrics.json", metrics + "\n");
   }
   if (opt.log) {
     const double total = r.phases.forces + r.phases.integration + r.phases.damage + r.phases.output;

@@ -1,5 +1,5 @@
 // orthopd: the command line of the OrthoPD peridynamic fracture solver.
-//   orthopd run SCENE [--out DIR] [--threads N] [--set key=value ...]
+//   orthopd run SCENE [--out DIR] [--threads N] [--set key=value ...] [--no-images] [--no-fields]
 //   orthopd info SCENE [--set key=value ...]
 
 #include <cstdio>
@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   std::string scene_path, out_dir, order = "morton";
   std::vector<std::string> sets;
   int threads = 0;
+  bool no_images = false, no_fields = false;
 
   CLI::App* run = app.add_subcommand("run", "run a scene and write its results");
   run->add_option("scene", scene_path, "scene file (TOML)")->required();
@@ -41,6 +42,8 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "override a scene key: --set time.dt=5e-9 (repeatable)");
   run->add_option("--point-order", order, "storage order of the points (results do not depend on it)")
       ->check(CLI::IsMember({"morton", "row-major"}));
+  run->add_flag("--no-images", no_images, "write no damage images, whatever the scene's [output] asks");
+  run->add_flag("--no-fields", no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
 
   CLI::App* info = app.add_subcommand("info", "print the derived values of a scene without running it");
   info->add_option("scene", scene_path, "scene file (TOML)")->required();
@@ -55,7 +58,14 @@ int main(int argc, char** argv) {
 
   try {
     if (threads > 0) omp_set_num_threads(threads);
-    const orthopd::Scene scene = orthopd::load_scene(scene_path, parse_overrides(sets));
+    orthopd::Scene scene = orthopd::load_scene(scene_path, parse_overrides(sets));
+    // In the resolved scene too (scene.toml), so that it runs again as this run did.
+    if (no_images) scene.output.images = false;
+    if (no_fields) {
+      scene.output.displacement = scene.output.damage = scene.output.velocity = false;
+      scene.output.snapshot_at.clear();
+      scene.output.snapshot_interval.reset();
+    }
     const auto point_order = order == "row-major" ? orthopd::PointOrder::row_major : orthopd::PointOrder::morton;
     orthopd::Model model = orthopd::build_model(scene, point_order);
     if (info->parsed()) {

@@ -5,6 +5,7 @@
 //   series.csv     t, broken bonds, damage points, grip force, energies, grip work
 //   metrics.json   the crack-time metrics; written last, "complete": true only when the
 //                  run reached time.end
+//   fields.h5, fields.xmf, images/   only when the scene's [output] asks (run_output.hpp)
 // Files are written to a temporary name and renamed, so a crash never leaves a file that
 // looks complete.
 
@@ -56,7 +57,8 @@ std::string derived_json(const Model& model);
 std::string metrics_json(const Model& model, const RunResult& result, bool complete,
                          const std::string& error);
 
-// Stable hash of the resolved scene text (FNV-1a, hex), recorded with results.
+// Stable hash of the resolved scene text without its [output] table (FNV-1a, hex),
+// recorded with results.
 std::string scene_hash(const Scene& scene);
 
 const char* revision();

@@ -1,0 +1,46 @@
+#pragma once
+// What a run writes because its scene's [output] table asks for it: the field file
+// (field_output.hpp) at the snapshot times and the damage images (damage_image.hpp) at the
+// image times, in the run folder. The run loop asks due(step) and hands over the state at
+// those steps; nothing here runs, and nothing is allocated, for a scene that asks for no
+// output.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "orthopd/field_output.hpp"
+#include "orthopd/fields.hpp"
+#include "orthopd/model.hpp"
+
+namespace orthopd {
+
+class RunOutput {
+ public:
+  // Null when the scene asks for no output.
+  static std::unique_ptr<RunOutput> create(const Model& model, const std::string& dir);
+  RunOutput(const Model& model, const std::string& dir);
+
+  // Removes what an earlier run left in dir (fields.h5, fields.xmf, images/damage-*.png),
+  // so that nothing in a run folder comes from another run.
+  static void remove_stale(const std::string& dir);
+
+  // A snapshot or an image is due at this step.
+  bool due(std::int64_t step) const;
+  // Writes what is due at step (time t); nothing when nothing is.
+  void write(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi);
+  // Every sample of the time series (kept for the field file).
+  void sample(const SeriesRow& row);
+  void finish(bool complete, const std::string& error, const std::string& metrics_json);
+
+  static constexpr const char* image_dir = "images";
+
+ private:
+  const Model& model_;
+  std::string dir_;
+  std::unique_ptr<FieldFile> fields_;
+  std::vector<std::int64_t> snapshot_steps_, image_steps_;  // sorted, unique
+};
+
+}  // namespace orthopd

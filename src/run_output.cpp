@@ -1,0 +1,88 @@
+#include "orthopd/run_output.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "orthopd/damage_image.hpp"
+#include "orthopd/errors.hpp"
+#include "orthopd/png_file.hpp"
+
+namespace orthopd {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Output times fall on the nearest step; times on the same step give one output.
+std::vector<std::int64_t> steps_of(const std::vector<double>& times, double dt, std::int64_t last) {
+  std::vector<std::int64_t> steps;
+  for (double t : times) steps.push_back(std::clamp<std::int64_t>(std::llround(t / dt), 0, last));
+  std::sort(steps.begin(), steps.end());
+  steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
+  return steps;
+}
+
+bool contains(const std::vector<std::int64_t>& sorted, std::int64_t step) {
+  return std::binary_search(sorted.begin(), sorted.end(), step);
+}
+
+}  // namespace
+
+std::unique_ptr<RunOutput> RunOutput::create(const Model& model, const std::string& dir) {
+  if (!model.scene.output.any()) return nullptr;
+  return std::make_unique<RunOutput>(model, dir);
+}
+
+RunOutput::RunOutput(const Model& m, const std::string& dir) : model_(m), dir_(dir) {
+  const OutputSpec& out = m.scene.output;
+  if (out.wants_fields()) {
+    std::vector<double> times = out.snapshot_at;
+    if (out.snapshot_interval) {
+      const double interval = *out.snapshot_interval;
+      const double end = double(m.steps) * m.dt;
+      for (std::int64_t k = 0; double(k) * interval <= end * (1 + 1e-12); ++k) times.push_back(double(k) * interval);
+    }
+    snapshot_steps_ = steps_of(times, m.dt, m.steps);
+    fields_ = std::make_unique<FieldFile>(m, dir);
+  }
+  if (out.wants_images()) {
+    image_steps_ = steps_of(out.image_at, m.dt, m.steps);
+    std::error_code ec;
+    fs::create_directories(fs::path(dir) / image_dir, ec);
+    if (ec) throw IoError("cannot create image folder '" + (fs::path(dir) / image_dir).string() + "': " + ec.message());
+  }
+}
+
+void RunOutput::remove_stale(const std::string& dir) {
+  std::error_code ec;
+  fs::remove(fs::path(dir) / FieldFile::file_name, ec);
+  fs::remove(fs::path(dir) / FieldFile::xdmf_name, ec);
+  const fs::path images = fs::path(dir) / image_dir;
+  if (!fs::is_directory(images, ec)) return;
+  for (const auto& e : fs::directory_iterator(images, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("damage-", 0) == 0 && e.path().extension() == ".png") fs::remove(e.path(), ec);
+  }
+  fs::remove(images, ec);  // only when empty
+}
+
+bool RunOutput::due(std::int64_t step) const { return contains(snapshot_steps_, step) || contains(image_steps_, step); }
+
+void RunOutput::write(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi) {
+  if (fields_ && contains(snapshot_steps_, step)) fields_->snapshot(step, t, fields, phi);
+  if (contains(image_steps_, step)) {
+    const IndexedImage img = damage_image(model_, phi, t, model_.scene.output.image_scale);
+    write_png((fs::path(dir_) / image_dir / damage_image_name(t)).string(), img);
+  }
+}
+
+void RunOutput::sample(const SeriesRow& row) {
+  if (fields_) fields_->add_series(row);
+}
+
+void RunOutput::finish(bool complete, const std::string& error, const std::string& metrics_json) {
+  if (fields_) fields_->finish(complete, error, metrics_json);
+}
+
+}  // namespace orthopd
