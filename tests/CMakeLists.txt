@@ -17,3 +17,9 @@ endfunction()
 orthopd_test_tier(unit)
 orthopd_test_tier(physics)
 orthopd_test_tier(regression)
+
+# A run that kills itself mid-way, for the physics tier's "what a dead run leaves" test.
+add_executable(crash_run helpers/crash_run.cpp)
+target_link_libraries(crash_run PRIVATE orthopd_core)
+add_dependencies(physics_tests crash_run)
+target_compile_definitions(physics_tests PRIVATE ORTHOPD_CRASH_RUN="$<TARGET_FILE:crash_run>")

@@ -35,4 +35,18 @@ inline Scene orthotropic_plate(double theta_deg, double ratio = 3.015) {
   return s;
 }
 
+// A small plate (40 x 24 sites) with a central crack and a hole that starts to break after
+// about 1.5 us: damage that changes between output times.
+inline Scene breaking_plate() {
+  Scene s = elastic_plate(20e-3, 12e-3, 0.5e-3);
+  s.name = "breaking-plate";
+  s.material.s_m0 = s.material.s_a0 = 0.01;
+  s.loading.velocity = 20;
+  s.cracks.push_back({{-2e-3, 0.0}, {2e-3, 0.0}});
+  s.holes.push_back({{6e-3, 0.0}, 1.5e-3});
+  s.time.dt = 2e-8;
+  s.time.end = 3e-6;
+  return s;
+}
+
 }  // namespace orthopd::scenes

@@ -114,3 +114,27 @@ TEST(Cli, MalformedOverrideIsBadInput) {
   EXPECT_EQ(unknown.code, 2) << unknown.output;
   EXPECT_NE(unknown.output.find("did you mean"), std::string::npos) << unknown.output;
 }
+
+TEST(Cli, OutputIsWrittenOnlyWhenAskedAndTheFlagsTurnItOff) {
+  const fs::path out = fresh_dir("output");
+  const std::string asked = " --set 'output.fields=[\"damage\"]' --set output.snapshot_at=[2e-6]"
+                            " --set 'output.image_at=[0.0, 4e-6]'";
+  Outcome r = orthopd("run " + fixture + " --out " + out.string() + asked);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "fields.h5"));
+  EXPECT_TRUE(fs::exists(out / "fields.xmf"));
+  EXPECT_TRUE(fs::exists(out / "images" / "damage-000.000us.png"));
+  EXPECT_TRUE(fs::exists(out / "images" / "damage-004.000us.png"));
+  EXPECT_NE(r.output.find("output"), std::string::npos) << r.output;  // the phase table
+  // Same run, both kinds turned off: nothing of it is left, and scene.toml says so.
+  r = orthopd("run " + fixture + " --out " + out.string() + asked + " --no-images --no-fields");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(out / "fields.h5"));
+  EXPECT_FALSE(fs::exists(out / "fields.xmf"));
+  EXPECT_FALSE(fs::exists(out / "images"));
+  std::ifstream in(out / "scene.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("[output]\nfields = []\nsnapshot_at = []\nimages = false\n"), std::string::npos) << text.str();
+  fs::remove_all(out);
+}

@@ -198,6 +198,20 @@ void expect_same_scene(const Scene& x, const Scene& y) {
   ASSERT_EQ(x.metrics.damage_at.size(), y.metrics.damage_at.size());
   for (std::size_t i = 0; i < x.metrics.damage_at.size(); ++i)
     EXPECT_SAME_DOUBLE(x.metrics.damage_at[i], y.metrics.damage_at[i]);
+  const OutputSpec &o = x.output, &p = y.output;
+  EXPECT_EQ(o.displacement, p.displacement);
+  EXPECT_EQ(o.damage, p.damage);
+  EXPECT_EQ(o.velocity, p.velocity);
+  ASSERT_EQ(o.snapshot_at.size(), p.snapshot_at.size());
+  for (std::size_t i = 0; i < o.snapshot_at.size(); ++i) EXPECT_SAME_DOUBLE(o.snapshot_at[i], p.snapshot_at[i]);
+  ASSERT_EQ(o.snapshot_interval.has_value(), p.snapshot_interval.has_value());
+  if (o.snapshot_interval) {
+    EXPECT_SAME_DOUBLE(*o.snapshot_interval, *p.snapshot_interval);
+  }
+  EXPECT_EQ(o.images, p.images);
+  ASSERT_EQ(o.image_at.size(), p.image_at.size());
+  for (std::size_t i = 0; i < o.image_at.size(); ++i) EXPECT_SAME_DOUBLE(o.image_at[i], p.image_at[i]);
+  EXPECT_EQ(o.image_scale, p.image_scale);
 }
 
 // --- accepted scenes ------------------------------------------------------------------
