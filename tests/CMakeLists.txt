@@ -23,3 +23,32 @@ add_executable(crash_run helpers/crash_run.cpp)
 target_link_libraries(crash_run PRIVATE orthopd_core)
 add_dependencies(physics_tests crash_run)
 target_compile_definitions(physics_tests PRIVATE ORTHOPD_CRASH_RUN="$<TARGET_FILE:crash_run>")
+
+# Tools tier: the output files read by Debian's python3-h5py, the plot and montage tools,
+# and ParaView opening the XDMF sidecar (skipped, exit 77, without pvpython). Debian's
+# python3 is the one with python3-h5py and python3-matplotlib; a python3 earlier on PATH
+# (pyenv, a venv) may lack them, so the first that imports both is used.
+find_program(ORTHOPD_PATH_PYTHON3 python3)
+set(orthopd_python "")
+foreach(candidate ${ORTHOPD_PATH_PYTHON3} /usr/bin/python3)
+  if(NOT orthopd_python AND EXISTS "${candidate}")
+    execute_process(COMMAND "${candidate}" -c "import h5py, matplotlib, PIL"
+                    RESULT_VARIABLE import_failed OUTPUT_QUIET ERROR_QUIET)
+    if(NOT import_failed)
+      set(orthopd_python "${candidate}")
+    endif()
+  endif()
+endforeach()
+set(tools_fixture ${CMAKE_SOURCE_DIR}/tests/fixtures/small-crack.toml)
+if(orthopd_python)
+  foreach(name fields_h5 plot_tools paraview_xdmf)
+    add_test(NAME tools.${name}
+             COMMAND ${orthopd_python} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_${name}.py
+                     $<TARGET_FILE:orthopd> ${tools_fixture} ${CMAKE_SOURCE_DIR})
+    set_tests_properties(tools.${name} PROPERTIES LABELS tools SKIP_RETURN_CODE 77 TIMEOUT 300)
+  endforeach()
+else()
+  add_test(NAME tools.python
+           COMMAND sh -c "echo 'no python3 with h5py, matplotlib and PIL: bash tools/setup.sh'; exit 1")
+  set_tests_properties(tools.python PROPERTIES LABELS tools)
+endif()

@@ -1,0 +1,92 @@
+"""tools/plot_runs.py and tools/montage.py on a run of the fixture: the files they write,
+the montage's pixels (pasted, not resampled), the GIF's frames, the MP4 when ffmpeg is
+there (else the message), and the hooks' arguments and Eq. 30.
+
+    python3 test_plot_tools.py ORTHOPD FIXTURE REPO
+"""
+
+import math
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from PIL import Image
+
+from common import Checks, run_fixture
+
+
+def tool(repo, name, *args):
+    r = subprocess.run([sys.executable, str(Path(repo) / "tools" / name), *map(str, args)],
+                       capture_output=True, text=True)
+    return r.returncode, r.stdout + r.stderr
+
+
+def main(orthopd, fixture, repo):
+    c = Checks()
+    sys.path.insert(0, str(Path(repo) / "tools"))
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import plot_runs
+
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        run = run_fixture(orthopd, fixture, tmp / "run")
+        other = run_fixture(orthopd, fixture, tmp / "other", ["--set", "loading.velocity=25.0"])
+
+        for kind in ("damage", "force"):
+            rc, out = tool(repo, "plot_runs.py", kind, run, other, "--out", tmp / f"{kind}.png")
+            c.check(rc == 0 and (tmp / f"{kind}.png").is_file(), f"plot_runs {kind}: {out}")
+        rc, out = tool(repo, "plot_runs.py", "snapshot", run, "--time", "2.4e-6", "--out", tmp / "snap.png")
+        c.check(rc == 0 and "wrote" in out, f"plot_runs snapshot: {out}")
+        rc, out = tool(repo, "plot_runs.py", "damage", tmp / "nothing", "--out", tmp / "x.png")
+        c.check(rc == 1 and "series.csv: missing" in out and not (tmp / "x.png").exists(), f"missing run: {out}")
+        # Curves are the runs' own series: the plotted points are series.csv's.
+        fig, ax = plt.subplots()
+        plot_runs.plot_damage_points(ax, [run])
+        s = plot_runs.read_series(run)
+        c.check(list(ax.lines[0].get_ydata()) == s["damage_points"], "damage curve = series.csv")
+        plt.close(fig)
+
+        # Montage: 3 frames in 2 columns, pixels copied exactly.
+        rc, out = tool(repo, "montage.py", run, "--out", tmp / "m.png", "--columns", "2", "--gif", tmp / "a.gif",
+                       "--mp4", tmp / "a.mp4")
+        c.check(rc == 0, f"montage: {out}")
+        frames = sorted((run / "images").glob("damage-*.png"))
+        first = Image.open(frames[0])
+        m = Image.open(tmp / "m.png")
+        c.check(m.size == (2 * first.width + 6, 2 * first.height + 6), f"montage size {m.size}")
+        c.check(m.convert("RGB").crop((0, 0, first.width, first.height)).tobytes() == first.convert("RGB").tobytes(),
+                "first frame pasted pixel for pixel")
+        gif = Image.open(tmp / "a.gif")
+        c.check(getattr(gif, "n_frames", 1) == len(frames), "one GIF frame per image")
+        if shutil.which("ffmpeg"):
+            c.check((tmp / "a.mp4").is_file() and (tmp / "a.mp4").stat().st_size > 0, "MP4 written")
+        else:
+            print("ffmpeg is not installed: the MP4 part is checked for its message only")
+            c.check("ffmpeg is not installed" in out and not (tmp / "a.mp4").exists(), "MP4 skipped with a message")
+
+    # Hooks. Eq. 30 for the paper's beam (L = 1.2 m, H = 0.3 m, h = 1 m, E = 19 GPa, nu = 1/3)
+    # at F = 1 kN, by hand: I = 2.25e-3 m^4, L^3/(3EI) = 1.3474e-8 m/N; G = 7.125 GPa,
+    # L/(kappa G A) = 1.2/(2/3 * 7.125e9 * 0.3) = 8.421e-10 m/N; sum * 1e3 N = 1.4316e-5 m.
+    u = plot_runs.beam_deflection_eq30(1e3, 1.2, 0.3, 1.0, 19e9)
+    c.check(math.isclose(u, 1.4316e-5, rel_tol=1e-4), f"Eq. 30 deflection {u}")
+    fig, ax = plt.subplots()
+    try:
+        plot_runs.plot_beam_load_deflection(ax, [], [], "empty")
+        c.check(False, "the beam hook refuses empty data")
+    except ValueError:
+        c.check(True, "")
+    try:
+        plot_runs.plot_error_vs_wall_time(ax, [{"label": "x", "wall_s": 1.0, "error": 0.0}])
+        c.check(False, "the error hook refuses a zero error on log axes")
+    except ValueError:
+        c.check(True, "")
+    plt.close(fig)
+    return c.done()
+
+
+if __name__ == "__main__":
+    sys.exit(main(*sys.argv[1:4]))
