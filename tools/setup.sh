@@ -8,11 +8,16 @@ packages=(
   libtomlplusplus-dev                    # scene files (TOML)
   libcli11-dev                           # command line
   nlohmann-json3-dev                     # metrics.json, golden files
-  libhdf5-dev                            # field output (HDF5)
+  libhdf5-dev                            # field output (fields.h5, HDF5 C API)
+  libpng-dev                             # damage images (PNG)
   libgtest-dev libgmock-dev              # tests
   libbenchmark-dev                       # benchmarks
   python3                                # tools/ report generators
+  python3-matplotlib                     # tools/plot_runs.py, montage.py, make_gallery.py (brings Pillow: GIFs)
+  python3-h5py                           # reading fields.h5 in tools and the tools test tier
 )
+# Not installed here, used when present: ffmpeg (MP4s of the damage images; large) and
+# ParaView's pvpython (packages paraview, python3-paraview: the XDMF test; very large).
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
