@@ -207,8 +207,14 @@ def save(fig, out):
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     part = out.with_name(out.name + ".part")
-    fig.savefig(part, format=out.suffix.lstrip(".") or "png", dpi=fig.dpi)
+    kind = out.suffix.lstrip(".").lower() or "png"
+    fig.savefig(part, format=kind, dpi=fig.dpi)
     plt.close(fig)
+    if kind == "png":
+        # Line plots need few colours: a palette PNG is a third of the size.
+        from PIL import Image
+        Image.open(part).convert("RGB").quantize(colors=128, dither=Image.Dither.NONE).save(part, format="PNG",
+                                                                                           optimize=True)
     part.replace(out)
 
 
