@@ -113,7 +113,7 @@ IndexedImage damage_image(const Model& m, const std::vector<double>& phi, double
   const double hw = 0.5 * m.scene.plate.width, hh = 0.5 * m.scene.plate.height;
   auto px = [&](double x) { return l.left + (x + hw) * px_per_m; };
   auto py = [&](double y) { return l.top + (hh - y) * px_per_m; };
-  const int pen = std::max(1, scale / 2);
+  const int pen = scale == 1 ? 1 : std::max(2, scale / 2);  // visible, but thinner than a site when zoomed in
   for (const Hole& h : m.scene.holes) img.circle(px(h.center[0]), py(h.center[1]), h.radius * px_per_m, outline, pen);
   for (const Crack& c : m.scene.cracks) img.line(px(c.a[0]), py(c.a[1]), px(c.b[0]), py(c.b[1]), outline, pen);
 
