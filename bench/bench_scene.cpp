@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   const std::vector<bench::Config> all = bench::configs();
   for (const char* dx : {"0.5e-3", "0.2e-3", "0.1e-3", "0.05e-3"}) {
     const Scene s = bench::paper_scene(
-        "concrete-iso", {std::string("lattice.dx=") + dx, "time.end=2e-6", "metrics.damage_at=[1e-6]"});
+        "concrete-iso", {std::string("lattice.dx=") + dx, "time.end=2e-6", "metrics.damage_at=[1e-6]", "output.image_at=[1e-6]"});
     for (const bench::Config& c : all) {
       if (c.name != all.back().name) continue;
       benchmark::RegisterBenchmark(("Scaling/dx=" + std::string(dx) + "/" + c.name).c_str(), run_scene, s, c)

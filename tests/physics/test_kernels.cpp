@@ -119,7 +119,9 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
       const std::int64_t broke_fast =
           compute_forces(fast.kernel, fast.stencil, fast.law, fast.bonds, f_fast, energy ? e_fast.data() : nullptr);
       EXPECT_GT(broke_ref, 50);
-      if (v.contact) EXPECT_GT(close_pairs(ref, f_ref), 20);
+      if (v.contact) {
+        EXPECT_GT(close_pairs(ref, f_ref), 20);
+      }
       EXPECT_EQ(broke_fast, broke_ref);
       EXPECT_EQ(fast.bonds.intact, ref.bonds.intact);
       EXPECT_TRUE(same_bits(f_fast.fx, f_ref.fx));
