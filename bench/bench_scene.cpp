@@ -47,12 +47,16 @@ void run_scene(benchmark::State& state, Scene scene, bench::Config c) {
 int main(int argc, char** argv) {
   bench::add_context();
   const Scene plate = bench::paper_scene("concrete-iso", {"time.end=2e-5"});
-  for (const bench::Config& c : bench::configs()) {
+  // The reference, every layout of the widest build, and the pair layout of the others
+  // (bench_kernels compares every configuration kernel by kernel).
+  const std::vector<bench::Config> all = bench::configs();
+  const Isa widest = all.back().isa;
+  for (const bench::Config& c : all) {
+    if (c.isa != Isa::scalar && c.isa != widest && !c.pairs) continue;
     benchmark::RegisterBenchmark(("Scene/concrete-iso/" + c.name).c_str(), run_scene, plate, c)
         ->Arg(1)->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
   }
-  // Scaling, for the fastest configuration of the vector builds and the reference.
-  const std::vector<bench::Config> all = bench::configs();
+  // Scaling, for the widest build's pair layout (the default).
   for (const char* dx : {"0.5e-3", "0.2e-3", "0.1e-3", "0.05e-3"}) {
     const Scene s = bench::paper_scene(
         "concrete-iso", {std::string("lattice.dx=") + dx, "time.end=2e-6", "metrics.damage_at=[1e-6]", "output.image_at=[1e-6]"});

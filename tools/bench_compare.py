@@ -17,7 +17,9 @@ def load(path):
     for f in files:
         for b in json.loads(f.read_text())["benchmarks"]:
             if b.get("aggregate_name") == "median":
-                out[b["run_name"]] = b["real_time"] * {"s": 1e3, "ms": 1.0, "us": 1e-3, "ns": 1e-6}[b["time_unit"]]
+                name = "/".join(p for p in b["run_name"].split("/")
+                                if not p.startswith("iterations:") and not p.endswith("_time"))
+                out[name] = b["real_time"] * {"s": 1e3, "ms": 1.0, "us": 1e-3, "ns": 1e-6}[b["time_unit"]]
     return out
 
 

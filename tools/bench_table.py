@@ -13,14 +13,17 @@ def medians(path):
     out = {}
     for b in data["benchmarks"]:
         if b.get("aggregate_name") == "median":
-            out[b["run_name"]] = b
+            out[normal(b["run_name"])] = b
     return data["context"], out
 
 
+def normal(name):
+    """Scene/concrete-iso/avx512/pairs/row-major/2/iterations:1/manual_time -> .../row-major/2"""
+    return "/".join(p for p in name.split("/") if not p.startswith("iterations:") and not p.endswith("_time"))
+
+
 def split(name):
-    # Scene/concrete-iso/avx512/pairs/row-major/2/manual_time
-    parts = name.split("/")
-    return parts
+    return name.split("/")
 
 
 def main():
@@ -31,7 +34,7 @@ def main():
           f"kernel builds {ctx.get('orthopd_isas')}; medians of 3 repetitions (`bash tools/bench.sh`).\n")
 
     runs = {n: b for n, b in scene.items() if n.startswith("Scene/")}
-    ref = {int(split(n)[-2]): b for n, b in runs.items() if "/scalar/" in n}
+    ref = {int(split(n)[-1]): b for n, b in runs.items() if "/scalar/" in n}
     ref1 = ref.get(1, {}).get("ms_per_step")
     print("**Whole run, concrete-iso (68,024 points, 940,980 bonds), 2,000 steps**\n")
     print("| kernel | layout | order | threads | time loop [s] | ms/step | bond updates/s | x scalar (1 thread) | x own 1 thread |")
@@ -39,9 +42,9 @@ def main():
     one = {}
     for n, b in runs.items():
         p = split(n)
-        if int(p[-2]) == 1:
+        if int(p[-1]) == 1:
             one[tuple(p[2:5])] = b["ms_per_step"]
-    for n, b in sorted(runs.items(), key=lambda kv: (split(kv[0])[2:5], int(split(kv[0])[-2]))):
+    for n, b in sorted(runs.items(), key=lambda kv: (split(kv[0])[2:5], int(split(kv[0])[-1]))):
         p = split(n)
         isa, layout, order, threads = p[2], p[3], p[4], int(p[5])
         ms = b["ms_per_step"]
@@ -77,7 +80,7 @@ def main():
         for threads in (1, 2):
             cells = []
             for v in variants:
-                b = kernels.get(f"{v}/{c}/{threads}/real_time")
+                b = kernels.get(f"{v}/{c}/{threads}")
                 cells.append(f"{b['real_time']:.2f} ({b['bond_updates_per_s']:.2g})" if b else "-")
             print(f"| {c} | {threads} | " + " | ".join(cells) + " |")
     print()
