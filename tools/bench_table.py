@@ -74,7 +74,9 @@ def main():
     print("**Force kernel, one evaluation of the 70k plate (ms; bond updates/s)**\n")
     variants = ["Forces/iso", "Forces/iso-no-contact", "Forces/weibull", "Forces/fiber", "ForcesWithEnergy/iso", "Damage/iso"]
     configs = sorted({"/".join(split(n)[2:5]) for n in kernels})
-    print("| kernel/layout/order | threads | " + " | ".join(v.replace("Forces/", "").replace("WithEnergy/iso", "iso + energy").replace("Damage/iso", "damage") for v in variants) + " |")
+    labels = {"Forces/iso": "iso", "Forces/iso-no-contact": "iso, no contact", "Forces/weibull": "Weibull",
+              "Forces/fiber": "fibers", "ForcesWithEnergy/iso": "iso + energy", "Damage/iso": "damage"}
+    print("| kernel/layout/order | threads | " + " | ".join(labels[v] for v in variants) + " |")
     print("|---|---:|" + "---:|" * len(variants))
     for c in configs:
         for threads in (1, 2):
