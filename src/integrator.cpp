@@ -15,32 +15,45 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Returns false when a velocity became NaN or Inf: checked here, where the values are in
-// registers anyway, so a failing run stops at the step it fails.
 // The kick is v += (dt / 2 rho) f: one multiplication, since a division costs as much as
-// the rest of the loop.
+// the rest of the loop. The loops take plain pointers so that they vectorise (the
+// compiler cannot otherwise rule out that the field vectors overlap).
+
+// Returns false when a velocity became NaN or Inf: checked here, where the values are in
+// registers anyway, so a failing run stops at the step it fails. v * 0 is 0 for a finite
+// v and NaN otherwise, so the check is a sum that vectorises.
 bool half_kick(Fields& f, double dt, double rho) {
   const std::int64_t n = static_cast<std::int64_t>(f.size());
   const double kick = 0.5 * dt / rho;
-  bool finite = true;
-#pragma omp parallel for schedule(static) reduction(&& : finite)
+  double* __restrict vx = f.vx.data();
+  double* __restrict vy = f.vy.data();
+  const double* __restrict fx = f.fx.data();
+  const double* __restrict fy = f.fy.data();
+  double not_finite = 0.0;
+#pragma omp parallel for simd schedule(static) reduction(+ : not_finite)
   for (std::int64_t i = 0; i < n; ++i) {
-    f.vx[i] += kick * f.fx[i];
-    f.vy[i] += kick * f.fy[i];
-    finite = finite && std::isfinite(f.vx[i] + f.vy[i]);
+    vx[i] += kick * fx[i];
+    vy[i] += kick * fy[i];
+    not_finite += vx[i] * 0.0 + vy[i] * 0.0;
   }
-  return finite;
+  return not_finite == 0.0;
 }
 
 void half_kick_and_drift(Fields& f, double dt, double rho) {
   const std::int64_t n = static_cast<std::int64_t>(f.size());
   const double kick = 0.5 * dt / rho;
-#pragma omp parallel for schedule(static)
+  double* __restrict vx = f.vx.data();
+  double* __restrict vy = f.vy.data();
+  double* __restrict ux = f.ux.data();
+  double* __restrict uy = f.uy.data();
+  const double* __restrict fx = f.fx.data();
+  const double* __restrict fy = f.fy.data();
+#pragma omp parallel for simd schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
-    f.vx[i] += kick * f.fx[i];
-    f.vy[i] += kick * f.fy[i];
-    f.ux[i] += dt * f.vx[i];
-    f.uy[i] += dt * f.vy[i];
+    vx[i] += kick * fx[i];
+    vy[i] += kick * fy[i];
+    ux[i] += dt * vx[i];
+    uy[i] += dt * vy[i];
   }
 }
 }  // namespace

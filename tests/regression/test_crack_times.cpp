@@ -35,18 +35,16 @@ std::vector<std::string> scene_names() {
   return names;
 }
 
-json metrics_of(const RunResult& r) {
-  auto time = [](const std::optional<double>& t) { return t ? json(*t) : json(nullptr); };
-  json at = json::array();
-  for (const DamageCount& d : r.damage_at) at.push_back({{"t", d.t}, {"damage_points", d.count}});
-  return {{"t_break", time(r.times.t_break)},
-          {"t_init", time(r.times.t_init)},
-          {"t_init_flaw", time(r.times.t_init_flaw)},
-          {"t_edge", time(r.times.t_edge)},
-          {"t_fail", time(r.times.t_fail)},
-          {"damage_points_at", at},
-          {"damage_points_final", r.damage_points_final},
-          {"broken_bonds_final", r.broken_bonds_final}};
+// The crack-time metrics the golden files hold, taken from the run's own metrics.json
+// text, so the test checks what users get.
+json metrics_of(const Model& m, const RunResult& r) {
+  const json all = json::parse(metrics_json(m, r, true, ""));
+  json out;
+  for (const char* key : {"t_break", "t_init", "t_init_flaw", "t_edge", "t_fail", "damage_points_at",
+                          "damage_points_final", "broken_bonds_final"}) {
+    out[key] = all.at(key);
+  }
+  return out;
 }
 
 // Counts may move by this fraction (or by the absolute floor, for small counts) across
@@ -71,7 +69,7 @@ TEST_P(SceneCrackTimes, MatchGolden) {
   RunOptions options;
   options.log = true;
   const RunResult result = run_model(model, options);
-  const json got = metrics_of(result);
+  const json got = metrics_of(model, result);
   const fs::path golden_path = source_dir / "tests" / "golden" / (name + ".json");
   const double interval = model.dt * double(model.sample_every);
 
