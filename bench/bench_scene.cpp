@@ -56,12 +56,14 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("Scene/concrete-iso/" + c.name).c_str(), run_scene, plate, c)
         ->Arg(1)->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
   }
-  // Scaling, for the widest build's pair layout (the default).
+  // Scaling, for the widest build in row-major order, both layouts.
   for (const char* dx : {"0.5e-3", "0.2e-3", "0.1e-3", "0.05e-3"}) {
     const Scene s = bench::paper_scene(
         "concrete-iso", {std::string("lattice.dx=") + dx, "time.end=2e-6", "metrics.damage_at=[1e-6]", "output.image_at=[1e-6]"});
     for (const bench::Config& c : all) {
-      if (c.name != all.back().name) continue;
+      // The widest build's two layouts in row-major order: the pair layout's ring grows
+      // with the row length, the per-point layout has none.
+      if (c.isa != widest || c.order != PointOrder::row_major) continue;
       benchmark::RegisterBenchmark(("Scaling/dx=" + std::string(dx) + "/" + c.name).c_str(), run_scene, s, c)
           ->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
     }

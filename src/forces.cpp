@@ -7,7 +7,9 @@
 namespace orthopd {
 
 KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa) {
-  return KernelOptions{contact_enabled, !bonds.crit_stretch.empty(), isa, bonds.backward_reach >= 0};
+  KernelOptions opt{contact_enabled, !bonds.crit_stretch.empty(), isa, bonds.backward_reach >= 0};
+  opt.pairs = opt.pairs && kernel_scratch_bytes(opt, bonds, /*energy=*/false) <= l2_cache_bytes();
+  return opt;
 }
 
 namespace kernels {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <unistd.h>
+
 #include <xsimd/xsimd.hpp>
 
 #include "orthopd/errors.hpp"
@@ -30,6 +32,11 @@ std::vector<Isa> available_isas() {
 }
 
 Isa best_isa() { return available_isas().back(); }
+
+std::size_t l2_cache_bytes() {
+  const long bytes = ::sysconf(_SC_LEVEL2_CACHE_SIZE);
+  return bytes > 0 ? std::size_t(bytes) : std::size_t(1) << 20;
+}
 
 bool isa_available(Isa isa) {
   const std::vector<Isa> all = available_isas();

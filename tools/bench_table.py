@@ -55,20 +55,17 @@ def main():
 
     scaling = {n: b for n, b in scene.items() if n.startswith("Scaling/")}
     if scaling:
-        base = None
-        rows = []
-        for n, b in scaling.items():
-            rows.append((b["points"], n, b))
-            if abs(b["points"] - 68024) < 1:
-                base = b["ns_per_point_step"]
-        rows.sort()
+        rows = sorted((b["points"], n, b) for n, b in scaling.items())
         print("**Scaling with the number of points (200 steps, 2 threads)**\n")
-        print("| dx [mm] | points | ns per point-step | vs 68k points | bytes/bond |")
-        print("|---:|---:|---:|---:|---:|")
+        print("| dx [mm] | points | layout | ns per point-step | vs 68k points, same layout | bytes/bond |")
+        print("|---:|---:|---|---:|---:|---:|")
+        bases = {split(n)[3]: b["ns_per_point_step"] for p, n, b in rows if abs(p - 68024) < 1}
         for points, n, b in rows:
             dx = float(split(n)[1].split("=")[1]) * 1e3
+            layout = split(n)[3]
+            base = bases.get(layout)
             rel = f"{b['ns_per_point_step'] / base:.2f}" if base else "-"
-            print(f"| {dx:g} | {int(points):,} | {b['ns_per_point_step']:.1f} | {rel} | {b['bytes_per_bond']:.1f} |")
+            print(f"| {dx:g} | {int(points):,} | {layout} | {b['ns_per_point_step']:.1f} | {rel} | {b['bytes_per_bond']:.1f} |")
         print()
 
     print("**Force kernel, one evaluation of the 70k plate (ms; bond updates/s)**\n")

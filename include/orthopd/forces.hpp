@@ -28,7 +28,9 @@ struct KernelOptions {
   bool pairs = false;
 };
 
-// The pair layout whenever the storage order allows it.
+// The pair layout when the storage order allows it and its ring of pair terms fits the
+// L2 cache (rows up to about 1,000 points at 3.015 dx); else per point, which measured
+// faster once the ring spills (bench/bench_scene, Scaling).
 KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa);
 
 // Writes f from u; returns the number of bonds (pairs) that broke in this call.

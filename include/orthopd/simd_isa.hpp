@@ -24,4 +24,7 @@ Isa best_isa();
 
 bool isa_available(Isa isa);
 
+// Size of this CPU's level-2 cache per core (1 MB when the system does not say).
+std::size_t l2_cache_bytes();
+
 }  // namespace orthopd
