@@ -2,6 +2,7 @@
 // Entry points of each build of the force and damage kernels (internal to the library).
 
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "orthopd/bonds.hpp"
@@ -27,6 +28,19 @@ struct DamageArgs {
   const std::vector<double>& damage_norm;
   std::vector<double>& phi;
 };
+
+// Calls f(contact, per_bond_stretch, energy) with each option as a std::bool_constant, so
+// a kernel is instantiated once per combination and a scene runs the one it needs.
+template <class F>
+decltype(auto) with_options(const ForceArgs& a, F&& f) {
+  auto energy = [&](auto contact, auto stretch) -> decltype(auto) {
+    return a.point_energy ? f(contact, stretch, std::true_type{}) : f(contact, stretch, std::false_type{});
+  };
+  auto stretch = [&](auto contact) -> decltype(auto) {
+    return a.per_bond_stretch ? energy(contact, std::true_type{}) : energy(contact, std::false_type{});
+  };
+  return a.contact ? stretch(std::true_type{}) : stretch(std::false_type{});
+}
 
 // Entries of the pair kernel's ring: a power of two above the backward reach and two tiles.
 inline std::size_t pair_ring_width(std::int32_t backward_reach) {

@@ -74,17 +74,9 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
 
 std::int64_t forces_scalar(const ForceArgs& a, std::size_t begin, std::size_t end) {
   if (begin >= end) return 0;
-  const int variant = (a.contact ? 4 : 0) + (a.per_bond_stretch ? 2 : 0) + (a.point_energy ? 1 : 0);
-  switch (variant) {
-    case 0: return force_loop<false, false, false>(a, begin, end);
-    case 1: return force_loop<false, false, true>(a, begin, end);
-    case 2: return force_loop<false, true, false>(a, begin, end);
-    case 3: return force_loop<false, true, true>(a, begin, end);
-    case 4: return force_loop<true, false, false>(a, begin, end);
-    case 5: return force_loop<true, false, true>(a, begin, end);
-    case 6: return force_loop<true, true, false>(a, begin, end);
-    default: return force_loop<true, true, true>(a, begin, end);
-  }
+  return with_options(a, [&](auto contact, auto stretch, auto energy) {
+    return force_loop<decltype(contact)::value, decltype(stretch)::value, decltype(energy)::value>(a, begin, end);
+  });
 }
 
 void damage_scalar(const DamageArgs& a, std::size_t begin, std::size_t end) {
@@ -110,6 +102,10 @@ void damage_avx512(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
 #endif
 
 }  // namespace kernels
+
+const char* bond_layout_name(const KernelOptions& opt) {
+  return opt.isa == Isa::scalar ? "reference" : (opt.pairs ? "pairs" : "per-point");
+}
 
 std::size_t kernel_scratch_bytes(const KernelOptions& opt, const Bonds& bonds, bool energy) {
   if (opt.isa == Isa::scalar || !opt.pairs || bonds.backward_reach < 0) return 0;

@@ -112,7 +112,7 @@ std::string derived_json(const Model& m) {
   d["fiber_sum_S"] = m.law.fiber_sum;
   d["grip_points"] = {m.grips.negative.size(), m.grips.positive.size()};
   d["kernel"] = {{"isa", to_string(m.kernel.isa)},
-                 {"bond_layout", m.kernel.isa == Isa::scalar ? "reference" : (m.kernel.pairs ? "pairs" : "per-point")},
+                 {"bond_layout", bond_layout_name(m.kernel)},
                  {"contact", m.kernel.contact},
                  {"per_bond_critical_stretch", m.kernel.per_bond_stretch}};
   d["memory_bytes"] = m.bytes();
@@ -317,9 +317,9 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     line("integration", r.phases.integration);
     line("damage", r.phases.damage);
     line("output", r.phases.output);
-    std::printf("  memory %.1f MB (%.1f B per bond), %s bond layout\n", double(m.bytes()) / 1e6,
+    std::printf("  memory %.1f MB (%.1f B per bond), bond layout: %s\n", double(m.bytes()) / 1e6,
                 double(m.bytes()) / double(std::max<std::size_t>(m.bonds.pairs(), 1)),
-                m.kernel.isa == Isa::scalar ? "reference" : (m.kernel.pairs ? "pair" : "per-point"));
+                bond_layout_name(m.kernel));
     std::printf("  time loop %.3f s, %.3f ms/step, %.3e bond updates/s\n", r.loop_s,
                 1e3 * r.loop_s / std::max<std::int64_t>(r.steps, 1), r.bond_updates_per_s);
     std::fflush(stdout);

@@ -224,31 +224,16 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
   constexpr unsigned all_lanes = (1u << N) - 1;
   Bonds& bonds = a.bonds;
   const Stencil& st = a.stencil;
-  const std::size_t K = bonds.family;
   const std::int64_t full_tiles = std::int64_t(bonds.points / T);
   std::int64_t broke = 0;
-
-  // Plane of each forward offset, and of each backward offset's reverse.
-  std::vector<std::int32_t> plane(K, -1);
-  std::vector<std::size_t> forward_k;
-  std::size_t forward_offsets = 0;
-  for (std::size_t k = 0; k < K; ++k) {
-    if (st.forward[k]) {
-      plane[k] = std::int32_t(forward_offsets++);
-      forward_k.push_back(k);
-    }
-  }
-  for (std::size_t k = 0; k < K; ++k) {
-    if (!st.forward[k]) plane[k] = plane[st.reverse[k]];
-  }
 
 #pragma omp parallel reduction(+ : broke)
   {
     thread_local PairRing ring;
-    ring.reserve(bonds.backward_reach, forward_offsets, kEnergy);
+    ring.reserve(bonds.backward_reach, st.forward_offsets.size(), kEnergy);
     const std::size_t K = bonds.family;
-    const std::size_t forward_count = forward_offsets;
-    const std::size_t* const forward_list = forward_k.data();
+    const std::size_t forward_count = st.forward_offsets.size();
+    const std::uint16_t* const forward_list = st.forward_offsets.data();
     double* const point_energy = a.point_energy;
     const std::int64_t threads = omp_get_num_threads(), id = omp_get_thread_num();
     const std::int64_t first = full_tiles * id / threads, last = full_tiles * (id + 1) / threads;
@@ -268,11 +253,14 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
     const std::int32_t* const neighbors = bonds.neighbor.data();
     const std::int32_t* const runs = bonds.run_start.data();
     std::uint8_t* const flags_of = bonds.intact.data();
-    const std::int32_t* const plane_of = plane.data();
+    const std::uint16_t* const plane_of = st.pair_plane.data();
     const std::uint8_t* const forward = st.forward.data();
     const double volume = a.law.volume;
     const OffsetTables o(a);
-    std::vector<unsigned> tile_intact(K);  // each forward offset's bits after this step
+    // Each forward offset's bits after this step. A local buffer: kept in the thread_local
+    // ring, the compiler must assume its stores may alias the ring's other members, and the
+    // kernel measured 12 % slower.
+    std::vector<unsigned> tile_intact(forward_count);
     unsigned* const after = tile_intact.data();
 
     // Pass 1 on one tile: its forward pairs into the ring.
@@ -391,29 +379,10 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
 
 template <class A>
 std::int64_t simd_forces(const ForceArgs& a) {
-  const int variant = (a.contact ? 4 : 0) + (a.per_bond_stretch ? 2 : 0) + (a.point_energy ? 1 : 0);
-  if (a.pairs) {
-    switch (variant) {
-      case 0: return simd_pair_loop<A, false, false, false>(a);
-      case 1: return simd_pair_loop<A, false, false, true>(a);
-      case 2: return simd_pair_loop<A, false, true, false>(a);
-      case 3: return simd_pair_loop<A, false, true, true>(a);
-      case 4: return simd_pair_loop<A, true, false, false>(a);
-      case 5: return simd_pair_loop<A, true, false, true>(a);
-      case 6: return simd_pair_loop<A, true, true, false>(a);
-      default: return simd_pair_loop<A, true, true, true>(a);
-    }
-  }
-  switch (variant) {
-    case 0: return simd_force_loop<A, false, false, false>(a);
-    case 1: return simd_force_loop<A, false, false, true>(a);
-    case 2: return simd_force_loop<A, false, true, false>(a);
-    case 3: return simd_force_loop<A, false, true, true>(a);
-    case 4: return simd_force_loop<A, true, false, false>(a);
-    case 5: return simd_force_loop<A, true, false, true>(a);
-    case 6: return simd_force_loop<A, true, true, false>(a);
-    default: return simd_force_loop<A, true, true, true>(a);
-  }
+  return with_options(a, [&](auto contact, auto stretch, auto energy) {
+    constexpr bool c = decltype(contact)::value, w = decltype(stretch)::value, e = decltype(energy)::value;
+    return a.pairs ? simd_pair_loop<A, c, w, e>(a) : simd_force_loop<A, c, w, e>(a);
+  });
 }
 
 // phi = 1 - sum_k mu_k w_k V / sum_k w_k V, the k-th bonds of N points at a time.

@@ -33,6 +33,9 @@ struct KernelOptions {
 // faster once the ring spills (bench/bench_scene, Scaling).
 KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa);
 
+// "reference" (the scalar build), "pairs" or "per-point": what derived.json and the run log say.
+const char* bond_layout_name(const KernelOptions& options);
+
 // Writes f from u; returns the number of bonds (pairs) that broke in this call.
 // With point_energy (one value per point), also writes each point's share of the strain
 // energy, J (a quarter of c w V L s^2 V per intact bond from each end, and the contact

@@ -21,6 +21,10 @@ struct Stencil {
   // end that sees it along a forward offset (it is counted there, and the pair kernel
   // computes it there once).
   std::vector<std::uint8_t> forward;
+  std::vector<std::uint16_t> forward_offsets;  // the forward offsets, in stencil order
+  // Index in forward_offsets of each offset's pair: its own for a forward offset, its
+  // reverse's for a backward one (the pair kernel's plane of pair terms).
+  std::vector<std::uint16_t> pair_plane;
 
   std::size_t size() const { return a.size(); }
 };
