@@ -1,9 +1,36 @@
 #pragma once
 // Small scenes built in code, shared by the unit and physics tiers.
 
+#include <string>
+
 #include "orthopd/scene.hpp"
 
 namespace orthopd::scenes {
+
+// The smallest valid scene file: only required keys, 20 x 10 lattice sites; the [time]
+// table comes last, so a test may append keys to it.
+inline const std::string minimal_toml = R"(
+[plate]
+width = 4e-3
+height = 2e-3
+
+[lattice]
+dx = 2e-4
+horizon_ratio = 3.015
+
+[material]
+model = "improved-isotropic"
+rho = 1800
+E = 8.6e9
+s0 = 0.02
+
+[loading]
+grips = "top-bottom"
+velocity = 30
+
+[time]
+end = 2e-5
+)";
 
 // A flawless improved-isotropic plate that does not break (s0 = 1), grips top and bottom.
 inline Scene elastic_plate(double width = 20e-3, double height = 20e-3, double dx = 0.5e-3) {

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
 #include "orthopd/damage.hpp"
 #include "orthopd/errors.hpp"
@@ -26,11 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("orthopd-fields-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir;
-}
+using test_files::fresh_dir;
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p);

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/test_files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -31,11 +33,7 @@ Outcome orthopd(const std::string& args) {
 
 const std::string fixture = std::string(ORTHOPD_SOURCE_DIR) + "/tests/fixtures/small-crack.toml";
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("orthopd-test-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  return dir;
-}
+using test_files::fresh_dir;
 
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "../common/test_scenes.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/run.hpp"
 #include "orthopd/scene_loader.hpp"
@@ -11,30 +12,8 @@
 namespace orthopd {
 namespace {
 
-// 20 x 10 lattice sites (dx = 2e-4), dt given.
-const std::string kBase = R"(
-[plate]
-width = 4e-3
-height = 2e-3
-
-[lattice]
-dx = 2e-4
-horizon_ratio = 3.015
-
-[material]
-model = "improved-isotropic"
-rho = 1800
-E = 8.6e9
-s0 = 0.02
-
-[loading]
-grips = "top-bottom"
-velocity = 30
-
-[time]
-end = 2e-5
-dt = 1e-8
-)";
+// The minimal scene with dt given.
+const std::string kBase = scenes::minimal_toml + "dt = 1e-8\n";
 
 Scene with_output(const std::string& output) { return parse_scene(kBase + "\n[output]\n" + output, "out.toml"); }
 

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/test_scenes.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/scene_loader.hpp"
 
@@ -24,29 +25,7 @@ namespace {
 
 const std::string kOrigin = "scenes/test-scene.toml";
 
-// The smallest valid scene: only required keys.
-const std::string kIso = R"(
-[plate]
-width = 4e-3
-height = 2e-3
-
-[lattice]
-dx = 2e-4
-horizon_ratio = 3.015
-
-[material]
-model = "improved-isotropic"
-rho = 1800
-E = 8.6e9
-s0 = 0.02
-
-[loading]
-grips = "top-bottom"
-velocity = 30
-
-[time]
-end = 2e-5
-)";
+const std::string kIso = scenes::minimal_toml;
 
 // Every feature: orthotropic, holes, both crack forms, Weibull, every optional key.
 const std::string kOrtho = R"(
