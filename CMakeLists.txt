@@ -39,6 +39,9 @@ add_library(orthopd_core STATIC ${ORTHOPD_SOURCES})
 # The force kernel is built once per x86 instruction set and chosen at run time, so one
 # binary runs the widest set of whatever machine it lands on (simd_isa.hpp). Only these
 # files get the flags: nothing else may use instructions the CPU might lack.
+# The integrator's loops select with conditional expressions; GCC vectorises those only when
+# it may assume floating-point operations do not trap (the values are the same bits).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/integrator.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
 find_package(xsimd REQUIRED)  # header-only use: its xtl link dependency is not needed
 target_include_directories(orthopd_core PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")

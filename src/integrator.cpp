@@ -56,6 +56,36 @@ void half_kick_and_drift(Fields& f, double dt, double rho) {
     uy[i] += dt * vy[i];
   }
 }
+// The closing half kick of the last step and the opening kick and drift of this one, in
+// one pass: the same operations in the same order as half_kick then half_kick_and_drift.
+// The grips' update between them is skipped: it sets only values of grip points that the
+// grips set again after the drift. Returns false when the closed step's velocities are not
+// finite, as half_kick does; such points are not moved, so the displacements still show
+// where the failure started, as they do when half_kick finds it.
+bool kick_kick_drift(Fields& f, double dt, double rho) {
+  const std::int64_t n = static_cast<std::int64_t>(f.size());
+  const double kick = 0.5 * dt / rho;
+  double* __restrict vx = f.vx.data();
+  double* __restrict vy = f.vy.data();
+  double* __restrict ux = f.ux.data();
+  double* __restrict uy = f.uy.data();
+  const double* __restrict fx = f.fx.data();
+  const double* __restrict fy = f.fy.data();
+  double not_finite = 0.0;
+#pragma omp parallel for simd schedule(static) reduction(+ : not_finite)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double closed_x = vx[i] + kick * fx[i], closed_y = vy[i] + kick * fy[i];
+    const double zero_if_finite = closed_x * 0.0 + closed_y * 0.0;
+    not_finite += zero_if_finite;
+    vx[i] = closed_x + kick * fx[i];
+    vy[i] = closed_y + kick * fy[i];
+    // A select: this file is compiled with -fno-trapping-math so that it vectorises.
+    const double move_x = dt * vx[i], move_y = dt * vy[i];
+    ux[i] += zero_if_finite == 0.0 ? move_x : 0.0;
+    uy[i] += zero_if_finite == 0.0 ? move_y : 0.0;
+  }
+  return not_finite == 0.0;
+}
 }  // namespace
 
 VelocityVerlet::VelocityVerlet(Model& model, Fields& fields, bool track_energy) : model_(model), f_(fields) {
@@ -73,12 +103,21 @@ std::int64_t VelocityVerlet::forces(bool with_energy) {
   return broke;
 }
 
-std::int64_t VelocityVerlet::step(bool with_energy) {
+std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
   const double dt = model_.dt, rho = model_.scene.material.rho;
+  auto t0 = Clock::now();
+  if (kick_pending_) {
+    kick_pending_ = false;
+    finite_ = kick_kick_drift(f_, dt, rho);
+    if (!finite_) {
+      integration_seconds += seconds_since(t0);
+      return 0;
+    }
+  } else {
+    half_kick_and_drift(f_, dt, rho);
+  }
   ++step_;
   const double t = time();
-  auto t0 = Clock::now();
-  half_kick_and_drift(f_, dt, rho);
   model_.grips.apply(t, f_);
   integration_seconds += seconds_since(t0);
 
@@ -87,8 +126,12 @@ std::int64_t VelocityVerlet::step(bool with_energy) {
   force_seconds += seconds_since(t0);
 
   t0 = Clock::now();
-  finite_ = half_kick(f_, dt, rho);
-  model_.grips.apply(t, f_);
+  if (observed) {
+    finite_ = half_kick(f_, dt, rho);
+    model_.grips.apply(t, f_);
+  } else {
+    kick_pending_ = true;
+  }
   const double previous_power = grip_power_;
   update_grip_power();
   grip_work_ += 0.5 * dt * (previous_power + grip_power_);  // trapezoid rule

@@ -265,16 +265,21 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     r.damage_points_initial = observer.initial_damage_points();
     for (step = 1; step <= m.steps; ++step) {
       const bool sampling = step % m.sample_every == 0 || step == m.steps;
-      const std::int64_t broke = verlet.step(/*with_energy=*/sampling && writes);
-      const double t = verlet.time();
-      if (!verlet.finite()) stop_non_finite(step, t);
+      const double t = double(step) * dt;  // verlet.time() after the step
+      const bool damage_time = next_damage_time < damage_times.size() &&
+                               damage_times[next_damage_time] <= t + 0.5 * dt;
+      // Only the steps that record look at the velocities (kinetic energy, fields).
+      const bool records = sampling || damage_time || (output && output->due(step));
+      const std::int64_t broke = verlet.step(/*with_energy=*/sampling && writes, /*observed=*/records);
+      if (!verlet.finite()) {
+        step = verlet.steps_done();  // a pending kick fails in the next step's pass
+        stop_non_finite(step, verlet.time());
+      }
       if (broke > 0) {
         broken_now += static_cast<std::size_t>(broke);
         observer.bonds_broke(t, m.bonds);
       }
-      const bool damage_time = next_damage_time < damage_times.size() &&
-                               damage_times[next_damage_time] <= t + 0.5 * dt;
-      if (sampling || damage_time || (output && output->due(step))) record(t, sampling);
+      if (records) record(t, sampling);
       progress.update(step, broken_now);
     }
     step = m.steps;

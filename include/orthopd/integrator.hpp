@@ -20,7 +20,13 @@ class VelocityVerlet {
   // Advances one step; returns the number of bonds (pairs) that broke in it. With
   // with_energy (only in a run that tracks energy) the force kernel also sums the strain
   // energy: runs pay for it on their sampling steps only.
-  std::int64_t step(bool with_energy = false);
+  //
+  // With observed false the caller promises not to read the velocities before the next
+  // step: the step's closing half kick is then left pending and done in the next step's
+  // pass over the points (kick, kick, drift), one pass instead of two, the same bits.
+  // A non-finite velocity is then found in that pass, and the failure is the pending
+  // step's: finite() turns false and steps_done() stays at that step.
+  std::int64_t step(bool with_energy = false, bool observed = true);
 
   // Strain energy (J) at the last step computed with energy, or at t = 0.
   double strain_energy() const { return strain_energy_; }
@@ -44,6 +50,7 @@ class VelocityVerlet {
   double strain_energy_ = 0;
   std::int64_t step_ = 0;
   bool finite_ = true;
+  bool kick_pending_ = false;  // the last step's closing half kick is not done yet
   double grip_force_ = 0, grip_power_ = 0, grip_work_ = 0;
 };
 
