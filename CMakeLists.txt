@@ -47,7 +47,7 @@ target_include_directories(orthopd_core PRIVATE $<TARGET_PROPERTY:xsimd,INTERFAC
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_compile_definitions(orthopd_core PRIVATE ORTHOPD_X86_KERNELS=1)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/src/forces_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/forces_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-Wno-maybe-uninitialized")  # GCC 12 header: _mm512_sqrt_pd
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/forces_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512bw;-Wno-maybe-uninitialized")  # GCC 12 header: _mm512_sqrt_pd
 else()
   target_compile_definitions(orthopd_core PRIVATE ORTHOPD_X86_KERNELS=0)
 endif()

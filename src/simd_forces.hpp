@@ -43,20 +43,31 @@ struct InverseSqrtGuess<xsimd::batch<double, A>> {
 
 namespace orthopd::kernels {
 
-// The per-offset tables as plain pointers, taken once per call: the kernels store intact
-// bytes, which may alias anything, and the compiler would otherwise reload every vector's
-// data pointer after each store.
+// The per-offset constants, packed one offset to a row and taken once per call: one base
+// register instead of eight table pointers (the compiler spilled and reloaded those on
+// every bond), and the kernels store intact bytes, which may alias anything, so nothing
+// here may be reached through the shared tables.
+struct OffsetConstants {
+  double xi_x, xi_y, length, inv_length, crit_stretch, force_coef, contact_dist, contact_coef;
+  double energy_coef, contact_energy_coef;  // 0.25 k L and 0.25 k / delta, as the reference forms them
+};
+
 struct OffsetTables {
-  const double *xi_x, *xi_y, *length, *inv_length;
-  const double *crit_stretch, *force_coef, *contact_dist, *contact_coef;
+  std::vector<OffsetConstants> rows;
+  const OffsetConstants* c;
   const double* bond_s0;
   const std::uint8_t* forward;
-  explicit OffsetTables(const ForceArgs& a)
-      : xi_x(a.stencil.xi_x.data()), xi_y(a.stencil.xi_y.data()), length(a.stencil.length.data()),
-        inv_length(a.stencil.inv_length.data()), crit_stretch(a.law.crit_stretch.data()),
-        force_coef(a.law.force_coef.data()), contact_dist(a.law.contact_dist.data()),
-        contact_coef(a.law.contact_coef.data()), bond_s0(a.bonds.crit_stretch.data()),
-        forward(a.stencil.forward.data()) {}
+  explicit OffsetTables(const ForceArgs& a) : rows(a.stencil.xi_x.size()) {
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      rows[k] = {a.stencil.xi_x[k],        a.stencil.xi_y[k],      a.stencil.length[k],
+                 a.stencil.inv_length[k],  a.law.crit_stretch[k],  a.law.force_coef[k],
+                 a.law.contact_dist[k],    a.law.contact_coef[k],  0.25 * a.law.force_coef[k] * a.stencil.length[k],
+                 0.25 * a.law.contact_coef[k]};
+    }
+    c = rows.data();
+    bond_s0 = a.bonds.crit_stretch.data();
+    forward = a.stencil.forward.data();
+  }
 };
 
 // What one bond (the k-th of N points) adds to its point: the force density
@@ -79,9 +90,10 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
                                                      std::int64_t& broke) {
   using B = xsimd::batch<double, A>;
   constexpr unsigned all_lanes = (1u << B::size) - 1;
+  const OffsetConstants& row = o.c[k];
   const auto [ex, ey, l, s, inv_l] =
-      deform(B(o.xi_x[k]), B(o.xi_y[k]), B(o.length[k]), B(o.inv_length[k]), uxj - uxi, uyj - uyi);
-  const B s0 = kPerBondStretch ? B::load_unaligned(o.bond_s0 + slot) : B(o.crit_stretch[k]);
+      deform(B(row.xi_x), B(row.xi_y), B(row.length), B(row.inv_length), uxj - uxi, uyj - uyi);
+  const B s0 = kPerBondStretch ? B::load_unaligned(o.bond_s0 + slot) : B(row.crit_stretch);
   std::atomic_ref<std::uint8_t> shared_flags(flags);  // a pair kernel's halo reads it from the other thread
   const unsigned bits = shared_flags.load(std::memory_order_relaxed);
   const auto was_intact = Lanes<A>::mask((bits >> g) & all_lanes);
@@ -94,17 +106,17 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
     }
   }
   const auto is_intact = was_intact && !over;
-  B magnitude = xsimd::select(is_intact, B(o.force_coef[k]) * s, B(0.0));
+  B magnitude = xsimd::select(is_intact, B(row.force_coef) * s, B(0.0));
   BondTerms<B> out{B(0.0), B(0.0), B(0.0), B(0.0), Lanes<A>::bits(is_intact)};
   if constexpr (kEnergy) {
-    out.energy_bond = xsimd::select(is_intact, B(0.25 * o.force_coef[k] * o.length[k]) * s * s, B(0.0));
+    out.energy_bond = xsimd::select(is_intact, B(row.energy_coef) * s * s, B(0.0));
   }
   if constexpr (kContact) {
-    const B d(o.contact_dist[k]);
+    const B d(row.contact_dist);
     const auto close = l < d;
-    magnitude = xsimd::select(close, magnitude - B(o.contact_coef[k]) * (d - l), magnitude);
+    magnitude = xsimd::select(close, magnitude - B(row.contact_coef) * (d - l), magnitude);
     if constexpr (kEnergy) {
-      out.energy_contact = xsimd::select(close, B(0.25 * o.contact_coef[k]) * (d - l) * (d - l), B(0.0));
+      out.energy_contact = xsimd::select(close, B(row.contact_energy_coef) * (d - l) * (d - l), B(0.0));
     }
   }
   const B per_length = magnitude * inv_l;
