@@ -26,7 +26,9 @@ std::vector<Isa> available_isas() {
   const auto cpu = xsimd::available_architectures();
   if (cpu.sse2) out.push_back(Isa::sse2);
   if (cpu.avx2) out.push_back(Isa::avx2);
-  if (cpu.avx512f) out.push_back(Isa::avx512);
+  // The AVX-512 build also uses DQ and BW (8-lane mask instructions): every AVX-512 CPU
+  // since Skylake-SP has them.
+  if (cpu.avx512f && cpu.avx512dq && cpu.avx512bw) out.push_back(Isa::avx512);
 #endif
   return out;
 }
