@@ -373,7 +373,18 @@ class Reader {
   void read_lattice(const Section& l, Scene& s) const {
     check_keys(l, {"dx", "horizon_ratio"});
     s.lattice.dx = number(l, "dx", "m", above(0));
-    s.lattice.horizon_ratio = number(l, "horizon_ratio", "", {1.5, 20, false, false, "(delta/dx)"});
+    // Below sqrt(2) the family is the 4 nearest neighbours: a square lattice of axial bonds
+    // has no shear stiffness. 1.5 keeps the diagonal bonds well inside the horizon; above 20
+    // a point has over 1,200 bonds.
+    const Node* h = l.get("horizon_ratio");
+    const double ratio = h ? as_number(*h, l.key("horizon_ratio")) : 0.0;
+    const bool too_small = h && std::isfinite(ratio) && ratio < 1.5;
+    s.lattice.horizon_ratio = number(
+        l, "horizon_ratio", "",
+        {1.5, 20, false, false,
+         too_small ? "(delta/dx): below 1.5 the family has too few bonds for a solid (below sqrt(2) only the 4 "
+                     "nearest neighbours, and a lattice of axial bonds has no shear stiffness)"
+                   : "(delta/dx)"});
     // Points sit at cell centres, so the cells must tile the plate exactly.
     whole_multiple(s, "width", s.plate.width);
     whole_multiple(s, "height", s.plate.height);
@@ -438,7 +449,9 @@ class Reader {
       if (!(mat.E1 > mat.E2))
         out_of_range(m.get("E1"), m.key("E1"), fmt(mat.E1), "Pa",
                      "must be > material.E2 = " + fmt(mat.E2) + " Pa" + if_override(m.get("E2")) +
-                         " (E1 is the stiff fiber direction)");
+                         ": E1 is the fiber direction, and the fiber micromodulus c_a is proportional to "
+                         "E1 - E2, zero or negative for E1 <= E2 (fibers no stiffer than the matrix); use "
+                         "'improved-isotropic' for E1 = E2");
       mat.theta_deg = number(m, "theta", "deg", {-180, 180, false, false, {}});
       check_theta(m, s);
       mat.s_m0 = number(m, "s_m0", "", stretch);
@@ -467,7 +480,10 @@ class Reader {
     if (w.table) {
       check_keys(w, {"m", "seed"});
       Weibull wb;
-      wb.m = number(w, "m", "", above(0));
+      Range shape = above(0);
+      shape.note = "(the Weibull shape: the draw (-ln u)^(1/m) / Gamma(1 + 1/m) is undefined at m = 0, and "
+                   "m < 0 is not a Weibull law)";
+      wb.m = number(w, "m", "", shape);
       wb.seed = count(w, "seed");
       mat.weibull = wb;
     }
