@@ -20,6 +20,7 @@
 #include "orthopd/integrator.hpp"
 #include "orthopd/run_output.hpp"
 #include "orthopd/scene_loader.hpp"
+#include "orthopd/stability.hpp"
 
 namespace orthopd {
 
@@ -120,6 +121,8 @@ std::string derived_json(const Model& m) {
   d["bytes_per_bond"] = m.bonds.pairs() ? double(m.bytes()) / double(m.bonds.pairs()) : 0.0;
   d["neighbour_runs"] = m.bonds.run_fraction();  // share of vector loads that need no gather
   d["threads"] = omp_get_max_threads();
+  const std::string warning = unstable_dt_warning(m);
+  if (!warning.empty()) d["warnings"] = {warning};
   return d.dump(2);
 }
 
@@ -160,6 +163,7 @@ std::string metrics_json(const Model& m, const RunResult& r, bool complete, cons
   j["t_end"] = r.t_end;
   j["threads"] = omp_get_max_threads();
   j["kernel"] = to_string(m.kernel.isa);
+  j["max_energy_ratio"] = r.max_energy_ratio;
   j["wall_s"] = r.wall_s;
   j["loop_s"] = r.loop_s;
   j["bond_updates_per_s"] = r.bond_updates_per_s;
@@ -206,7 +210,8 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   std::size_t next_damage_time = 0;
   std::sort(damage_times.begin(), damage_times.end());
 
-  VelocityVerlet verlet(m, f, /*track_energy=*/writes);
+  const bool track_energy = writes || opt.track_energy;
+  VelocityVerlet verlet(m, f, track_energy);
   std::size_t broken_now = broken_pairs(m.bonds);
   std::string error;
 
@@ -215,9 +220,25 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     throw NumericalError("non-finite displacement or velocity at step " + std::to_string(at_step) +
                          " (t = " + format_g(t) + " s), point " + std::to_string(bad) + " at (" +
                          format_g(m.lattice.x[bad]) + ", " + format_g(m.lattice.y[bad]) +
-                         ") m; dt/dt_crit = " + format_g(dt / m.dt_crit, 4) +
-                         (dt > m.dt_crit ? ": the step is above the stable limit"
-                                         : ": look for colliding points or an extreme material"));
+                         ") m; dt/dt_crit = " + format_g(dt / m.dt_crit, 4) + "; likely cause: " +
+                         likely_cause(m));
+  };
+  // The blow-up detector (stability.hpp), at sampling steps: the plate holding more energy
+  // than it was given. The strain energy is 0 in a run that does not track it, so the check
+  // then uses the kinetic energy alone, which is never larger.
+  const double energy0 = kinetic_energy(m, f) + verlet.strain_energy();
+  auto check_blow_up = [&](double t, double kinetic) {
+    const double energy = kinetic + verlet.strain_energy(), budget = energy0 + verlet.grip_work();
+    if (budget > 0) r.max_energy_ratio = std::max(r.max_energy_ratio, energy / budget);
+    if (!energy_blew_up(energy, budget)) return;
+    const std::int32_t fast = fastest_point(m, f);
+    const std::int64_t at_step = std::llround(t / dt);
+    throw NumericalError("blow-up at step " + std::to_string(at_step) + " (t = " + format_g(t) +
+                         " s): the plate holds " + format_g(energy, 4) + " J, more than " +
+                         format_g(blow_up_energy_factor, 2) + " x the " + format_g(budget, 4) +
+                         " J it was given (energy at t = 0 + grip work); fastest point " + std::to_string(fast) +
+                         " at (" + format_g(m.lattice.x[fast]) + ", " + format_g(m.lattice.y[fast]) + ") m, " +
+                         format_g(std::hypot(f.vx[fast], f.vy[fast]), 4) + " m/s; likely cause: " + likely_cause(m));
   };
   bool path_taken = false;  // the crack path is taken at failure, or at the end
   auto record = [&](double t, bool sampling) {
@@ -237,10 +258,11 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
       }
     }
     r.phases.damage += seconds_since(t0);
+    const double kinetic = sampling ? kinetic_energy(m, f) : 0.0;
     if (sampling && series) {
       const auto t1 = Clock::now();
       const SeriesRow s{t, static_cast<std::int64_t>(broken_now), count, verlet.grip_force(),
-                        kinetic_energy(m, f), verlet.strain_energy(), verlet.grip_work()};
+                        kinetic, verlet.strain_energy(), verlet.grip_work()};
       std::ostringstream row;
       row.precision(10);
       row << s.t << ',' << s.broken_bonds << ',' << s.damage_points << ',' << s.grip_force << ','
@@ -254,9 +276,12 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
       output->write(std::llround(t / dt), t, f, phi);
       r.phases.output += seconds_since(t2);
     }
+    if (sampling) check_blow_up(t, kinetic);
     if (sampling && hook) hook(t, m, f);
   };
 
+  const std::string warning = unstable_dt_warning(m);
+  if (opt.log && !warning.empty()) std::fprintf(stderr, "orthopd: warning: %s\n", warning.c_str());
   Progress progress(opt.progress, m.steps, dt);
   const auto loop_start = Clock::now();
   std::int64_t step = 0;
@@ -265,7 +290,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     r.damage_points_initial = observer.initial_damage_points();
     for (step = 1; step <= m.steps; ++step) {
       const bool sampling = step % m.sample_every == 0 || step == m.steps;
-      const std::int64_t broke = verlet.step(/*with_energy=*/sampling && writes);
+      const std::int64_t broke = verlet.step(/*with_energy=*/sampling && track_energy);
       const double t = verlet.time();
       if (!verlet.finite()) stop_non_finite(step, t);
       if (broke > 0) {

@@ -23,6 +23,7 @@ struct RunOptions {
   std::string out_dir;       // empty: write nothing (tests)
   bool progress = false;     // progress line on stderr
   bool log = true;           // summary and phase table on stdout
+  bool track_energy = false; // strain energy at sampling steps without writing (always when writing)
 };
 
 struct PhaseTimes {
@@ -42,6 +43,10 @@ struct RunResult {
   double loop_s = 0;   // the time loop alone
   double bond_updates_per_s = 0;  // pairs x steps / loop_s
   PhaseTimes phases;
+  // Largest energy (kinetic + strain; kinetic alone when the run does not track energy) over
+  // the energy given (at t = 0 plus grip work) at the sampling steps: the blow-up detector
+  // stops a run above blow_up_energy_factor (stability.hpp).
+  double max_energy_ratio = 0;
   Fields fields;       // final state
 };
 

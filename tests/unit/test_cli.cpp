@@ -136,3 +136,33 @@ TEST(Cli, OutputIsWrittenOnlyWhenAskedAndTheFlagsTurnItOff) {
   EXPECT_NE(text.str().find("[output]\nfields = []\nsnapshot_at = []\nimages = false\n"), std::string::npos) << text.str();
   fs::remove_all(out);
 }
+
+TEST(Cli, UnstableDtRunsWithAWarningOnlyWhenAllowed) {
+  const std::string dt = " --set time.dt=3.8e-7 --set metrics.interval=3.8e-7";  // 1.99 dt_crit
+  Outcome r = orthopd("info " + fixture + dt + " --set time.allow_unstable_dt=true");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json d = nlohmann::json::parse(r.output);
+  ASSERT_TRUE(d.contains("warnings")) << r.output;
+  EXPECT_NE(d["warnings"][0].get<std::string>().find("above the stable step dt_crit"), std::string::npos);
+  EXPECT_FALSE(nlohmann::json::parse(orthopd("info " + fixture).output).contains("warnings"));
+}
+
+TEST(Cli, BlowUpIsANumericalFailureWithPartialResults) {
+  // Twice dt_crit with bonds that cannot break: nothing goes NaN for a while, the energy
+  // detector stops the run.
+  const fs::path out = fresh_dir("blow-up");
+  const Outcome r = orthopd("run " + fixture + " --out " + out.string() +
+                            " --set time.dt=3.8e-7 --set metrics.interval=3.8e-7 --set time.allow_unstable_dt=true"
+                            " --set material.s0=1000 --set 'metrics.damage_at=[]'");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("warning: time.dt = 3.8e-07 s is 1.987 dt_crit"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("numerical failure: blow-up at step "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("likely cause: dt = 1.987 dt_crit is above the stable step"), std::string::npos) << r.output;
+  const nlohmann::json m = read_json(out / "metrics.json");
+  EXPECT_EQ(m["complete"], false);
+  EXPECT_EQ(m["status"], "partial");
+  EXPECT_LT(m["steps"].get<int>(), 10);  // of 11: t_end = 4 us
+  EXPECT_TRUE(fs::exists(out / "series.csv"));
+  EXPECT_TRUE(read_json(out / "derived.json").contains("warnings"));
+  fs::remove_all(out);
+}
