@@ -1,6 +1,7 @@
 // orthopd: the command line of the OrthoPD peridynamic fracture solver.
 //   orthopd run SCENE [--out DIR] [--threads N] [--set key=value ...] [--no-images] [--no-fields]
 //   orthopd info SCENE [--set key=value ...]
+//   orthopd stability [--out FILE] [--steps N]   the stability matrix (docs/stability.md)
 
 #include <cstdio>
 #include <filesystem>
@@ -14,7 +15,9 @@
 #include "orthopd/errors.hpp"
 #include "orthopd/model.hpp"
 #include "orthopd/run.hpp"
+#include "orthopd/atomic_file.hpp"
 #include "orthopd/scene_loader.hpp"
+#include "orthopd/stability_study.hpp"
 
 namespace {
 
@@ -52,6 +55,17 @@ int main(int argc, char** argv) {
   info->add_option("scene", scene_path, "scene file (TOML)")->required();
   info->add_option("--set", sets, "override a scene key (repeatable)");
 
+  std::string matrix_out;
+  orthopd::StabilityOptions matrix;
+  CLI::App* stability = app.add_subcommand(
+      "stability", "run the stability matrix on small built-in plates (E1/E2, Weibull m, horizon, dt) and write it as JSON");
+  stability->add_option("--out", matrix_out, "JSON file (default: standard output)");
+  stability->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
+  stability->add_option("--steps", matrix.elastic_steps, "steps of each elastic run")
+      ->default_val(matrix.elastic_steps)->check(CLI::Range(100, 1000000));
+  stability->add_option("--bisection-steps", matrix.bisection_steps, "steps of each bisection run")
+      ->default_val(matrix.bisection_steps)->check(CLI::Range(100, 1000000));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -61,6 +75,14 @@ int main(int argc, char** argv) {
 
   try {
     if (threads > 0) omp_set_num_threads(threads);
+    if (stability->parsed()) {
+      const std::string json =
+          orthopd::stability_json(
+          matrix, orthopd::run_stability_matrix(orthopd::stability_cases(matrix), matrix, /*progress=*/true)) + "\n";
+      if (matrix_out.empty()) std::cout << json;
+      else orthopd::write_file_atomic(matrix_out, json);
+      return orthopd::exit_ok;
+    }
     orthopd::Scene scene = orthopd::load_scene(scene_path, parse_overrides(sets));
     // In the resolved scene too (scene.toml), so that it runs again as this run did.
     if (no_images) scene.output.images = false;

@@ -17,8 +17,9 @@
 
 namespace orthopd {
 
-// Measured: stable runs stay below 1.1 times their energy budget (docs/stability.md); an
-// unstable mode doubles its energy in a few steps once it shows.
+// Measured: the stable runs of the stability matrix stay below 1.21 times their energy
+// budget (docs/stability.md); an unstable mode doubles its energy in a few steps once it
+// shows.
 inline constexpr double blow_up_energy_factor = 2.0;
 
 // The warning a run with dt > dt_crit carries (log and derived.json); empty otherwise.
