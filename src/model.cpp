@@ -50,6 +50,12 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa) {
   m.stencil = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio);
   m.law = build_law(scene, m.stencil);
   m.bonds = build_bonds(scene, m.lattice, m.stencil, m.law);
+  if (scene.quasi_static) {
+    // No grips, no time step, no metrics: the quasi-static solver (quasi_static.hpp)
+    // builds its clamp and its load from the lattice.
+    m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);
+    return m;
+  }
   m.grips = build_grips(scene, m.lattice);
   for (std::int32_t i : m.grips.negative) {
     if (std::find(m.grips.positive.begin(), m.grips.positive.end(), i) != m.grips.positive.end()) {

@@ -48,6 +48,14 @@ constexpr EnumName<LoadMode> mode_names[] = {
     {LoadMode::edge_velocity, "edge-velocity"},
     {LoadMode::strain_rate, "strain-rate"},
 };
+constexpr EnumName<ClampedEnd> clamp_names[] = {
+    {ClampedEnd::left, "left"},
+    {ClampedEnd::right, "right"},
+};
+constexpr EnumName<StaticSolver> solver_names[] = {
+    {StaticSolver::dynamic_relaxation, "dynamic-relaxation"},
+    {StaticSolver::conjugate_gradient, "conjugate-gradient"},
+};
 
 template <class E, std::size_t N>
 const char* name_of(E value, const EnumName<E> (&names)[N]) {
@@ -61,6 +69,10 @@ const char* name_of(E value, const EnumName<E> (&names)[N]) {
 const char* to_string(MaterialModel m) { return name_of(m, model_names); }
 const char* to_string(Grips g) { return name_of(g, grips_names); }
 const char* to_string(LoadMode m) { return name_of(m, mode_names); }
+const char* to_string(ClampedEnd c) { return name_of(c, clamp_names); }
+const char* to_string(StaticSolver s) { return name_of(s, solver_names); }
+
+std::int64_t QuasiStatic::increments() const { return std::llround(load_max / load_step); }
 
 namespace {
 
@@ -185,7 +197,7 @@ class Reader {
   Scene read(const toml::table& root) {
     const Section top{&root, ""};
     check_keys(top, {"name", "description", "plate", "holes", "cracks", "lattice", "material",
-                     "loading", "time", "contact", "metrics", "output"});
+                     "loading", "time", "contact", "metrics", "output", "quasi_static"});
     Scene s;
     s.source_path = origin_;
     const std::string stem = std::filesystem::path(origin_).stem().string();
@@ -195,12 +207,23 @@ class Reader {
     read_plate(table(top, "plate", true), s.plate);
     read_lattice(table(top, "lattice", true), s);
     read_material(table(top, "material", true), s);
-    read_loading(table(top, "loading", true), s.loading);
-    time_ = table(top, "time", true);
-    read_time(time_, s.time);
-    read_contact(table(top, "contact", false), s.contact);
-    read_metrics(table(top, "metrics", false), s);
-    read_output(table(top, "output", false), s);
+    const Section qs = table(top, "quasi_static", false);
+    if (qs.table) {
+      // A quasi-static scene has no grips, no time and no time series: their tables are
+      // refused rather than ignored.
+      for (const char* k : {"loading", "time", "metrics", "output"})
+        if (const Node* n = top.get(k))
+          fail(n, std::string("[") + k + "] is not used by a quasi-static scene ([quasi_static] is given): remove it");
+      read_quasi_static(qs, s);
+      read_contact(table(top, "contact", false), s.contact);
+    } else {
+      read_loading(table(top, "loading", true), s.loading);
+      time_ = table(top, "time", true);
+      read_time(time_, s.time);
+      read_contact(table(top, "contact", false), s.contact);
+      read_metrics(table(top, "metrics", false), s);
+      read_output(table(top, "output", false), s);
+    }
     read_holes(top, s);
     read_cracks(top, s);
     return s;
@@ -548,6 +571,39 @@ class Reader {
     if (load.mode == LoadMode::strain_rate && load.ramp > 0)
       out_of_range(l.get("ramp"), l.key("ramp"), fmt(load.ramp), "s",
                    "must be 0 with mode 'strain-rate' (the plate starts at full speed)");
+  }
+
+  void read_quasi_static(const Section& q, Scene& s) const {
+    check_keys(q, {"clamp", "load_step", "load_max", "solver", "tolerance", "max_iterations"});
+    QuasiStatic qs;
+    qs.clamp = choice(q, "clamp", clamp_names);
+    qs.load_step = number(q, "load_step", "N", above(0));
+    qs.load_max = number(q, "load_max", "N", above(0));
+    const double n = qs.load_max / qs.load_step;
+    const double whole = std::round(n);
+    if (!(whole >= 1 && std::abs(n - whole) <= 1e-9 * whole && whole <= 10000))
+      out_of_range(q.get("load_max"), q.key("load_max"), fmt(qs.load_max), "N",
+                   "must be a whole multiple of quasi_static.load_step = " + fmt(qs.load_step) + " N" +
+                       if_override(q.get("load_step")) + ", from 1 to 10000 increments (load_max/load_step = " +
+                       fmt(n) + ")");
+    qs.solver = choice(q, "solver", solver_names, std::optional{StaticSolver::conjugate_gradient});
+    qs.tolerance = opt_number(q, "tolerance", "", {1e-14, 1e-1, false, false, "(residual force / applied load)"}, 1e-6);
+    if (const Node* m = q.get("max_iterations")) {
+      const auto* i = m->as_integer();
+      if (!i) wrong_type(*m, q.key("max_iterations"), "an integer");
+      if (i->get() < 1 || i->get() > 1000000000)
+        out_of_range(m, q.key("max_iterations"), std::to_string(i->get()), "",
+                     "must be in [1, 1000000000] (force evaluations per load increment)");
+      qs.max_iterations = i->get();
+    }
+    // The clamped layer (within delta of one end) and the loaded column must not meet.
+    const double delta = s.horizon();
+    if (!(s.plate.width > delta + s.lattice.dx))
+      out_of_range(plate_.get("width"), plate_.key("width"), fmt(s.plate.width), "m",
+                   "must be > delta + dx = " + fmt(delta + s.lattice.dx) +
+                       " m in a quasi-static scene: the clamped layer (within delta of one end) would "
+                       "reach the loaded end");
+    s.quasi_static = qs;
   }
 
   void read_time(const Section& t, TimeControl& time) const {
@@ -909,6 +965,17 @@ ojson scene_json(const Scene& s) {
     jm["weibull"]["m"] = m.weibull->m;
     jm["weibull"]["seed"] = m.weibull->seed;
   }
+  if (s.quasi_static) {
+    const QuasiStatic& q = *s.quasi_static;
+    j["quasi_static"]["clamp"] = to_string(q.clamp);
+    j["quasi_static"]["load_step"] = q.load_step;
+    j["quasi_static"]["load_max"] = q.load_max;
+    j["quasi_static"]["solver"] = to_string(q.solver);
+    j["quasi_static"]["tolerance"] = q.tolerance;
+    j["quasi_static"]["max_iterations"] = q.max_iterations;
+    j["contact"]["enabled"] = s.contact.enabled;
+    return j;
+  }
   j["loading"]["grips"] = to_string(s.loading.grips);
   j["loading"]["mode"] = to_string(s.loading.mode);
   j["loading"]["velocity"] = s.loading.velocity;
@@ -1030,6 +1097,7 @@ std::string physics_toml(const Scene& scene) {
 
 std::string to_toml(const Scene& scene) {
   std::string out = physics_toml(scene);
+  if (scene.quasi_static) return out;  // no [output] table
   ojson output;
   output["output"] = output_json(scene.output);
   write_toml(out, output, "");
@@ -1038,7 +1106,7 @@ std::string to_toml(const Scene& scene) {
 
 std::string to_json(const Scene& scene) {
   ojson j = scene_json(scene);
-  j["output"] = output_json(scene.output);
+  if (!scene.quasi_static) j["output"] = output_json(scene.output);
   return j.dump(2);
 }
 

@@ -13,6 +13,7 @@
 
 #include "orthopd/errors.hpp"
 #include "orthopd/model.hpp"
+#include "orthopd/quasi_static.hpp"
 #include "orthopd/run.hpp"
 #include "orthopd/scene_loader.hpp"
 
@@ -72,14 +73,18 @@ int main(int argc, char** argv) {
     const auto point_order = order == "row-major" ? orthopd::PointOrder::row_major : orthopd::PointOrder::morton;
     orthopd::Model model = orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel));
     if (info->parsed()) {
-      std::cout << orthopd::derived_json(model) << "\n";
+      std::cout << (scene.quasi_static
+                        ? orthopd::static_derived_json(model, orthopd::build_static_setup(model))
+                        : orthopd::derived_json(model))
+                << "\n";
       return orthopd::exit_ok;
     }
     if (out_dir.empty()) out_dir = (std::filesystem::path("runs") / scene.name).string();
     orthopd::RunOptions options;
     options.out_dir = out_dir;
     options.progress = true;
-    orthopd::run_model(model, options);
+    if (scene.quasi_static) orthopd::run_quasi_static(model, options);
+    else orthopd::run_model(model, options);
     std::printf("  results in %s\n", out_dir.c_str());
     return orthopd::exit_ok;
   } catch (const orthopd::InputError& e) {

@@ -35,7 +35,8 @@ struct Model {
   std::size_t bytes() const;  // memory held by points and bonds
 };
 
-// Builds the model; throws InputError when dt exceeds dt_crit (unless the scene allows
+// Builds the model; a quasi-static scene gets only points, stencil, law, bonds and the
+// kernel options (quasi_static.hpp does the rest). Throws InputError when dt exceeds dt_crit (unless the scene allows
 // it) or the metrics interval is not a whole number of steps.
 // The force kernel build is the widest this CPU runs unless one is named (all builds
 // give the same bits).

@@ -99,6 +99,27 @@ struct OutputSpec {
   bool any() const { return wants_fields() || wants_images(); }
 };
 
+// A quasi-static problem (paper section 5.1, the cantilever): the layer of points within
+// delta of one end is clamped, the points of the opposite end (its last lattice column)
+// carry a transverse load F (-y, spread equally as a body force), raised in equal
+// increments; each increment is solved to equilibrium. Only quasi-static scenes have it,
+// and they have no grips, time step, metrics or [output].
+enum class ClampedEnd { left, right };
+enum class StaticSolver { dynamic_relaxation, conjugate_gradient };
+
+struct QuasiStatic {
+  ClampedEnd clamp = ClampedEnd::left;
+  double load_step = 0;  // N, increment of the total end load
+  double load_max = 0;   // N, last load: a whole number of increments
+  StaticSolver solver = StaticSolver::conjugate_gradient;
+  // Converged when the residual force, |V (f + b)|_2 over the free points (N), is at most
+  // tolerance * F (the applied load).
+  double tolerance = 1e-6;
+  std::int64_t max_iterations = 1000000;  // force evaluations per increment
+
+  std::int64_t increments() const;
+};
+
 struct Scene {
   std::string name;         // scene name (file stem unless given)
   std::string description;  // free text
@@ -113,6 +134,7 @@ struct Scene {
   Contact contact;
   MetricsSpec metrics;
   OutputSpec output;
+  std::optional<QuasiStatic> quasi_static;  // set: a quasi-static scene (loading, time unused)
 
   double horizon() const { return lattice.horizon_ratio * lattice.dx; }
   bool has_fibers() const { return material.model == MaterialModel::improved_orthotropic; }
@@ -122,5 +144,7 @@ struct Scene {
 const char* to_string(MaterialModel);
 const char* to_string(Grips);
 const char* to_string(LoadMode);
+const char* to_string(ClampedEnd);
+const char* to_string(StaticSolver);
 
 }  // namespace orthopd

@@ -76,4 +76,25 @@ inline Scene breaking_plate() {
   return s;
 }
 
+// The paper's cantilever (section 5.1: 1.2 m x 0.3 m, E = 19 GPa, delta = 3 dx), clamped
+// on the left, at a coarse dx (10 mm: 120 x 30 = 3,600 points), one 10 kN increment.
+inline Scene beam(MaterialModel model = MaterialModel::improved_isotropic, double dx = 10e-3) {
+  Scene s;
+  s.name = "beam";
+  s.source_path = "(test)";
+  s.plate = {1.2, 0.3, 1.0};
+  s.lattice = {dx, 3.0};
+  s.material.model = model;
+  s.material.E1 = s.material.E2 = 19e9;
+  s.material.rho = 2400;
+  s.material.s_m0 = s.material.s_a0 = 1.0;
+  s.contact.enabled = false;
+  QuasiStatic q;
+  q.clamp = ClampedEnd::left;
+  q.load_step = 1e4;
+  q.load_max = 1e4;
+  s.quasi_static = q;
+  return s;
+}
+
 }  // namespace orthopd::scenes

@@ -160,6 +160,16 @@ void expect_same_scene(const Scene& x, const Scene& y) {
     EXPECT_SAME_DOUBLE(a.weibull->m, b.weibull->m);
     EXPECT_EQ(a.weibull->seed, b.weibull->seed);
   }
+  ASSERT_EQ(x.quasi_static.has_value(), y.quasi_static.has_value());
+  if (x.quasi_static) {
+    const QuasiStatic &q = *x.quasi_static, &r = *y.quasi_static;
+    EXPECT_EQ(q.clamp, r.clamp);
+    EXPECT_SAME_DOUBLE(q.load_step, r.load_step);
+    EXPECT_SAME_DOUBLE(q.load_max, r.load_max);
+    EXPECT_EQ(q.solver, r.solver);
+    EXPECT_SAME_DOUBLE(q.tolerance, r.tolerance);
+    EXPECT_EQ(q.max_iterations, r.max_iterations);
+  }
   EXPECT_EQ(x.loading.grips, y.loading.grips);
   EXPECT_EQ(x.loading.mode, y.loading.mode);
   EXPECT_SAME_DOUBLE(x.loading.velocity, y.loading.velocity);
@@ -515,6 +525,31 @@ TEST(SceneRoundTrip, EveryShippedSceneLoadsAndComesBack) {
     const Scene s = load_scene(e.path().string());
     expect_same_scene(parse_scene(to_toml(s), e.path().string()), s);
   }
+}
+
+// The quasi-static scenes (scenes/quasi-static/): defaults filled in, no [loading],
+// [time], [metrics] or [output] written, and the written scene loads again as it is.
+TEST(SceneRoundTrip, QuasiStaticScenesComeBackWithoutDynamicTables) {
+  const std::filesystem::path dir = std::filesystem::path(ORTHOPD_SOURCE_DIR) / "scenes" / "quasi-static";
+  int seen = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".toml") continue;
+    SCOPED_TRACE(e.path().filename().string());
+    ++seen;
+    const Scene s = load_scene(e.path().string());
+    ASSERT_TRUE(s.quasi_static.has_value());
+    EXPECT_EQ(s.quasi_static->solver, StaticSolver::conjugate_gradient);  // the default
+    EXPECT_EQ(s.quasi_static->tolerance, 1e-6);
+    EXPECT_EQ(s.quasi_static->increments(), 10);
+    const std::string text = to_toml(s);
+    for (const char* table : {"[loading]", "[time]", "[metrics]", "[output]"})
+      EXPECT_EQ(text.find(table), std::string::npos) << table;
+    EXPECT_HAS(text, "[quasi_static]\nclamp = \"left\"\nload_step = 1000.0\nload_max = 10000.0\n"
+                     "solver = \"conjugate-gradient\"\ntolerance = 1e-06\nmax_iterations = 1000000\n");
+    expect_same_scene(parse_scene(text, e.path().string()), s);
+    EXPECT_EQ(to_toml(parse_scene(text, e.path().string())), text);
+  }
+  EXPECT_EQ(seen, 2);
 }
 
 TEST(SceneRoundTrip, JsonCarriesTheSameContent) {

@@ -1,0 +1,230 @@
+// The quasi-static solver on the paper's cantilever (section 5.1) at a coarse dx: the
+// stated convergence criterion holds on a fresh force evaluation, both solvers agree, the
+// response is linear in the load, results do not depend on threads or storage order, and
+// the deflection lies within the measured distance of Eq. 30 (improved closer than
+// classical, as the paper's Fig. 7 says).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <omp.h>
+
+#include "../common/test_scenes.hpp"
+#include "orthopd/errors.hpp"
+#include "orthopd/quasi_static.hpp"
+
+using namespace orthopd;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Solved {
+  double deflection = 0, residual = 0;
+  std::int64_t evaluations = 0;
+  Fields fields;
+};
+
+Solved solve(const Scene& s, PointOrder order = default_point_order) {
+  Model m = build_model(s, order);
+  const StaticSetup setup = build_static_setup(m);
+  Solved r;
+  r.fields = Fields(m.lattice.size());
+  r.evaluations = solve_equilibrium(m, setup, s.quasi_static->load_max, r.fields, r.residual);
+  double sum = 0;
+  for (std::int32_t i : setup.midpoint) sum += r.fields.uy[i];
+  r.deflection = -sum / double(setup.midpoint.size());
+  return r;
+}
+
+double relative_error(const Scene& s, double deflection) {
+  const double exact = timoshenko_deflection(s, s.quasi_static->load_max);
+  return (deflection - exact) / exact;
+}
+
+}  // namespace
+
+TEST(QuasiStatic, SetupClampsTheLayerWithinDeltaAndLoadsTheLastColumn) {
+  Model m = build_model(scenes::beam());
+  const StaticSetup setup = build_static_setup(m);
+  std::size_t clamped = 0;
+  for (std::uint8_t c : setup.clamped) clamped += c;
+  EXPECT_EQ(clamped, 3u * 30u);  // delta = 3 dx: the first three columns of 30 points
+  EXPECT_EQ(setup.loaded.size(), 30u);
+  for (std::int32_t i : setup.loaded) EXPECT_EQ(m.lattice.ix[i], 119);
+  ASSERT_EQ(setup.midpoint.size(), 2u);  // 30 rows: the two middle ones
+  EXPECT_EQ(m.lattice.iy[setup.midpoint[0]], 14);
+  EXPECT_EQ(m.lattice.iy[setup.midpoint[1]], 15);
+}
+
+TEST(QuasiStatic, Eq30OfThePapersBeam) {
+  // F (L^3/(3EI) + L/(kappa G A)) at 10 kN: 1.3473e-4 m bending + 8.42e-6 m shear.
+  const double L = 1.2, H = 0.3, E = 19e9, G = E / (2 * (1 + 1.0 / 3)), I = H * H * H / 12;
+  const double expected = 1e4 * (L * L * L / (3 * E * I) + L / (2.0 / 3 * G * H));
+  EXPECT_NEAR(timoshenko_deflection(scenes::beam(), 1e4), expected, 1e-15);
+  EXPECT_NEAR(expected, 1.431579e-4, 1e-9);
+}
+
+// The criterion |V (f + b)|_2 <= tolerance * F, checked by a fresh force evaluation of
+// the returned state, for both solvers and two tolerances.
+TEST(QuasiStatic, ConvergedStateMeetsTheStatedCriterion) {
+  for (StaticSolver solver : {StaticSolver::conjugate_gradient, StaticSolver::dynamic_relaxation}) {
+    // Dynamic relaxation at 1e-6 is BothSolversFindTheSameDeflection's (it takes 6,000 evaluations).
+    for (double tol : solver == StaticSolver::conjugate_gradient ? std::vector<double>{1e-4, 1e-6}
+                                                                 : std::vector<double>{1e-3, 1e-4}) {
+      SCOPED_TRACE(std::string(to_string(solver)) + " tolerance " + std::to_string(tol));
+      Scene s = scenes::beam();
+      s.quasi_static->solver = solver;
+      s.quasi_static->tolerance = tol;
+      Model m = build_model(s);
+      const StaticSetup setup = build_static_setup(m);
+      Fields f(m.lattice.size());
+      double reported = 0;
+      solve_equilibrium(m, setup, 1e4, f, reported);
+      EXPECT_LE(reported, tol);
+      EXPECT_LE(relative_residual(m, setup, 1e4, f), tol);
+      EXPECT_EQ(relative_residual(m, setup, 1e4, f), reported);  // the same test, the same bits
+      // The unloaded-but-clamped start is far from it: the criterion can fail.
+      Fields zero(m.lattice.size());
+      EXPECT_GT(relative_residual(m, setup, 1e4, zero), 1e3 * tol);
+    }
+  }
+}
+
+TEST(QuasiStatic, BothSolversFindTheSameDeflection) {
+  Scene cg = scenes::beam(), dr = scenes::beam();
+  dr.quasi_static->solver = StaticSolver::dynamic_relaxation;
+  const Solved a = solve(cg), b = solve(dr);
+  // Measured at tolerance 1e-6: 3e-5 relative apart (dynamic relaxation stops short of
+  // the solution by about its tolerance times the beam's compliance ratio).
+  EXPECT_NEAR(a.deflection, b.deflection, 1e-4 * a.deflection);
+  // The conjugate gradients need an order of magnitude fewer force evaluations (measured
+  // 544 against about 6,200).
+  EXPECT_LT(5 * a.evaluations, b.evaluations);
+}
+
+TEST(QuasiStatic, IncrementsAreLinearInTheLoad) {
+  Scene s = scenes::beam();
+  s.quasi_static->load_step = 1e3;
+  s.quasi_static->load_max = 3e3;
+  Model m = build_model(s);
+  RunOptions opt;
+  opt.log = false;
+  const StaticResult r = run_quasi_static(m, opt);
+  ASSERT_EQ(r.increments.size(), 3u);
+  for (const Increment& inc : r.increments) {
+    EXPECT_NEAR(inc.deflection / inc.load, r.increments[0].deflection / r.increments[0].load,
+                1e-5 * r.increments[0].deflection / r.increments[0].load);  // small strain: linear
+    EXPECT_LE(inc.residual, s.quasi_static->tolerance);
+    EXPECT_NEAR(inc.eq30, timoshenko_deflection(s, inc.load), 1e-18);
+  }
+}
+
+TEST(QuasiStatic, ResultDoesNotDependOnThreadsOrStorageOrder) {
+  const Scene s = scenes::beam();
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const Solved one = solve(s);
+  omp_set_num_threads(2);
+  const Solved two = solve(s);
+  const Solved morton = solve(s, PointOrder::morton);
+  omp_set_num_threads(threads);
+  EXPECT_EQ(std::memcmp(&one.deflection, &two.deflection, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&one.deflection, &morton.deflection, sizeof(double)), 0);
+  EXPECT_EQ(one.evaluations, two.evaluations);
+  EXPECT_EQ(one.evaluations, morton.evaluations);
+}
+
+// The improved model against Eq. 30 at dx = 10 mm (3,600 points): measured -7.36 %, most
+// of it the clamped layer inside the 1.2 m span (it shortens the free span by delta =
+// 30 mm: (1 - 0.025)^3 = -7.3 % of the bending part). The classical model, measured
+// +12.3 %, is further away, as in the paper's Fig. 7.
+TEST(QuasiStatic, BeamDeflectionWithinMeasuredDistanceOfEq30) {
+  const Scene improved = scenes::beam(MaterialModel::improved_isotropic);
+  const Scene classical = scenes::beam(MaterialModel::classical_isotropic);
+  const double e_improved = relative_error(improved, solve(improved).deflection);
+  const double e_classical = relative_error(classical, solve(classical).deflection);
+  EXPECT_NEAR(e_improved, -0.0736, 0.002);
+  EXPECT_NEAR(e_classical, 0.1231, 0.002);
+  EXPECT_LT(std::abs(e_improved), std::abs(e_classical));
+  // Refining to dx = 6 mm brings the improved model closer (measured -6.21 %).
+  const Scene finer = scenes::beam(MaterialModel::improved_isotropic, 6e-3);
+  const double e_finer = relative_error(finer, solve(finer).deflection);
+  EXPECT_LT(std::abs(e_finer), std::abs(e_improved) - 0.005);
+}
+
+TEST(QuasiStatic, NotConvergingStopsWithTheNumbers) {
+  Scene s = scenes::beam();
+  s.quasi_static->max_iterations = 20;
+  Model m = build_model(s);
+  const StaticSetup setup = build_static_setup(m);
+  Fields f(m.lattice.size());
+  double residual = 0;
+  try {
+    solve_equilibrium(m, setup, 1e4, f, residual);
+    FAIL() << "20 force evaluations cannot converge";
+  } catch (const NumericalError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("did not converge within quasi_static.max_iterations = 20"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("F = 10000 N"), std::string::npos) << msg;
+  }
+}
+
+TEST(QuasiStatic, BreakingBondIsAnErrorNotASilentlyDamagedBeam) {
+  Scene s = scenes::beam();
+  s.material.s_m0 = s.material.s_a0 = 1e-6;  // the strain at 10 kN is about 4e-5
+  Model m = build_model(s);
+  const StaticSetup setup = build_static_setup(m);
+  Fields f(m.lattice.size());
+  double residual = 0;
+  try {
+    solve_equilibrium(m, setup, 1e4, f, residual);
+    FAIL() << "bonds must break at s0 = 1e-6";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("the quasi-static solver is elastic"), std::string::npos) << e.what();
+  }
+}
+
+// The run folder: load_deflection.csv with one row per increment, metrics.json last and
+// complete; a run that does not converge leaves its rows and says it is partial.
+TEST(QuasiStatic, RunFolderHoldsTheCurveAndSaysWhetherItIsComplete) {
+  const fs::path dir = fs::temp_directory_path() / ("orthopd-beam-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  Scene s = scenes::beam();
+  s.quasi_static->load_step = 5e3;
+  RunOptions opt;
+  opt.log = false;
+  opt.out_dir = dir.string();
+  {
+    Model m = build_model(s);
+    run_quasi_static(m, opt);
+  }
+  std::ifstream csv(dir / "load_deflection.csv");
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "load_N,deflection_m,eq30_m,relative_error,residual,force_evaluations,wall_s");
+  int rows = 0;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 2);
+  nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "metrics.json"));
+  EXPECT_EQ(j["complete"], true);
+  EXPECT_EQ(j["load_N"], 1e4);
+  EXPECT_NEAR(j["relative_error"].get<double>(), -0.0736, 0.002);
+  EXPECT_TRUE(fs::exists(dir / "scene.toml"));
+  EXPECT_TRUE(fs::exists(dir / "derived.json"));
+
+  s.quasi_static->max_iterations = 20;
+  Model failing = build_model(s);
+  EXPECT_THROW(run_quasi_static(failing, opt), NumericalError);
+  j = nlohmann::json::parse(std::ifstream(dir / "metrics.json"));
+  EXPECT_EQ(j["complete"], false);
+  EXPECT_EQ(j["status"], "partial");
+  EXPECT_EQ(j["increments_done"], 0);
+  EXPECT_NE(j["error"].get<std::string>().find("did not converge"), std::string::npos);
+  fs::remove_all(dir);
+}
