@@ -6,19 +6,23 @@ fields.h5), with Debian's python3-matplotlib (and python3-h5py for fields.h5).
     tools/plot_runs.py force RUN [RUN ...] --out force.png       grip reaction force against time
     tools/plot_runs.py fig20 RUNS_DIR --out fig20.png            Fig. 20 (a, b, c) from RUNS_DIR/concrete-*
     tools/plot_runs.py snapshot RUN --time 11.3e-6 --out s.png   damage of one fields.h5 snapshot
+    tools/plot_runs.py beam RUN [RUN ...] --out fig7.png         load against free-end deflection
+                                                                 beside Eq. 30 (paper Fig. 7)
 
 A RUN is a run folder (runs/concrete-iso). A run that did not complete (metrics.json
 "complete": false, or no metrics.json) is plotted and labelled "(partial)".
 
-Hooks for plots whose data other work produces (nothing here makes such data up):
-  plot_beam_load_deflection(ax, loads, deflections, ...) against beam_deflection_eq30
-  plot_error_vs_wall_time(ax, points)
+A RUN of `beam` is the run folder of a quasi-static scene (scenes/quasi-static/), read from
+its load_deflection.csv; Eq. 30 is drawn for the beam of its scene.toml.
+
+Plots fed by other tools: plot_error_vs_wall_time(ax, points) (tools/study.py).
 """
 
 import argparse
 import csv
 import json
 import sys
+import tomllib
 from pathlib import Path
 
 import matplotlib
@@ -66,6 +70,20 @@ def read_metrics(run):
     if not path.is_file():
         return None
     return json.loads(path.read_text())
+
+
+def read_load_deflection(run):
+    """load_deflection.csv of a quasi-static run folder as a dict of columns (floats), and its
+    scene.toml (the beam's geometry and material)."""
+    path = Path(run) / "load_deflection.csv"
+    if not path.is_file():
+        raise RunError(f"{path}: missing (is {run} the run folder of a quasi-static scene?)")
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise RunError(f"{path}: no converged increment")
+    scene = tomllib.loads((Path(run) / "scene.toml").read_text())
+    return {k: [float(r[k]) for r in rows] for k in rows[0]}, scene
 
 
 def run_label(run, metrics):
@@ -167,7 +185,7 @@ def beam_deflection_eq30(F, L, H, thickness, E, nu=1.0 / 3.0, kappa=2.0 / 3.0):
 
 
 def plot_beam_load_deflection(ax, loads, deflections, label, L=1.2, H=0.3, thickness=1.0, E=19e9,
-                              nu=1.0 / 3.0):
+                              nu=1.0 / 3.0, eq30=True):
     """Load against free-end deflection of a beam run (paper Fig. 7), beside Eq. 30 for the
     same beam (defaults: the paper's section 5.1 beam). loads in N, deflections in m
     (downward positive), both measured by the beam solver: this function draws, it does
@@ -175,6 +193,8 @@ def plot_beam_load_deflection(ax, loads, deflections, label, L=1.2, H=0.3, thick
     if len(loads) != len(deflections) or not loads:
         raise ValueError("plot_beam_load_deflection: loads and deflections must be equal, non-empty lists")
     ax.plot([d * 1e3 for d in deflections], [f / 1e3 for f in loads], "o-", label=label)
+    if not eq30:
+        return
     top = max(loads)
     fs = [top * k / 50 for k in range(51)]
     ax.plot([beam_deflection_eq30(f, L, H, thickness, E, nu) * 1e3 for f in fs], [f / 1e3 for f in fs], "k--",
@@ -198,6 +218,24 @@ def plot_error_vs_wall_time(ax, points):
     ax.set_xlabel("wall time (s)")
     ax.set_ylabel("relative error")
     ax.grid(True, which="both", alpha=0.3)
+
+
+def plot_beam_runs(ax, runs):
+    """Fig. 7 from quasi-static run folders: each run's curve, and Eq. 30 once for the beam of
+    the first (the runs of one figure share their beam)."""
+    first = None
+    for run in runs:
+        cols, scene = read_load_deflection(run)
+        beam = (scene["plate"]["width"], scene["plate"]["height"], scene["plate"]["thickness"],
+                scene["material"]["E"])
+        if first is not None and beam != first:
+            raise RunError(f"{run}: a different beam from {runs[0]}: plot them apart")
+        label = run_label(run, read_metrics(run)) + f" (dx = {scene['lattice']['dx'] * 1e3:g} mm)"
+        L, H, h, E = beam
+        plot_beam_load_deflection(ax, cols["load_N"], cols["deflection_m"], label, L=L, H=H, thickness=h, E=E,
+                                  eq30=first is None)
+        first = beam
+    ax.set_title(f"cantilever {first[0]:g} m x {first[1]:g} m, free-end midpoint")
 
 
 # ---- command line -------------------------------------------------------------------------
@@ -230,6 +268,9 @@ def main(argv=None):
     q = sub.add_parser("fig20")
     q.add_argument("runs_dir", help="folder holding concrete-*/ run folders")
     q.add_argument("--out", required=True)
+    q = sub.add_parser("beam")
+    q.add_argument("runs", nargs="+", help="run folders of quasi-static scenes")
+    q.add_argument("--out", required=True)
     q = sub.add_parser("snapshot")
     q.add_argument("run")
     q.add_argument("--time", type=float, required=True, help="s; the nearest snapshot is drawn")
@@ -249,6 +290,11 @@ def main(argv=None):
             missing = plot_fig20(a.runs_dir, a.out)
             if missing:
                 print(f"plot_runs: fig20: no runs for {', '.join(missing)} in {a.runs_dir}", file=sys.stderr)
+        elif a.command == "beam":
+            fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=100)
+            plot_beam_runs(ax, a.runs)
+            fig.tight_layout()
+            save(fig, a.out)
         else:
             fig, ax = plt.subplots(figsize=(7, 4.2), dpi=100)
             plot_snapshot(ax, a.run, a.time)

@@ -85,6 +85,29 @@ def main(orthopd, fixture, repo):
     except ValueError:
         c.check(True, "")
     plt.close(fig)
+
+    # Fig. 7 from a quasi-static run (the paper's beam at dx = 20 mm, two increments): the
+    # plotted points are load_deflection.csv's, and its Eq. 30 column is this file's Eq. 30.
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        scene = Path(repo) / "scenes" / "quasi-static" / "beam-improved.toml"
+        cmd = [orthopd, "run", str(scene), "--out", str(tmp / "beam"), "--threads", "1",
+               "--set", "lattice.dx=0.02", "--set", "quasi_static.load_step=5e3"]
+        r = subprocess.run(cmd, capture_output=True, text=True)
+        c.check(r.returncode == 0, f"beam run: {r.stdout}{r.stderr}")
+        rc, out = tool(repo, "plot_runs.py", "beam", tmp / "beam", "--out", tmp / "fig7.png")
+        c.check(rc == 0 and (tmp / "fig7.png").is_file(), f"plot_runs beam: {out}")
+        cols, _ = plot_runs.read_load_deflection(tmp / "beam")
+        c.check(cols["load_N"] == [5e3, 1e4], f"two increments: {cols['load_N']}")
+        for f, eq in zip(cols["load_N"], cols["eq30_m"]):
+            u = plot_runs.beam_deflection_eq30(f, 1.2, 0.3, 1.0, 19e9)
+            c.check(math.isclose(eq, u, rel_tol=1e-9), f"Eq. 30 in the CSV {eq} against {u}")
+        fig, ax = plt.subplots()
+        plot_runs.plot_beam_runs(ax, [tmp / "beam"])
+        c.check(list(ax.lines[0].get_xdata()) == [d * 1e3 for d in cols["deflection_m"]], "beam curve = CSV")
+        plt.close(fig)
+        rc, out = tool(repo, "plot_runs.py", "beam", tmp / "nothing", "--out", tmp / "x.png")
+        c.check(rc == 1 and "load_deflection.csv: missing" in out, f"missing beam run: {out}")
     return c.done()
 
 
