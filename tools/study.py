@@ -1,0 +1,381 @@
+#!/usr/bin/python3
+"""Error against run time: refinement series run by build/orthopd, tables and plots of the
+error against wall time, and docs/accuracy.md from them.
+
+    nice -n 19 python3 tools/study.py [--part all|beam|solvers|concrete] [--threads 1]
+                                      [--runs runs/study] [--reuse] [--report-only]
+
+  beam      scenes/quasi-static/beam-{classical,improved}.toml at dx in {10, 6, 4, 3, 2} mm
+            and horizon ratios {2, 3, 4}: free-end deflection at 10 kN (one increment: the
+            beam is linear) against Eq. 30
+  solvers   beam-improved, ratio 3, dx in {10, 6, 4} mm, with both quasi-static solvers
+  concrete  scenes/concrete-iso.toml at dx near {0.5, 0.4, 0.3, 0.25, 0.2, 0.15} mm (the
+            nearest dx that tiles the 70 mm x 40 mm plate): t_init, t_fail and the damaged
+            area (damage points x dx^2) at 11.3 us against the finest run
+
+Every run is a run folder under --runs with its own files and a study.json (the command,
+the measured wall time of the whole process). --reuse keeps a run whose folder holds a
+complete metrics.json and a study.json of the same command; --report-only runs nothing and
+writes the report from the folders there. Writes docs/accuracy.md, docs/accuracy/*.csv and
+docs/accuracy/*.png (and the Fig. 7 plot from runs/beam-classical, runs/beam-improved when
+those full runs exist). Wall times are of one process on --threads threads on a machine
+that may be shared: compare them within one study.
+"""
+
+import argparse
+import csv
+import json
+import math
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import plot_runs  # noqa: E402
+from plot_runs import plt  # noqa: E402
+
+REPO = Path(__file__).resolve().parent.parent
+BEAM_DX_MM = [10, 6, 4, 3, 2]
+BEAM_RATIOS = [2, 3, 4]
+BEAM_MODELS = ["classical", "improved"]
+BEAM_LOAD = 1e4
+SOLVER_DX_MM = [10, 6, 4]
+SOLVERS = ["conjugate-gradient", "dynamic-relaxation"]
+CONCRETE_DX_MM = [0.5, 0.4, 0.3, 0.25, 0.2, 0.15]
+CONCRETE_DAMAGE_T = 11.3e-6
+BUDGETS = [0.2, 0.1, 0.05, 0.02, 0.01, 0.005]
+
+
+class StudyError(Exception):
+    pass
+
+
+def concrete_dx(requested_mm):
+    """The dx nearest the requested one that tiles the 70 mm x 40 mm plate: 10 mm / k (10 mm
+    is the largest common divisor of 70 and 40), and the time step that keeps the scene's
+    dt/dx (1e-8 s at 0.2 mm) or below it while dividing the 0.1 us sampling interval."""
+    k = round(10.0 / requested_mm)
+    dx_mm = 10.0 / k
+    steps = math.ceil(2.0 / dx_mm - 1e-9)  # 0.1 us / (1e-8 s * dx / 0.2 mm), rounded up
+    return dx_mm * 1e-3, 1e-7 / steps
+
+
+def run(orthopd, scene, out, sets, threads, reuse):
+    cmd = [str(orthopd), "run", str(scene), "--out", str(out), "--threads", str(threads), "--no-images",
+           "--no-fields"]
+    for s in sets:
+        cmd += ["--set", s]
+    record = Path(out) / "study.json"
+    metrics = Path(out) / "metrics.json"
+    if reuse and record.is_file() and metrics.is_file():
+        old = json.loads(record.read_text())
+        if old.get("command") == cmd[1:] and json.loads(metrics.read_text()).get("complete"):
+            return old["wall_s"]
+    t0 = time.monotonic()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.monotonic() - t0
+    if r.returncode != 0:
+        raise StudyError(f"{' '.join(cmd)} failed ({r.returncode}):\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
+    part = record.with_name("study.json.part")
+    part.write_text(json.dumps({"command": cmd[1:], "wall_s": wall, "threads": threads}, indent=2) + "\n")
+    part.replace(record)
+    print(f"study: {out}: {wall:.2f} s", flush=True)
+    return wall
+
+
+def read_run(out):
+    out = Path(out)
+    record = json.loads((out / "study.json").read_text())
+    metrics = json.loads((out / "metrics.json").read_text())
+    scene = tomllib.loads((out / "scene.toml").read_text())
+    derived = json.loads((out / "derived.json").read_text())
+    if not metrics.get("complete"):
+        raise StudyError(f"{out}: the run is partial")
+    return record, metrics, scene, derived
+
+
+# ---- the series ----------------------------------------------------------------------------
+
+def beam_runs(orthopd, runs, threads, reuse, dry):
+    rows = []
+    for model in BEAM_MODELS:
+        for ratio in BEAM_RATIOS:
+            for dx_mm in BEAM_DX_MM:
+                out = runs / f"beam-{model}-r{ratio}-dx{dx_mm}mm"
+                sets = [f"lattice.dx={dx_mm * 1e-3!r}", f"lattice.horizon_ratio={float(ratio)!r}",
+                        f"quasi_static.load_step={BEAM_LOAD!r}", f"quasi_static.load_max={BEAM_LOAD!r}"]
+                if not dry:
+                    run(orthopd, REPO / "scenes" / "quasi-static" / f"beam-{model}.toml", out, sets, threads, reuse)
+                rows.append(beam_row(out, model, ratio, dx_mm))
+    return rows
+
+
+def beam_row(out, model, ratio, dx_mm, solver=None):
+    record, metrics, scene, derived = read_run(out)
+    plate = scene["plate"]
+    dx = scene["lattice"]["dx"]
+    # Eq. 30 over the free span: from the face of the clamped layer (delta from the end)
+    # to the loaded column's centre, a diagnostic of how much of the error is the clamp.
+    span = plate["width"] - scene["lattice"]["horizon_ratio"] * dx - dx / 2
+    free = plot_runs.beam_deflection_eq30(metrics["load_N"], span, plate["height"], plate["thickness"],
+                                          scene["material"]["E"])
+    return {"model": model, "ratio": ratio, "dx_mm": dx_mm, "solver": solver or metrics["solver"],
+            "points": metrics["points"], "deflection_m": metrics["deflection_m"], "eq30_m": metrics["eq30_m"],
+            "error": metrics["relative_error"], "error_free_span": (metrics["deflection_m"] - free) / free,
+            "force_evaluations": metrics["force_evaluations"], "wall_s": record["wall_s"]}
+
+
+def solver_runs(orthopd, runs, threads, reuse, dry):
+    rows = []
+    for solver in SOLVERS:
+        for dx_mm in SOLVER_DX_MM:
+            out = runs / f"solver-{solver}-dx{dx_mm}mm"
+            sets = [f"lattice.dx={dx_mm * 1e-3!r}", f"quasi_static.load_step={BEAM_LOAD!r}",
+                    f"quasi_static.load_max={BEAM_LOAD!r}", f"quasi_static.solver={solver}"]
+            if not dry:
+                run(orthopd, REPO / "scenes" / "quasi-static" / "beam-improved.toml", out, sets, threads, reuse)
+            rows.append(beam_row(out, "improved", 3, dx_mm, solver))
+    return rows
+
+
+def concrete_runs(orthopd, runs, threads, reuse, dry):
+    rows = []
+    for requested in CONCRETE_DX_MM:
+        dx, dt = concrete_dx(requested)
+        out = runs / f"concrete-iso-dx{requested}mm"
+        sets = [f"lattice.dx={dx!r}", f"time.dt={dt!r}"]
+        if not dry:
+            run(orthopd, REPO / "scenes" / "concrete-iso.toml", out, sets, threads, reuse)
+        record, metrics, scene, derived = read_run(out)
+        at = [d for d in metrics["damage_points_at"] if abs(d["t"] - CONCRETE_DAMAGE_T) < 0.5 * metrics["dt"]]
+        if not at:
+            raise StudyError(f"{out}: no damage count at {CONCRETE_DAMAGE_T} s in metrics.json")
+        count = at[0]["damage_points"]
+        rows.append({"requested_mm": requested, "dx_mm": dx * 1e3, "dt_s": dt, "points": metrics["points"],
+                     "steps": metrics["steps"], "t_init": metrics["t_init"], "t_fail": metrics["t_fail"],
+                     "damage_points": count, "damaged_area_mm2": count * (dx * 1e3) ** 2,
+                     "wall_s": record["wall_s"]})
+    finest = min(rows, key=lambda r: r["dx_mm"])
+    for r in rows:
+        for key, ref in (("t_init", finest["t_init"]), ("t_fail", finest["t_fail"]),
+                         ("damaged_area_mm2", finest["damaged_area_mm2"])):
+            r["error_" + key] = (None if r[key] is None or ref is None or r is finest
+                                 else abs(r[key] - ref) / ref)
+    return rows
+
+
+# ---- output --------------------------------------------------------------------------------
+
+def write_csv(path, rows):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    part = path.with_name(path.name + ".part")
+    with part.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if v is None else v) for k, v in r.items()})
+    part.replace(path)
+
+
+def plot_beam(rows, out):
+    fig, ax = plt.subplots(figsize=(7.2, 4.8), dpi=100)
+    markers = {2: "s", 3: "o", 4: "^"}
+    colours = {"classical": "tab:red", "improved": "tab:blue"}
+    for model in BEAM_MODELS:
+        for ratio in BEAM_RATIOS:
+            series = [r for r in rows if r["model"] == model and r["ratio"] == ratio]
+            ax.loglog([r["wall_s"] for r in series], [abs(r["error"]) for r in series], "-",
+                      marker=markers[ratio], color=colours[model], label=f"{model}, delta = {ratio} dx")
+            for r in series:
+                ax.annotate(f"{r['dx_mm']:g}", (r["wall_s"], abs(r["error"])), textcoords="offset points",
+                            xytext=(3, 3), fontsize=7, color=colours[model])
+    ax.set_xlabel("wall time (s)")
+    ax.set_ylabel("|relative error| of the deflection at 10 kN vs Eq. 30")
+    ax.set_title("beam: error against wall time (labels: dx in mm)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    plot_runs.save(fig, out)
+
+
+def plot_concrete(rows, out):
+    fig, ax = plt.subplots(figsize=(7.2, 4.8), dpi=100)
+    for key, label, marker in (("t_init", "t_init", "o"), ("t_fail", "t_fail", "s"),
+                               ("damaged_area_mm2", "damaged area at 11.3 us", "^")):
+        pts = [r for r in rows if r["error_" + key]]
+        if not pts:
+            continue
+        ax.loglog([r["wall_s"] for r in pts], [r["error_" + key] for r in pts], "-", marker=marker, label=label)
+        for r in pts:
+            ax.annotate(f"{r['dx_mm']:.3g}", (r["wall_s"], r["error_" + key]), textcoords="offset points",
+                        xytext=(3, 3), fontsize=7)
+    ax.set_xlabel("wall time (s)")
+    ax.set_ylabel("relative difference from the finest run")
+    ax.set_title("concrete-iso: error against wall time (labels: dx in mm)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    plot_runs.save(fig, out)
+
+
+def fmt_pct(v):
+    return "n/a" if v is None else f"{100 * v:+.2f} %"
+
+
+def fmt_abs_pct(v):
+    return "(reference)" if v is None else f"{100 * v:.2f} %"
+
+
+def fmt_t(v):
+    return "never" if v is None else f"{v * 1e6:.1f} us"
+
+
+def cheapest(rows, error_of, budget):
+    ok = [r for r in rows if error_of(r) is not None and abs(error_of(r)) <= budget]
+    return min(ok, key=lambda r: r["wall_s"]) if ok else None
+
+
+def report(beam, solvers, concrete, threads, docs, fig7):
+    lines = ["# Accuracy against run time", "",
+             "Generated by `nice -n 19 python3 tools/study.py` (every number below is read from the",
+             "runs' own files; the series, the tables and the plots are remade by that command). Wall",
+             f"times are of the whole `orthopd run` process on {threads} thread(s), measured by the",
+             "study on a machine that may be shared with other work: compare them within this page.", ""]
+    if beam:
+        lines += ["## Beam (paper section 5.1)", "",
+                  "`scenes/quasi-static/beam-classical.toml` and `beam-improved.toml` at the paper's",
+                  "geometry (1.2 m x 0.3 m, E = 19 GPa, unit thickness, left end clamped over delta),",
+                  "one 10 kN increment (the beam is linear: the 1 kN increments of Fig. 7 give the",
+                  "same ratio to Eq. 30 at every load), solved to |r| <= 1e-6 F. *Error* is the",
+                  "deflection of the free end's midpoint against Eq. 30 with L = 1.2 m, as the paper",
+                  "compares; *free span* is the same against Eq. 30 with L = 1.2 m - delta - dx/2,",
+                  "from the face of the clamped layer to the loaded column, which tells how much of the",
+                  "error is the clamp standing inside the 1.2 m.", "",
+                  "| model | delta/dx | dx (mm) | points | deflection (mm) | error | free span | force evaluations | wall (s) |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        for r in beam:
+            lines.append(f"| {r['model']} | {r['ratio']} | {r['dx_mm']:g} | {r['points']} | "
+                         f"{r['deflection_m'] * 1e3:.5f} | {fmt_pct(r['error'])} | {fmt_pct(r['error_free_span'])} | "
+                         f"{r['force_evaluations']} | {r['wall_s']:.2f} |")
+        lines += ["", f"Eq. 30 at 10 kN: {beam[0]['eq30_m'] * 1e3:.5f} mm. Table: [accuracy/beam.csv](accuracy/beam.csv).",
+                  "", "![beam error against wall time](accuracy/beam-error-vs-time.png)", ""]
+        if fig7:
+            lines += ["Fig. 7 (both models at the paper's dx = 2 mm, delta = 3 dx, 1 kN increments to 10 kN),",
+                      "`python3 tools/plot_runs.py beam runs/beam-classical runs/beam-improved --out "
+                      "docs/accuracy/fig7-beam.png` from `orthopd run scenes/quasi-static/beam-*.toml`:", "",
+                      "![load against deflection](accuracy/fig7-beam.png)", ""]
+        lines += ["Cheapest run of the series within an error budget (|error| against Eq. 30):", "",
+                  "| budget | classical | improved |", "|---:|---|---|"]
+        for b in BUDGETS:
+            cells = []
+            for model in BEAM_MODELS:
+                c = cheapest([r for r in beam if r["model"] == model], lambda r: r["error"], b)
+                cells.append("none in the series" if c is None else
+                             f"dx = {c['dx_mm']:g} mm, delta = {c['ratio']} dx ({c['wall_s']:.2f} s, {fmt_pct(c['error'])})")
+            lines.append(f"| {100 * b:g} % | {cells[0]} | {cells[1]} |")
+        lines.append("")
+    if solvers:
+        lines += ["### Quasi-static solvers", "",
+                  "beam-improved, delta = 3 dx, 10 kN, both solvers to the same criterion |r| <= 1e-6 F:", "",
+                  "| solver | dx (mm) | points | deflection (mm) | force evaluations | wall (s) |",
+                  "|---|---:|---:|---:|---:|---:|"]
+        for r in solvers:
+            lines.append(f"| {r['solver']} | {r['dx_mm']:g} | {r['points']} | {r['deflection_m'] * 1e3:.6f} | "
+                         f"{r['force_evaluations']} | {r['wall_s']:.2f} |")
+        lines += ["", "Table: [accuracy/solvers.csv](accuracy/solvers.csv).", ""]
+    if concrete:
+        finest = min(concrete, key=lambda r: r["dx_mm"])
+        lines += ["## concrete-iso (paper section 6)", "",
+                  "`scenes/concrete-iso.toml` at the dx nearest each of 0.5, 0.4, 0.3, 0.25, 0.2, 0.15 mm",
+                  "that tiles the 70 mm x 40 mm plate (10 mm / k: 0.3 and 0.15 mm do not, 0.30303 and",
+                  "0.14925 mm are run instead), with the scene's dt/dx or just below it so that dt",
+                  "divides the 0.1 us sampling interval. The difference is against the finest run",
+                  f"(dx = {finest['dx_mm']:.5g} mm). Damage points are counted per point, so the count is",
+                  "compared as the damaged area, count x dx^2. Times are sampled every 0.1 us: a",
+                  "difference below one sample is 0.", "",
+                  "| dx (mm) | points | dt (s) | steps | t_init | t_fail | damage points at 11.3 us | damaged area (mm^2) | t_init diff | t_fail diff | area diff | wall (s) |",
+                  "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        for r in concrete:
+            lines.append(f"| {r['dx_mm']:.5g} | {r['points']} | {r['dt_s']:.4g} | {r['steps']} | {fmt_t(r['t_init'])} | "
+                         f"{fmt_t(r['t_fail'])} | {r['damage_points']} | {r['damaged_area_mm2']:.2f} | "
+                         f"{fmt_abs_pct(r['error_t_init'])} | {fmt_abs_pct(r['error_t_fail'])} | "
+                         f"{fmt_abs_pct(r['error_damaged_area_mm2'])} | {r['wall_s']:.2f} |")
+        lines += ["", "Table: [accuracy/concrete-iso.csv](accuracy/concrete-iso.csv). Zero differences are left off the",
+                  "log plot.", "", "![concrete-iso error against wall time](accuracy/concrete-iso-error-vs-time.png)", "",
+                  "Cheapest run within a budget of the difference from the finest run (the finest run",
+                  "itself is the reference and is not offered):", "",
+                  "| budget | t_init | t_fail | damaged area |", "|---:|---|---|---|"]
+        others = [r for r in concrete if r is not finest]
+        for b in BUDGETS:
+            cells = []
+            for key in ("t_init", "t_fail", "damaged_area_mm2"):
+                c = cheapest(others, lambda r, k=key: r["error_" + k], b)
+                cells.append("none in the series" if c is None else f"dx = {c['dx_mm']:.3g} mm ({c['wall_s']:.1f} s)")
+            lines.append(f"| {100 * b:g} % | {' | '.join(cells)} |")
+        lines.append("")
+    lines += ["## Stability", "", "See docs/stability.md.", ""]
+    part = docs / "accuracy.md.part"
+    part.write_text("\n".join(lines))
+    part.replace(docs / "accuracy.md")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    p.add_argument("--part", choices=["all", "beam", "solvers", "concrete"], default="all")
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--runs", default=str(REPO / "runs" / "study"))
+    p.add_argument("--orthopd", default=str(REPO / "build" / "orthopd"))
+    p.add_argument("--docs", default=str(REPO / "docs"))
+    p.add_argument("--reuse", action="store_true", help="keep complete runs of the same command")
+    p.add_argument("--report-only", action="store_true", help="run nothing; report from --runs")
+    a = p.parse_args(argv)
+    runs, docs = Path(a.runs), Path(a.docs)
+    dry = a.report_only
+    if not dry and not Path(a.orthopd).is_file():
+        print(f"study: {a.orthopd}: missing (bash tools/build.sh)", file=sys.stderr)
+        return 1
+    parts = ["beam", "solvers", "concrete"] if a.part == "all" else [a.part]
+
+    def series(name, fn):
+        if name in parts:
+            return fn(a.orthopd, runs, a.threads, a.reuse, dry)
+        try:  # a part not run this time is reported from its folders when they are complete
+            return fn(a.orthopd, runs, a.threads, a.reuse, True)
+        except (StudyError, OSError):
+            print(f"study: {name}: no complete runs in {runs}, left out of the report", file=sys.stderr)
+            return []
+
+    try:
+        beam = series("beam", beam_runs)
+        solvers = series("solvers", solver_runs)
+        concrete = series("concrete", concrete_runs)
+        out = docs / "accuracy"
+        if beam:
+            write_csv(out / "beam.csv", beam)
+            plot_beam(beam, out / "beam-error-vs-time.png")
+        if solvers:
+            write_csv(out / "solvers.csv", solvers)
+        if concrete:
+            write_csv(out / "concrete-iso.csv", concrete)
+            plot_concrete(concrete, out / "concrete-iso-error-vs-time.png")
+        fig7_runs = [REPO / "runs" / "beam-classical", REPO / "runs" / "beam-improved"]
+        fig7 = all((r / "metrics.json").is_file() and json.loads((r / "metrics.json").read_text()).get("complete")
+                   for r in fig7_runs)
+        if fig7:
+            fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=100)
+            plot_runs.plot_beam_runs(ax, fig7_runs)
+            fig.tight_layout()
+            plot_runs.save(fig, out / "fig7-beam.png")
+        report(beam, solvers, concrete, a.threads, docs, fig7)
+    except (StudyError, plot_runs.RunError, OSError, KeyError, ValueError) as e:
+        print(f"study: {e}", file=sys.stderr)
+        return 1
+    print(f"study: wrote {docs / 'accuracy.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
