@@ -10,8 +10,8 @@ error against wall time, and docs/accuracy.md from them.
             beam is linear) against Eq. 30
   solvers   beam-improved, ratio 3, dx in {10, 6, 4} mm, with both quasi-static solvers
   concrete  scenes/concrete-iso.toml at dx near {0.5, 0.4, 0.3, 0.25, 0.2, 0.15} mm (the
-            nearest dx that tiles the 70 mm x 40 mm plate): t_init, t_fail and the damaged
-            area (damage points x dx^2) at 11.3 us against the finest run
+            nearest dx that tiles the 70 mm x 40 mm plate): t_init, t_fail and the damage
+            points x dx (a crack length) at 11.3 us against the finest run
 
 Every run is a run folder under --runs with its own files and a study.json (the command,
 the measured wall time of the whole process). --reuse keeps a run whose folder holds a
@@ -155,12 +155,12 @@ def concrete_runs(orthopd, runs, threads, reuse, dry):
         count = at[0]["damage_points"]
         rows.append({"requested_mm": requested, "dx_mm": dx * 1e3, "dt_s": dt, "points": metrics["points"],
                      "steps": metrics["steps"], "t_init": metrics["t_init"], "t_fail": metrics["t_fail"],
-                     "damage_points": count, "damaged_area_mm2": count * (dx * 1e3) ** 2,
+                     "damage_points": count, "damage_length_mm": count * dx * 1e3,
                      "wall_s": record["wall_s"]})
     finest = min(rows, key=lambda r: r["dx_mm"])
     for r in rows:
         for key, ref in (("t_init", finest["t_init"]), ("t_fail", finest["t_fail"]),
-                         ("damaged_area_mm2", finest["damaged_area_mm2"])):
+                         ("damage_length_mm", finest["damage_length_mm"])):
             r["error_" + key] = (None if r[key] is None or ref is None or r is finest
                                  else abs(r[key] - ref) / ref)
     return rows
@@ -203,7 +203,7 @@ def plot_beam(rows, out):
 def plot_concrete(rows, out):
     fig, ax = plt.subplots(figsize=(7.2, 4.8), dpi=100)
     for key, label, marker in (("t_init", "t_init", "o"), ("t_fail", "t_fail", "s"),
-                               ("damaged_area_mm2", "damaged area at 11.3 us", "^")):
+                               ("damage_length_mm", "damage points x dx at 11.3 us", "^")):
         pts = [r for r in rows if r["error_" + key]]
         if not pts:
             continue
@@ -237,6 +237,58 @@ def cheapest(rows, error_of, budget):
     return min(ok, key=lambda r: r["wall_s"]) if ok else None
 
 
+def advice(beam, concrete):
+    """What to pick for an error budget, from the measured series (numbers from the rows)."""
+    out = ["## What to pick", ""]
+    if beam:
+        best = {m: min((r for r in beam if r["model"] == m), key=lambda r: abs(r["error"])) for m in BEAM_MODELS}
+        cl = [abs(r["error"]) for r in beam if r["model"] == "classical"]
+        paper = {m: next(r for r in beam if r["model"] == m and r["ratio"] == 3 and r["dx_mm"] == 2) for m in BEAM_MODELS}
+        pairs = [(r, next(c for c in beam if c["model"] == "classical" and c["ratio"] == r["ratio"]
+                          and c["dx_mm"] == r["dx_mm"])) for r in beam if r["model"] == "improved"]
+        closer = [(i, c) for i, c in pairs if abs(i["error"]) < abs(c["error"])]
+        worse = ", ".join(f"dx = {i['dx_mm']:g} mm at delta = {i['ratio']} dx" for i, c in pairs if (i, c) not in closer)
+        limits = []
+        for ratio in BEAM_RATIOS:
+            sr = sorted([r for r in beam if r["model"] == "improved" and r["ratio"] == ratio], key=lambda r: -r["dx_mm"])
+            a, b = sr[-2], sr[-1]
+            limits.append(abs(b["error"] - (a["error"] - b["error"]) / (a["dx_mm"] - b["dx_mm"]) * b["dx_mm"]))
+        out += ["- **Beam (elastic, against Eq. 30).** Use the improved model: it is closer to Eq. 30 than",
+                f"  the classical one in {len(closer)} of the {len(pairs)} (dx, ratio) pairs of the series"
+                + (f" (not at {worse})." if worse else "."),
+                "  The classical model stays between",
+                f"  {100 * min(cl):.1f} % and {100 * max(cl):.1f} % whatever dx, an error of its bulk micromodulus on the",
+                "  lattice that refining does not remove. The improved model's error falls slowly with dx",
+                "  and faster with the horizon ratio: its best in the series is "
+                f"{fmt_pct(best['improved']['error'])} (dx = {best['improved']['dx_mm']:g} mm, delta = {best['improved']['ratio']} dx,",
+                f"  {best['improved']['wall_s']:.1f} s); the paper's setting (dx = 2 mm, delta = 3 dx) gives "
+                f"{fmt_pct(paper['improved']['error'])} in {paper['improved']['wall_s']:.1f} s",
+                f"  (classical {fmt_pct(paper['classical']['error'])}). For a budget of 5 % the table above gives the",
+                f"  cheapest run; below about {100 * min(limits):.0f} % nothing in this series is enough (the *dx -> 0* column is",
+                "  the floor at each ratio): a larger delta/dx than 4 would be the next thing to measure.",
+                "- **Solver.** Keep the default conjugate gradients: the same criterion in about a tenth",
+                "  of the force evaluations of dynamic relaxation (table above).", ""]
+    if concrete:
+        tf = max(r["error_t_fail"] for r in concrete if r["error_t_fail"] is not None)
+        finest = min(concrete, key=lambda r: r["dx_mm"])
+        spread = {}
+        for key in ("t_init", "t_fail", "damage_length_mm"):
+            vals = [r[key] for r in concrete if r[key] is not None]
+            spread[key] = (min(vals), max(vals))
+        out += ["- **concrete-iso (dynamic fracture).** The metrics do not converge monotonically over",
+                f"  dx = {concrete[0]['dx_mm']:g} to {finest['dx_mm']:.3g} mm at delta = 3.015 dx: t_init lies between "
+                f"{spread['t_init'][0] * 1e6:.1f} and {spread['t_init'][1] * 1e6:.1f} us,",
+                f"  t_fail between {spread['t_fail'][0] * 1e6:.1f} and {spread['t_fail'][1] * 1e6:.1f} us, damage points x dx between "
+                f"{spread['damage_length_mm'][0]:.0f} and {spread['damage_length_mm'][1]:.0f} mm,",
+                "  and the finest run is not a converged reference. Read the differences as the",
+                "  resolution uncertainty of each metric, not as an error that a finer dx would remove at",
+                f"  a known rate: t_fail is the robust metric (within {100 * tf:.0f} % of the finest run over the series), t_init",
+                "  (which counts the first damage anywhere, the grips included) is not. The paper's",
+                "  dx = 0.2 mm costs a fraction of the finest run's time; going finer in this series",
+                "  did not make the metrics settle.", ""]
+    return out
+
+
 def report(beam, solvers, concrete, threads, docs, fig7):
     lines = ["# Accuracy against run time", "",
              "Generated by `nice -n 19 python3 tools/study.py` (every number below is read from the",
@@ -266,7 +318,45 @@ def report(beam, solvers, concrete, threads, docs, fig7):
                       "`python3 tools/plot_runs.py beam runs/beam-classical runs/beam-improved --out "
                       "docs/accuracy/fig7-beam.png` from `orthopd run scenes/quasi-static/beam-*.toml`:", "",
                       "![load against deflection](accuracy/fig7-beam.png)", ""]
-        lines += ["Cheapest run of the series within an error budget (|error| against Eq. 30):", "",
+        lines += ["What the error is made of: at each horizon ratio, the error over the dx of the series",
+                  "(coarse to fine) and the same against the free span:", "",
+                  "| model | delta/dx | error, dx 10 -> 2 mm | free span, dx 10 -> 2 mm | dx -> 0 | share of delta at 2 mm |",
+                  "|---|---:|---|---|---:|---:|"]
+        shares = []
+        for model in BEAM_MODELS:
+            for ratio in BEAM_RATIOS:
+                sr = sorted([r for r in beam if r["model"] == model and r["ratio"] == ratio], key=lambda r: -r["dx_mm"])
+                # Linear in dx through the two finest runs: what is left at dx -> 0 (delta -> 0
+                # at this ratio) is the bulk's; the rest is what scales with delta (clamp, surfaces).
+                a, b = sr[-2], sr[-1]
+                limit = b["error"] - (a["error"] - b["error"]) / (a["dx_mm"] - b["dx_mm"]) * b["dx_mm"]
+                share = b["error"] - limit
+                shares.append(abs(share) / abs(b["error"]))
+                lines.append(f"| {model} | {ratio} | " + " -> ".join(fmt_pct(r["error"]) for r in sr) + " | " +
+                             " -> ".join(fmt_pct(r["error_free_span"]) for r in sr) +
+                             f" | {fmt_pct(limit)} | {fmt_pct(share)} |")
+        # Eq. 30's own shear factor: kappa = 2/3 against Cowper's 10 (1 + nu) / (12 + 11 nu).
+        nu = 1.0 / 3.0
+        cowper = 10 * (1 + nu) / (12 + 11 * nu)
+        e30 = plot_runs.beam_deflection_eq30(BEAM_LOAD, 1.2, 0.3, 1.0, 19e9)
+        bend = BEAM_LOAD * 1.2 ** 3 / (3 * 19e9 * 0.3 ** 3 / 12)
+        shear = e30 - bend
+        kappa_effect = (bend + shear * (2.0 / 3.0) / cowper - e30) / e30
+        lines += ["",
+                  "*dx -> 0* is the error extrapolated linearly in dx (assumed) through the runs at 3 and 2 mm: at a",
+                  "fixed delta/dx the horizon shrinks with dx, and what is left is the error of the bulk",
+                  "(the lattice sum of the micromodulus at that ratio, which only a larger delta/dx",
+                  "changes). *Share of delta* is the rest of the error at dx = 2 mm: everything that",
+                  "scales with delta, the clamped layer inside the 1.2 m and the softer points within",
+                  f"delta of the free top and bottom surfaces together. It is at most {100 * max(shares):.0f} % of the error",
+                  "at dx = 2 mm in every row, so the surface points do not dominate the error and no",
+                  "surface correction (the energy method of Madenci and Oterkus) was added. The free-span",
+                  "column moves the other way with dx than the error: measured from the clamp's face, L",
+                  "over-corrects (the beam does not start exactly there), so the paper's L = 1.2 m is kept.",
+                  f"Eq. 30 itself takes kappa = 2/3; with Cowper's {cowper:.3f} for this nu its deflection would",
+                  f"be {fmt_pct(kappa_effect)} (the shear part is {100 * shear / e30:.1f} % of it), part of what the improved",
+                  "model's error is.", "",
+                  "Cheapest run of the series within an error budget (|error| against Eq. 30):", "",
                   "| budget | classical | improved |", "|---:|---|---|"]
         for b in BUDGETS:
             cells = []
@@ -292,29 +382,33 @@ def report(beam, solvers, concrete, threads, docs, fig7):
                   "that tiles the 70 mm x 40 mm plate (10 mm / k: 0.3 and 0.15 mm do not, 0.30303 and",
                   "0.14925 mm are run instead), with the scene's dt/dx or just below it so that dt",
                   "divides the 0.1 us sampling interval. The difference is against the finest run",
-                  f"(dx = {finest['dx_mm']:.5g} mm). Damage points are counted per point, so the count is",
-                  "compared as the damaged area, count x dx^2. Times are sampled every 0.1 us: a",
-                  "difference below one sample is 0.", "",
-                  "| dx (mm) | points | dt (s) | steps | t_init | t_fail | damage points at 11.3 us | damaged area (mm^2) | t_init diff | t_fail diff | area diff | wall (s) |",
+                  f"(dx = {finest['dx_mm']:.5g} mm). Damage points are counted per point and a crack band",
+                  "is a fixed number of points wide at a fixed delta/dx (its width scales with delta), so",
+                  "the count grows as 1/dx for the same cracks: it is compared as count x dx, a length",
+                  "proportional to the length of the cracks. Times are sampled every 0.1 us: a",
+                  "difference below one sample is 0. The run at 0.2 mm is the scene as it is",
+                  "(its metrics are the regression tier's golden values).", ""
+                  "| dx (mm) | points | dt (s) | steps | t_init | t_fail | damage points at 11.3 us | x dx (mm) | t_init diff | t_fail diff | damage diff | wall (s) |",
                   "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         for r in concrete:
             lines.append(f"| {r['dx_mm']:.5g} | {r['points']} | {r['dt_s']:.4g} | {r['steps']} | {fmt_t(r['t_init'])} | "
-                         f"{fmt_t(r['t_fail'])} | {r['damage_points']} | {r['damaged_area_mm2']:.2f} | "
+                         f"{fmt_t(r['t_fail'])} | {r['damage_points']} | {r['damage_length_mm']:.1f} | "
                          f"{fmt_abs_pct(r['error_t_init'])} | {fmt_abs_pct(r['error_t_fail'])} | "
-                         f"{fmt_abs_pct(r['error_damaged_area_mm2'])} | {r['wall_s']:.2f} |")
+                         f"{fmt_abs_pct(r['error_damage_length_mm'])} | {r['wall_s']:.2f} |")
         lines += ["", "Table: [accuracy/concrete-iso.csv](accuracy/concrete-iso.csv). Zero differences are left off the",
                   "log plot.", "", "![concrete-iso error against wall time](accuracy/concrete-iso-error-vs-time.png)", "",
                   "Cheapest run within a budget of the difference from the finest run (the finest run",
                   "itself is the reference and is not offered):", "",
-                  "| budget | t_init | t_fail | damaged area |", "|---:|---|---|---|"]
+                  "| budget | t_init | t_fail | damage points x dx |", "|---:|---|---|---|"]
         others = [r for r in concrete if r is not finest]
         for b in BUDGETS:
             cells = []
-            for key in ("t_init", "t_fail", "damaged_area_mm2"):
+            for key in ("t_init", "t_fail", "damage_length_mm"):
                 c = cheapest(others, lambda r, k=key: r["error_" + k], b)
                 cells.append("none in the series" if c is None else f"dx = {c['dx_mm']:.3g} mm ({c['wall_s']:.1f} s)")
             lines.append(f"| {100 * b:g} % | {' | '.join(cells)} |")
         lines.append("")
+    lines += advice(beam, concrete)
     lines += ["## Stability", "", "See docs/stability.md.", ""]
     part = docs / "accuracy.md.part"
     part.write_text("\n".join(lines))
