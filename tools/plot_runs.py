@@ -236,6 +236,7 @@ def plot_beam_runs(ax, runs):
                                   eq30=first is None)
         first = beam
     ax.set_title(f"cantilever {first[0]:g} m x {first[1]:g} m, free-end midpoint")
+    ax.legend()
 
 
 # ---- command line -------------------------------------------------------------------------

@@ -17,8 +17,8 @@ Every run is a run folder under --runs with its own files and a study.json (the 
 the measured wall time of the whole process). --reuse keeps a run whose folder holds a
 complete metrics.json and a study.json of the same command; --report-only runs nothing and
 writes the report from the folders there. Writes docs/accuracy.md, docs/accuracy/*.csv and
-docs/accuracy/*.png (and the Fig. 7 plot from runs/beam-classical, runs/beam-improved when
-those full runs exist). Wall times are of one process on --threads threads on a machine
+docs/accuracy/*.png (and the Fig. 7 plot and the two curves' CSVs from runs/beam-classical,
+runs/beam-improved when those full runs, `orthopd run scenes/quasi-static/beam-*.toml`, exist). Wall times are of one process on --threads threads on a machine
 that may be shared: compare them within one study.
 """
 
@@ -317,7 +317,11 @@ def report(beam, solvers, concrete, threads, docs, fig7):
             lines += ["Fig. 7 (both models at the paper's dx = 2 mm, delta = 3 dx, 1 kN increments to 10 kN),",
                       "`python3 tools/plot_runs.py beam runs/beam-classical runs/beam-improved --out "
                       "docs/accuracy/fig7-beam.png` from `orthopd run scenes/quasi-static/beam-*.toml`:", "",
-                      "![load against deflection](accuracy/fig7-beam.png)", ""]
+                      "![load against deflection](accuracy/fig7-beam.png)", "",
+                      "The curves as the runs wrote them: [accuracy/beam-classical-load-deflection.csv]"
+                      "(accuracy/beam-classical-load-deflection.csv), [accuracy/beam-improved-load-deflection.csv]"
+                      "(accuracy/beam-improved-load-deflection.csv) (load, deflection, Eq. 30, relative error,",
+                      "residual, force evaluations and wall time per increment).", ""]
         lines += ["What the error is made of: at each horizon ratio, the error over the dx of the series",
                   "(coarse to fine) and the same against the free span:", "",
                   "| model | delta/dx | error, dx 10 -> 2 mm | free span, dx 10 -> 2 mm | dx -> 0 | share of delta at 2 mm |",
@@ -463,6 +467,11 @@ def main(argv=None):
             plot_runs.plot_beam_runs(ax, fig7_runs)
             fig.tight_layout()
             plot_runs.save(fig, out / "fig7-beam.png")
+            for r in fig7_runs:  # the curves beside the plot, as the runs wrote them
+                text = (r / "load_deflection.csv").read_text()
+                part = out / f"{r.name}-load-deflection.csv.part"
+                part.write_text(text)
+                part.replace(out / f"{r.name}-load-deflection.csv")
         report(beam, solvers, concrete, a.threads, docs, fig7)
     except (StudyError, plot_runs.RunError, OSError, KeyError, ValueError) as e:
         print(f"study: {e}", file=sys.stderr)
