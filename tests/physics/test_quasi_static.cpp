@@ -89,9 +89,10 @@ TEST(QuasiStatic, ConvergedStateMeetsTheStatedCriterion) {
       EXPECT_LE(reported, tol);
       EXPECT_LE(relative_residual(m, setup, 1e4, f), tol);
       EXPECT_EQ(relative_residual(m, setup, 1e4, f), reported);  // the same test, the same bits
-      // The unloaded-but-clamped start is far from it: the criterion can fail.
+      // At rest the residual is the load alone: F/30 on each of the 30 end points, so
+      // |r| / F = 1/sqrt(30), far above any tolerance: the criterion can fail.
       Fields zero(m.lattice.size());
-      EXPECT_GT(relative_residual(m, setup, 1e4, zero), 1e3 * tol);
+      EXPECT_NEAR(relative_residual(m, setup, 1e4, zero), 1.0 / std::sqrt(30.0), 1e-12);
     }
   }
 }

@@ -1,0 +1,60 @@
+"""tools/study.py: the concrete series' substitute dx tiles the plate and keeps the scene's
+dt/dx or below with a dt that divides the sampling interval; the cheapest-run choice; and a
+quasi-static run read back as a row of the beam table (its error as metrics.json says, Eq. 30
+over the free span as this file computes it).
+
+    python3 test_study.py ORTHOPD FIXTURE REPO
+"""
+
+import math
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from common import Checks
+
+
+def main(orthopd, fixture, repo):
+    c = Checks()
+    sys.path.insert(0, str(Path(repo) / "tools"))
+    import study
+
+    for requested in study.CONCRETE_DX_MM:
+        dx, dt = study.concrete_dx(requested)
+        nx, ny = 70e-3 / dx, 40e-3 / dx
+        c.check(abs(nx - round(nx)) < 1e-9 * nx and abs(ny - round(ny)) < 1e-9 * ny, f"{requested}: dx = {dx} tiles the plate")
+        c.check(abs(dx - requested * 1e-3) <= 0.011e-3, f"{requested}: dx = {dx} is the nearest tile")
+        k = 1e-7 / dt
+        c.check(abs(k - round(k)) < 1e-9 * k, f"{requested}: dt = {dt} divides 0.1 us")
+        c.check(dt <= 1e-8 * dx / 0.2e-3 * (1 + 1e-12), f"{requested}: dt = {dt} keeps dt/dx at or below the scene's")
+    c.check(study.concrete_dx(0.2) == (0.2e-3, 1e-8), f"0.2 mm is the scene as it is: {study.concrete_dx(0.2)}")
+
+    rows = [{"wall_s": 3.0, "e": 0.01}, {"wall_s": 1.0, "e": -0.04}, {"wall_s": 2.0, "e": None}]
+    c.check(study.cheapest(rows, lambda r: r["e"], 0.05)["wall_s"] == 1.0, "cheapest within 5 %")
+    c.check(study.cheapest(rows, lambda r: r["e"], 0.02)["wall_s"] == 3.0, "cheapest within 2 %")
+    c.check(study.cheapest(rows, lambda r: r["e"], 0.001) is None, "none within 0.1 %")
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "beam"
+        scene = Path(repo) / "scenes" / "quasi-static" / "beam-improved.toml"
+        wall = study.run(orthopd, scene, out, ["lattice.dx=0.02", "quasi_static.load_step=1e4"], 1, False)
+        c.check(wall > 0 and (out / "study.json").is_file(), "study.json written")
+        again = study.run(orthopd, scene, out, ["lattice.dx=0.02", "quasi_static.load_step=1e4"], 1, True)
+        c.check(again == wall, "--reuse keeps the run of the same command")
+        row = study.beam_row(out, "improved", 3, 20)
+        c.check(row["points"] == 900 and row["force_evaluations"] > 0, f"row {row}")
+        span = 1.2 - 3 * 0.02 - 0.01
+        free = 1e4 * (span ** 3 / (3 * 19e9 * 0.3 ** 3 / 12) + span / (2 / 3 * 19e9 / (8 / 3) * 0.3))
+        c.check(math.isclose(row["error_free_span"], (row["deflection_m"] - free) / free, rel_tol=1e-9),
+                f"free-span error {row['error_free_span']}")
+        c.check(math.isclose(row["error"], (row["deflection_m"] - row["eq30_m"]) / row["eq30_m"], rel_tol=1e-6),
+                "error = (deflection - Eq. 30) / Eq. 30")
+        bad = subprocess.run([sys.executable, str(Path(repo) / "tools" / "study.py"), "--report-only", "--runs",
+                              str(Path(tmp) / "none"), "--docs", str(Path(tmp) / "docs")], capture_output=True, text=True)
+        c.check(bad.returncode == 0 and "left out of the report" in bad.stderr, f"empty study: {bad.stderr}")
+    return c.done()
+
+
+if __name__ == "__main__":
+    sys.exit(main(*sys.argv[1:4]))
