@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <unistd.h>
 
@@ -14,12 +15,40 @@ namespace {
   throw IoError("cannot " + what + " '" + path + "': " + std::strerror(errno));
 }
 
+// Flushes, fsyncs and closes f; on failure removes the partial file and throws.
 void sync_and_close(std::FILE* f, const std::string& path) {
   if (std::fflush(f) != 0 || ::fsync(::fileno(f)) != 0) {
+    const int error = errno;
     std::fclose(f);
+    std::remove(path.c_str());
+    errno = error;
     fail("write", path);
   }
-  if (std::fclose(f) != 0) fail("close", path);
+  if (std::fclose(f) != 0) {
+    const int error = errno;
+    std::remove(path.c_str());
+    errno = error;
+    fail("close", path);
+  }
+}
+
+// The rename is durable once the folder holding it is on the disk.
+void sync_parent(const std::string& path) {
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;  // a folder that cannot be opened for reading: the rename stands, unsynced
+  ::fsync(fd);
+  ::close(fd);
+}
+
+void rename_into_place(const std::string& part, const std::string& path) {
+  if (std::rename(part.c_str(), path.c_str()) != 0) {
+    const int error = errno;
+    std::remove(part.c_str());
+    errno = error;
+    fail("rename to", path);
+  }
+  sync_parent(path);
 }
 }  // namespace
 
@@ -28,12 +57,28 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   std::FILE* f = std::fopen(part.c_str(), "wb");
   if (!f) fail("create", part);
   if (std::fwrite(content.data(), 1, content.size(), f) != content.size()) {
+    const int error = errno;
     std::fclose(f);
     std::remove(part.c_str());
+    errno = error;
     fail("write", part);
   }
   sync_and_close(f, part);
-  if (std::rename(part.c_str(), path.c_str()) != 0) fail("rename to", path);
+  rename_into_place(part, path);
+}
+
+void commit_file(const std::string& part, const std::string& path) {
+  const int fd = ::open(part.c_str(), O_RDONLY);
+  if (fd < 0) fail("open", part);
+  if (::fsync(fd) != 0) {
+    const int error = errno;
+    ::close(fd);
+    std::remove(part.c_str());
+    errno = error;
+    fail("write", part);
+  }
+  ::close(fd);
+  rename_into_place(part, path);
 }
 
 StreamingFile::StreamingFile(std::string path) : path_(std::move(path)) {
@@ -59,14 +104,20 @@ void StreamingFile::commit() {
   std::FILE* f = file_;
   file_ = nullptr;
   sync_and_close(f, part);
-  if (std::rename(part.c_str(), path_.c_str()) != 0) fail("rename to", path_);
+  rename_into_place(part, path_);
 }
 
 void prepare_output_dir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw IoError("cannot create output folder '" + dir + "': " + ec.message());
-  if (::access(dir.c_str(), W_OK) != 0) fail("write into output folder", dir);
+  // Tried, not asked (access() says yes to root whatever the mode, and knows nothing of
+  // read-only file systems): a file is created and removed.
+  const std::string probe = (std::filesystem::path(dir) / ".orthopd-write-test").string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) fail("write into output folder", dir);
+  ::close(fd);
+  ::unlink(probe.c_str());
 }
 
 }  // namespace orthopd

@@ -12,6 +12,10 @@ namespace {
 // exception instead, so the automatic printing is switched off once.
 void silence_hdf5() {
   static const bool done = [] {
+    // No HDF5 clean-up at exit: every file is closed by its Hdf5File, and after a write
+    // failed (a full disk) libhdf5 1.10's exit handler crashes on the file whose close
+    // failed, turning exit code 4 into a segmentation fault. Must come before any other call.
+    H5dont_atexit();
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     return true;
   }();

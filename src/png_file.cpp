@@ -6,6 +6,7 @@
 
 #include <png.h>
 
+#include "orthopd/atomic_file.hpp"
 #include "orthopd/errors.hpp"
 
 namespace orthopd {
@@ -28,8 +29,7 @@ void write_png(const std::string& path, const IndexedImage& image) {
     std::remove(part.c_str());
     throw IoError("cannot write image '" + part + "': " + why);
   }
-  if (std::rename(part.c_str(), path.c_str()) != 0)
-    throw IoError("cannot rename to '" + path + "': " + std::strerror(errno));
+  commit_file(part, path);
 }
 
 RgbImage read_png(const std::string& path) {

@@ -1,6 +1,8 @@
 #pragma once
 // Files that are either complete or absent: content goes to "<path>.part", is flushed to
-// disk, and is renamed over <path> only when complete. Failures throw IoError.
+// disk (fsync), and is renamed over <path> only when complete; the folder is synced after
+// the rename. On failure the .part file is removed and IoError names the file and the
+// system's reason (a full disk: "No space left on device", a size limit: "File too large").
 
 #include <cstdio>
 #include <string>
@@ -8,6 +10,9 @@
 namespace orthopd {
 
 void write_file_atomic(const std::string& path, const std::string& content);
+
+// A file written to `part` by other code (a library): fsync, rename over path.
+void commit_file(const std::string& part, const std::string& path);
 
 // A file written line by line (the time series) that appears under its name on commit().
 class StreamingFile {
@@ -26,7 +31,8 @@ class StreamingFile {
   std::FILE* file_ = nullptr;
 };
 
-// Creates the folder (and parents) and checks it can be written; throws IoError.
+// Creates the folder (and parents) and checks it can be written by creating and removing a
+// file in it; throws IoError.
 void prepare_output_dir(const std::string& dir);
 
 }  // namespace orthopd

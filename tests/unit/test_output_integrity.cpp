@@ -1,0 +1,140 @@
+// Output integrity: a full disk, a file size limit or a read-only output folder give exit
+// code 4 (I/O) and a message naming the file and the reason, and leave no file that looks
+// complete (no metrics.json, the series only as series.csv.part, fields.h5 with complete = 0).
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <fcntl.h>
+#include <fstream>
+#include <sstream>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "../common/test_files.hpp"
+#include "orthopd/errors.hpp"
+#include "orthopd/hdf5_file.hpp"
+
+namespace fs = std::filesystem;
+using test_files::fresh_dir;
+
+namespace {
+
+const std::string fixture = std::string(ORTHOPD_SOURCE_DIR) + "/tests/fixtures/small-crack.toml";
+
+struct Outcome {
+  int code;
+  std::string output;
+};
+
+// Runs the CLI on the fixture with a snapshot of every field every 0.1 us (41 snapshots,
+// about 1.6 MB of fields.h5), optionally under a file size limit (bytes; SIGXFSZ ignored, so
+// a write past it fails with EFBIG as on a full disk).
+Outcome run_into(const fs::path& out, long file_size_limit = 0) {
+  const fs::path log = fs::temp_directory_path() / ("orthopd-integrity-" + std::to_string(::getpid()) + ".log");
+  const std::vector<std::string> args{ORTHOPD_CLI, "run", fixture, "--out", out.string(), "--threads", "2",
+                                      "--set", "output.fields=[\"displacement\",\"damage\",\"velocity\"]",
+                                      "--set", "output.snapshot_interval=1e-7"};
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    if (file_size_limit > 0) {
+      std::signal(SIGXFSZ, SIG_IGN);
+      const rlimit limit{rlim_t(file_size_limit), rlim_t(file_size_limit)};
+      ::setrlimit(RLIMIT_FSIZE, &limit);
+    }
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(ORTHOPD_CLI, argv.data());
+    std::_Exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  fs::remove(log);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+}
+
+bool mount_tmpfs(const fs::path& dir, const std::string& options) {
+  fs::create_directories(dir);
+  return std::system(("mount -t tmpfs -o " + options + " tmpfs " + dir.string() + " 2>/dev/null").c_str()) == 0;
+}
+
+void unmount(const fs::path& dir) {
+  std::system(("umount " + dir.string() + " 2>/dev/null").c_str());
+  fs::remove_all(dir);
+}
+
+// Nothing in dir looks like the result of a complete run.
+void expect_nothing_complete(const fs::path& dir) {
+  EXPECT_FALSE(fs::exists(dir / "metrics.json"));
+  EXPECT_FALSE(fs::exists(dir / "series.csv"));
+  if (fs::exists(dir / "fields.h5") && fs::file_size(dir / "fields.h5") > 0) {
+    try {
+      const orthopd::Hdf5File h5((dir / "fields.h5").string(), orthopd::Hdf5File::Mode::read);
+      EXPECT_EQ(h5.attribute_integer("/", "complete"), 0);
+    } catch (const orthopd::IoError&) {
+      // unreadable: it cannot be taken for a complete file either
+    }
+  }
+}
+
+}  // namespace
+
+TEST(OutputIntegrity, FileSizeLimitGivesAnIoErrorAndNothingThatLooksComplete) {
+  const fs::path dir = fresh_dir("fsize");
+  const Outcome r = run_into(dir, 256 * 1024);
+  EXPECT_EQ(r.code, orthopd::exit_io) << r.output;
+  EXPECT_NE(r.output.find("I/O error"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("fields.h5"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("File too large"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "scene.toml"));  // small files before it are complete
+  expect_nothing_complete(dir);
+  fs::remove_all(dir);
+}
+
+TEST(OutputIntegrity, FullDiskGivesAnIoErrorAndNothingThatLooksComplete) {
+  const fs::path dir = fresh_dir("full-disk");
+  if (!mount_tmpfs(dir, "size=256k")) GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  const Outcome r = run_into(dir / "run");
+  EXPECT_EQ(r.code, orthopd::exit_io) << r.output;
+  EXPECT_NE(r.output.find("I/O error"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("No space left on device"), std::string::npos) << r.output;
+  expect_nothing_complete(dir / "run");
+  unmount(dir);
+}
+
+TEST(OutputIntegrity, ReadOnlyOutputFolderGivesAnIoErrorBeforeTheRun) {
+  const fs::path dir = fresh_dir("read-only");
+  bool mounted = false;
+  if (::geteuid() == 0) {
+    // Root writes into a folder of any mode: a read-only file system it is.
+    mounted = mount_tmpfs(dir, "size=64k") &&
+              std::system(("mount -o remount,ro " + dir.string() + " 2>/dev/null").c_str()) == 0;
+    if (!mounted) {
+      unmount(dir);
+      GTEST_SKIP() << "root cannot mount a read-only tmpfs here";
+    }
+  } else {
+    fs::create_directories(dir);
+    fs::permissions(dir, fs::perms::owner_read | fs::perms::owner_exec);
+  }
+  const Outcome r = run_into(dir);
+  EXPECT_EQ(r.code, orthopd::exit_io) << r.output;
+  EXPECT_NE(r.output.find("cannot write into output folder '" + dir.string() + "'"), std::string::npos) << r.output;
+  EXPECT_TRUE(r.output.find("Read-only file system") != std::string::npos ||
+              r.output.find("Permission denied") != std::string::npos)
+      << r.output;
+  EXPECT_TRUE(fs::is_empty(dir));
+  if (mounted) {
+    unmount(dir);
+  } else {
+    fs::permissions(dir, fs::perms::owner_all);
+    fs::remove_all(dir);
+  }
+}
