@@ -23,6 +23,7 @@ find_package(nlohmann_json REQUIRED)  # metrics.json, derived values, golden fil
 enable_language(C)                    # FindHDF5 probes its library with the C compiler
 find_package(HDF5 REQUIRED COMPONENTS C)  # fields.h5 (Debian's serial libhdf5 1.10)
 find_package(PNG REQUIRED)            # damage images
+find_package(ZLIB REQUIRED)           # checkpoint checksums (CRC-32)
 
 # Revision stamped into metrics.json and golden files.
 execute_process(COMMAND git rev-parse --short=12 HEAD
@@ -52,7 +53,7 @@ target_include_directories(orthopd_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_definitions(orthopd_core PRIVATE
   ORTHOPD_REVISION="${ORTHOPD_REVISION}" ORTHOPD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(orthopd_core PUBLIC OpenMP::OpenMP_CXX hdf5::hdf5
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PNG::PNG)
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB)
 
 add_executable(orthopd apps/orthopd/main.cpp)
 target_link_libraries(orthopd PRIVATE orthopd_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "orthopd/atomic_file.hpp"
+#include "orthopd/errors.hpp"
 #include "orthopd/run.hpp"
 #include "orthopd/scene_loader.hpp"
 
@@ -178,6 +179,40 @@ void FieldFile::snapshot(std::int64_t step, double t, const Fields& f, const std
   h5_.set_attribute("/", "snapshots", static_cast<std::int64_t>(snapshots_.size()));
   h5_.flush();
   write_xdmf();  // after the flush: the sidecar never points at data not yet on the disk
+}
+
+void FieldFile::copy_snapshots(const std::string& previous, std::size_t count) {
+  const Hdf5File from(previous, Hdf5File::Mode::read);
+  const std::size_t n = model_.lattice.canonical.size();
+  const std::vector<double> times = count ? from.read_doubles("/snapshot_times") : std::vector<double>{};
+  const std::vector<std::int64_t> steps = count ? from.read_integers("/snapshot_steps") : std::vector<std::int64_t>{};
+  if (times.size() < count || steps.size() < count)
+    throw IoError("cannot resume the field file '" + previous + "': it holds " + std::to_string(times.size()) +
+                  " snapshots, the checkpoint counts " + std::to_string(count));
+  for (std::size_t k = 0; k < count; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/snapshots/%06zu", k);
+    const std::string group = name;
+    h5_.create_group(group);
+    for (const char* field : {"displacement", "damage", "velocity"}) {
+      const std::string path = group + "/" + field;
+      if (!from.exists(path)) continue;
+      const bool single = std::string(field) == "damage";
+      h5_.write(path, from.read_doubles(path), single ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, 2}, single);
+      if (!single) h5_.set_attribute(path, "units", from.attribute_string(path, "units"));
+    }
+    h5_.set_attribute(group, "time", from.attribute_double(group, "time"));
+    h5_.set_attribute(group, "step", from.attribute_integer(group, "step"));
+    snapshots_.push_back({times[k], group});
+  }
+  if (count) {
+    h5_.append("/snapshot_times", std::vector<double>(times.begin(), times.begin() + count));
+    h5_.append("/snapshot_steps", std::vector<std::int64_t>(steps.begin(), steps.begin() + count));
+  }
+  write_series();
+  h5_.set_attribute("/", "snapshots", static_cast<std::int64_t>(snapshots_.size()));
+  h5_.flush();
+  write_xdmf();
 }
 
 void FieldFile::finish(bool complete, const std::string& error, const std::string& metrics_json) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include <omp.h>
 
 #include "orthopd/atomic_file.hpp"
+#include "orthopd/checkpoint.hpp"
 #include "orthopd/damage.hpp"
 #include "orthopd/energy.hpp"
 #include "orthopd/errors.hpp"
@@ -58,15 +60,16 @@ std::string format_g(double v, int precision = 6) {
 
 class Progress {
  public:
-  Progress(bool enabled, std::int64_t steps, double dt)
-      : enabled_(enabled && ::isatty(2)), steps_(steps), dt_(dt), start_(Clock::now()), last_(start_) {}
+  Progress(bool enabled, std::int64_t steps, double dt, std::int64_t first_step)
+      : enabled_(enabled && ::isatty(2)), steps_(steps), first_(first_step), dt_(dt), start_(Clock::now()),
+        last_(start_) {}
   void update(std::int64_t step, std::size_t broken) {
     if (!enabled_) return;
     const auto now = Clock::now();
     if (std::chrono::duration<double>(now - last_).count() < 0.5 && step != steps_) return;
     last_ = now;
     const double elapsed = seconds_since(start_);
-    const double rate = step / std::max(elapsed, 1e-9);
+    const double rate = double(step - first_) / std::max(elapsed, 1e-9);
     std::fprintf(stderr, "\r  t = %7.3f us / %.3f us | %6.0f steps/s | ETA %5.1f s | broken bonds %zu   ",
                  step * dt_ * 1e6, steps_ * dt_ * 1e6, rate, (steps_ - step) / std::max(rate, 1e-9), broken);
     if (step == steps_) std::fprintf(stderr, "\n");
@@ -74,10 +77,23 @@ class Progress {
 
  private:
   bool enabled_;
-  std::int64_t steps_;
+  std::int64_t steps_, first_;
   double dt_;
   Clock::time_point start_, last_;
 };
+
+// One line of series.csv.
+std::string series_line(const SeriesRow& s) {
+  std::ostringstream row;
+  row.precision(10);
+  row << s.t << ',' << s.broken_bonds << ',' << s.damage_points << ',' << s.grip_force << ',' << s.kinetic_energy
+      << ',' << s.strain_energy << ',' << s.grip_work << '\n';
+  return row.str();
+}
+
+const char* signal_name(int signal) {
+  return signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "a signal";
+}
 
 }  // namespace
 
@@ -175,24 +191,52 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   const std::size_t n = m.lattice.size();
   const double dt = m.dt;
   const bool writes = !opt.out_dir.empty();
+  const std::string checkpoint_path = opt.out_dir + "/" + RunCheckpoint::file_name;
+
+  // Checkpoints: every checkpoint_every steps (0: none but the one a stop writes).
+  std::int64_t checkpoint_every = 0;
+  if (writes && m.scene.output.checkpoint_interval) {
+    const double interval = *m.scene.output.checkpoint_interval;
+    checkpoint_every = std::llround(interval / dt);
+    if (checkpoint_every < 1)
+      throw InputError(m.scene.source_path + ": output.checkpoint_interval = " + format_g(interval, 17) +
+                       " s is out of range: must be >= the time step dt = " + format_g(dt, 17) + " s");
+  }
+  std::optional<RunCheckpoint> resumed;
+  if (opt.resume) {
+    if (!writes) throw InputError("a resumed run needs its run folder");
+    resumed = read_checkpoint(checkpoint_path, m);
+  }
 
   std::unique_ptr<StreamingFile> series;
+  std::vector<SeriesRow> rows;  // the series so far, for checkpoints
   if (writes) {
     prepare_output_dir(opt.out_dir);
-    // A metrics.json from an earlier run in this folder must not outlive this one.
+    // A metrics.json from an earlier run (or from the stopped one being resumed) in this
+    // folder must not outlive this one.
     std::remove((opt.out_dir + "/metrics.json").c_str());
-    RunOutput::remove_stale(opt.out_dir);
+    if (!resumed) {
+      RunOutput::remove_stale(opt.out_dir);
+      std::remove(checkpoint_path.c_str());
+    }
     write_file_atomic(opt.out_dir + "/scene.toml", to_toml(m.scene));
     write_file_atomic(opt.out_dir + "/derived.json", derived_json(m) + "\n");
     series = std::make_unique<StreamingFile>(opt.out_dir + "/series.csv");
     series->write("t,broken_bonds,damage_points,grip_force,kinetic_energy,strain_energy,grip_work\n");
+    if (resumed) {
+      rows = resumed->series;
+      for (const SeriesRow& row : rows) series->write(series_line(row));
+    }
   }
 
   RunResult r;
   std::unique_ptr<RunOutput> output;  // only what the scene's [output] asks for
   if (writes) {
     const auto t0 = Clock::now();
-    output = RunOutput::create(m, opt.out_dir);
+    output = RunOutput::create(m, opt.out_dir,
+                               resumed ? std::optional<std::size_t>(resumed->snapshots) : std::nullopt);
+    if (output)
+      for (const SeriesRow& row : rows) output->sample(row);
     r.phases.output += seconds_since(t0);
   }
   Fields& f = r.fields;
@@ -241,11 +285,8 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
       const auto t1 = Clock::now();
       const SeriesRow s{t, static_cast<std::int64_t>(broken_now), count, verlet.grip_force(),
                         kinetic_energy(m, f), verlet.strain_energy(), verlet.grip_work()};
-      std::ostringstream row;
-      row.precision(10);
-      row << s.t << ',' << s.broken_bonds << ',' << s.damage_points << ',' << s.grip_force << ','
-          << s.kinetic_energy << ',' << s.strain_energy << ',' << s.grip_work << '\n';
-      series->write(row.str());
+      series->write(series_line(s));
+      rows.push_back(s);
       if (output) output->sample(s);
       r.phases.output += seconds_since(t1);
     }
@@ -257,13 +298,72 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     if (sampling && hook) hook(t, m, f);
   };
 
-  Progress progress(opt.progress, m.steps, dt);
+  // Resuming: the state of the checkpoint's step replaces the state at t = 0 (the observer
+  // was built from the bonds at t = 0, as it needs).
+  double earlier_loop_s = 0, earlier_wall_s = 0;
+  std::int64_t first_step = 1;
+  if (resumed) {
+    RunCheckpoint& c = *resumed;
+    f = std::move(c.fields);
+    m.bonds.intact = std::move(c.intact);
+    phi = std::move(c.phi);
+    verlet.restore(c.verlet);
+    observer.restore(c.observer);
+    broken_now = static_cast<std::size_t>(c.broken_bonds);
+    next_damage_time = static_cast<std::size_t>(c.next_damage_time);
+    r.damage_points_initial = c.damage_points_initial;
+    path_taken = c.path_taken;
+    r.path = c.path;
+    r.damage_at = std::move(c.damage_at);
+    verlet.force_seconds = c.phases.forces;
+    verlet.integration_seconds = c.phases.integration;
+    r.phases.damage += c.phases.damage;
+    r.phases.output += c.phases.output;
+    earlier_loop_s = c.loop_s;
+    earlier_wall_s = c.wall_s;
+    first_step = c.step + 1;
+    resumed.reset();
+  }
   const auto loop_start = Clock::now();
+  auto save_checkpoint = [&](std::int64_t at_step) {
+    const auto t0 = Clock::now();
+    RunCheckpoint c;
+    c.version = ORTHOPD_VERSION;
+    c.revision = revision();
+    c.scene_hash = scene_hash(m.scene);
+    c.scene_toml = to_toml(m.scene);
+    c.step = at_step;
+    c.fields = f;
+    c.phi = phi;
+    c.verlet = verlet.state();
+    c.observer = observer.state();
+    c.broken_bonds = static_cast<std::int64_t>(broken_now);
+    c.next_damage_time = static_cast<std::int64_t>(next_damage_time);
+    c.damage_points_initial = r.damage_points_initial;
+    c.path_taken = path_taken;
+    c.path = r.path;
+    c.damage_at = r.damage_at;
+    c.series = rows;
+    c.snapshots = output ? static_cast<std::int64_t>(output->snapshots()) : 0;
+    c.phases = r.phases;
+    c.phases.forces = verlet.force_seconds;
+    c.phases.integration = verlet.integration_seconds;
+    c.loop_s = earlier_loop_s + seconds_since(loop_start);
+    c.wall_s = earlier_wall_s + seconds_since(run_start);
+    series->flush();
+    write_checkpoint(checkpoint_path, m, c);
+    r.phases.output += seconds_since(t0);
+  };
+
+  Progress progress(opt.progress, m.steps, dt, first_step - 1);
   std::int64_t step = 0;
+  int stopped_by = 0;
   try {
-    record(0.0, true);
-    r.damage_points_initial = observer.initial_damage_points();
-    for (step = 1; step <= m.steps; ++step) {
+    if (first_step == 1) {
+      record(0.0, true);
+      r.damage_points_initial = observer.initial_damage_points();
+    }
+    for (step = first_step; step <= m.steps; ++step) {
       const bool sampling = step % m.sample_every == 0 || step == m.steps;
       const std::int64_t broke = verlet.step(/*with_energy=*/sampling && writes);
       const double t = verlet.time();
@@ -276,13 +376,28 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
                                damage_times[next_damage_time] <= t + 0.5 * dt;
       if (sampling || damage_time || (output && output->due(step))) record(t, sampling);
       progress.update(step, broken_now);
+      if (step == m.steps) break;
+      if (opt.stop && *opt.stop) {
+        stopped_by = *opt.stop;
+        break;
+      }
+      if (checkpoint_every && step % checkpoint_every == 0) save_checkpoint(step);
     }
-    step = m.steps;
+    if (stopped_by) {
+      error = std::string("stopped by ") + signal_name(stopped_by) + " at step " + std::to_string(step) +
+              " (t = " + format_g(verlet.time()) + " s)";
+      if (writes) {
+        save_checkpoint(step);
+        error += "; checkpoint written: continue with orthopd run --resume " + opt.out_dir;
+      }
+    } else {
+      step = m.steps;
+    }
   } catch (const NumericalError& e) {
     error = e.what();
   }
 
-  r.loop_s = seconds_since(loop_start);
+  r.loop_s = earlier_loop_s + seconds_since(loop_start);
   r.phases.forces = verlet.force_seconds;
   r.phases.integration = verlet.integration_seconds;
   r.steps = error.empty() ? m.steps : step;
@@ -295,7 +410,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     r.path.at = r.t_end;
   }
   r.bond_updates_per_s = r.loop_s > 0 ? double(m.bonds.pairs()) * double(r.steps) / r.loop_s : 0.0;
-  r.wall_s = seconds_since(run_start);
+  r.wall_s = earlier_wall_s + seconds_since(run_start);
 
   if (writes) {
     // A failed run keeps its series and says in metrics.json that it is partial.
@@ -303,6 +418,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     const std::string metrics = metrics_json(m, r, error.empty(), error);
     if (output) output->finish(error.empty(), error, metrics);
     write_file_atomic(opt.out_dir + "/metrics.json", metrics + "\n");
+    if (error.empty()) std::remove(checkpoint_path.c_str());  // complete: nothing to resume
   }
   if (opt.log) {
     const double total = r.phases.forces + r.phases.integration + r.phases.damage + r.phases.output;
@@ -324,6 +440,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
                 1e3 * r.loop_s / std::max<std::int64_t>(r.steps, 1), r.bond_updates_per_s);
     std::fflush(stdout);
   }
+  if (stopped_by) throw Stopped(error);
   if (!error.empty()) throw NumericalError(error);
   return r;
 }

@@ -29,12 +29,14 @@ bool contains(const std::vector<std::int64_t>& sorted, std::int64_t step) {
 
 }  // namespace
 
-std::unique_ptr<RunOutput> RunOutput::create(const Model& model, const std::string& dir) {
+std::unique_ptr<RunOutput> RunOutput::create(const Model& model, const std::string& dir,
+                                             std::optional<std::size_t> resumed_snapshots) {
   if (!model.scene.output.any()) return nullptr;
-  return std::make_unique<RunOutput>(model, dir);
+  return std::make_unique<RunOutput>(model, dir, resumed_snapshots);
 }
 
-RunOutput::RunOutput(const Model& m, const std::string& dir) : model_(m), dir_(dir) {
+RunOutput::RunOutput(const Model& m, const std::string& dir, std::optional<std::size_t> resumed_snapshots)
+    : model_(m), dir_(dir) {
   const OutputSpec& out = m.scene.output;
   if (out.wants_fields()) {
     std::vector<double> times = out.snapshot_at;
@@ -44,7 +46,29 @@ RunOutput::RunOutput(const Model& m, const std::string& dir) : model_(m), dir_(d
       for (std::int64_t k = 0; double(k) * interval <= end * (1 + 1e-12); ++k) times.push_back(double(k) * interval);
     }
     snapshot_steps_ = steps_of(times, m.dt, m.steps);
-    fields_ = std::make_unique<FieldFile>(m, dir);
+    if (!resumed_snapshots) {
+      fields_ = std::make_unique<FieldFile>(m, dir);
+    } else {
+      // The file of the interrupted run moves aside (unless an earlier resume, killed while
+      // copying, already moved it) and its first snapshots are copied into a new one.
+      const fs::path file = fs::path(dir) / FieldFile::file_name;
+      const fs::path previous = fs::path(dir) / (std::string(FieldFile::file_name) + ".previous");
+      std::error_code ec;
+      if (!fs::exists(previous, ec)) {
+        if (fs::exists(file, ec)) {
+          fs::rename(file, previous, ec);
+          if (ec) throw IoError("cannot rename '" + file.string() + "' to '" + previous.string() + "': " + ec.message());
+        } else if (*resumed_snapshots > 0) {
+          throw IoError("cannot resume: '" + file.string() + "' is missing, and the checkpoint counts " +
+                        std::to_string(*resumed_snapshots) + " snapshots in it");
+        }
+      }
+      fields_ = std::make_unique<FieldFile>(m, dir);
+      if (fs::exists(previous, ec)) {
+        fields_->copy_snapshots(previous.string(), *resumed_snapshots);
+        fs::remove(previous, ec);
+      }
+    }
   }
   if (out.wants_images()) {
     image_steps_ = steps_of(out.image_at, m.dt, m.steps);
@@ -58,6 +82,7 @@ void RunOutput::remove_stale(const std::string& dir) {
   std::error_code ec;
   fs::remove(fs::path(dir) / FieldFile::file_name, ec);
   fs::remove(fs::path(dir) / FieldFile::xdmf_name, ec);
+  fs::remove(fs::path(dir) / (std::string(FieldFile::file_name) + ".previous"), ec);
   const fs::path images = fs::path(dir) / image_dir;
   if (!fs::is_directory(images, ec)) return;
   for (const auto& e : fs::directory_iterator(images, ec)) {

@@ -605,7 +605,8 @@ class Reader {
   }
 
   void read_output(const Section& o, Scene& s) const {
-    check_keys(o, {"fields", "snapshot_at", "snapshot_interval", "images", "image_at", "image_scale"});
+    check_keys(o, {"fields", "snapshot_at", "snapshot_interval", "images", "image_at", "image_scale",
+                   "checkpoint_interval"});
     OutputSpec& out = s.output;
     out = OutputSpec{};
     if (const Node* n = o.get("fields")) {
@@ -637,6 +638,13 @@ class Reader {
       if (s.time.dt && v < *s.time.dt)
         out_of_range(n, key, fmt(v), "s", "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
       out.snapshot_interval = v;
+    }
+    if (const Node* n = o.get("checkpoint_interval")) {
+      const std::string key = o.key("checkpoint_interval");
+      const double v = checked(n, key, as_number(*n, key), "s", {0, s.time.end, true, false, "(time.end)"});
+      if (s.time.dt && v < *s.time.dt)
+        out_of_range(n, key, fmt(v), "s", "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
+      out.checkpoint_interval = v;
     }
     const bool snapshot_times = !out.snapshot_at.empty() || out.snapshot_interval;
     if (out.any_field() && !snapshot_times)
@@ -936,6 +944,7 @@ ojson output_json(const OutputSpec& o) {
   j["images"] = o.images;
   j["image_at"] = o.image_at;
   j["image_scale"] = o.image_scale;
+  if (o.checkpoint_interval) j["checkpoint_interval"] = *o.checkpoint_interval;
   return j;
 }
 

@@ -1,9 +1,13 @@
 // orthopd: the command line of the OrthoPD peridynamic fracture solver.
 //   orthopd run SCENE [--out DIR] [--threads N] [--set key=value ...] [--no-images] [--no-fields]
+//               [--checkpoint-interval SECONDS]
+//   orthopd run --resume DIR [--threads N]
 //   orthopd info SCENE [--set key=value ...]
 
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -11,12 +15,45 @@
 #include <CLI/CLI.hpp>
 #include <omp.h>
 
+#include "orthopd/checkpoint.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/model.hpp"
 #include "orthopd/run.hpp"
 #include "orthopd/scene_loader.hpp"
 
 namespace {
+
+namespace fs = std::filesystem;
+
+// SIGINT and SIGTERM ask the run to stop at the end of its step (run.hpp); a second one
+// acts as usual (SA_RESETHAND).
+volatile std::sig_atomic_t stop_signal = 0;
+extern "C" void request_stop(int signal) { stop_signal = signal; }
+
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = request_stop;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+// The run folder to resume: it must hold the scene.toml and checkpoint.bin of a run.
+void check_resumable(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw orthopd::InputError("cannot resume '" + dir + "': no such folder");
+  if (!fs::exists(fs::path(dir) / "scene.toml"))
+    throw orthopd::InputError("cannot resume '" + dir + "': it has no scene.toml, so it is not a run folder");
+  if (!fs::exists(fs::path(dir) / orthopd::RunCheckpoint::file_name)) {
+    std::ifstream metrics(fs::path(dir) / "metrics.json");
+    std::string text((std::istreambuf_iterator<char>(metrics)), std::istreambuf_iterator<char>());
+    if (text.find("\"complete\": true") != std::string::npos)
+      throw orthopd::InputError("cannot resume '" + dir + "': its run is complete, there is nothing to continue");
+    throw orthopd::InputError("cannot resume '" + dir + "': it has no " + orthopd::RunCheckpoint::file_name +
+                              " (a run writes one every output.checkpoint_interval, or --checkpoint-interval, "
+                              "and when stopped by SIGINT or SIGTERM)");
+  }
+}
 
 std::vector<orthopd::Override> parse_overrides(const std::vector<std::string>& sets) {
   std::vector<orthopd::Override> out;
@@ -30,23 +67,30 @@ int main(int argc, char** argv) {
   CLI::App app{"OrthoPD: orthotropic bond-based peridynamic fracture solver"};
   app.require_subcommand(1);
 
-  std::string scene_path, out_dir, order = "row-major", kernel = "auto";
+  std::string scene_path, out_dir, order = "row-major", kernel = "auto", resume_dir, checkpoint_interval;
   std::vector<std::string> sets;
   int threads = 0;
   bool no_images = false, no_fields = false;
 
   CLI::App* run = app.add_subcommand("run", "run a scene and write its results");
-  run->add_option("scene", scene_path, "scene file (TOML)")->required();
-  run->add_option("--out", out_dir, "output folder (default: runs/<scene name>)");
+  CLI::Option* scene_opt = run->add_option("scene", scene_path, "scene file (TOML)");
+  CLI::Option* out_opt = run->add_option("--out", out_dir, "output folder (default: runs/<scene name>)");
   run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
-  run->add_option("--set", sets, "override a scene key: --set time.dt=5e-9 (repeatable)");
+  CLI::Option* set_opt = run->add_option("--set", sets, "override a scene key: --set time.dt=5e-9 (repeatable)");
+  CLI::Option* interval_opt = run->add_option(
+      "--checkpoint-interval", checkpoint_interval,
+      "write a checkpoint every SECONDS of simulated time (the same as --set output.checkpoint_interval=SECONDS)");
+  CLI::Option* resume_opt = run->add_option(
+      "--resume", resume_dir, "continue the run in this folder from its checkpoint, as its scene.toml says");
   run->add_option("--kernel", kernel, "force kernel build: auto (widest this CPU runs), scalar, sse2, avx2, avx512")
       ->default_str("auto");
   run->add_option("--point-order", order, "storage order of the points: row-major (fastest) or morton; results do not depend on it")
       ->default_str("row-major")
       ->check(CLI::IsMember({"morton", "row-major"}));
-  run->add_flag("--no-images", no_images, "write no damage images, whatever the scene's [output] asks");
-  run->add_flag("--no-fields", no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
+  CLI::Option* no_images_opt = run->add_flag("--no-images", no_images, "write no damage images, whatever the scene's [output] asks");
+  CLI::Option* no_fields_opt =
+      run->add_flag("--no-fields", no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
+  for (CLI::Option* o : {scene_opt, out_opt, set_opt, interval_opt, no_images_opt, no_fields_opt}) resume_opt->excludes(o);
 
   CLI::App* info = app.add_subcommand("info", "print the derived values of a scene without running it");
   info->add_option("scene", scene_path, "scene file (TOML)")->required();
@@ -54,13 +98,21 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+    if (run->parsed() && scene_path.empty() && resume_dir.empty())
+      throw CLI::RequiredError("run needs a SCENE, or --resume DIR");
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? orthopd::exit_ok : orthopd::exit_bad_input;
   }
+  if (!checkpoint_interval.empty()) sets.push_back("output.checkpoint_interval=" + checkpoint_interval);
 
   try {
     if (threads > 0) omp_set_num_threads(threads);
+    if (!resume_dir.empty()) {
+      check_resumable(resume_dir);
+      scene_path = (fs::path(resume_dir) / "scene.toml").string();
+      out_dir = resume_dir;
+    }
     orthopd::Scene scene = orthopd::load_scene(scene_path, parse_overrides(sets));
     // In the resolved scene too (scene.toml), so that it runs again as this run did.
     if (no_images) scene.output.images = false;
@@ -79,6 +131,9 @@ int main(int argc, char** argv) {
     orthopd::RunOptions options;
     options.out_dir = out_dir;
     options.progress = true;
+    options.resume = !resume_dir.empty();
+    options.stop = &stop_signal;
+    install_stop_handlers();
     orthopd::run_model(model, options);
     std::printf("  results in %s\n", out_dir.c_str());
     return orthopd::exit_ok;
@@ -88,6 +143,9 @@ int main(int argc, char** argv) {
   } catch (const orthopd::NumericalError& e) {
     std::fprintf(stderr, "orthopd: numerical failure: %s\n", e.what());
     return orthopd::exit_numerical;
+  } catch (const orthopd::Stopped& e) {
+    std::fprintf(stderr, "\northopd: %s\n", e.what());
+    return orthopd::exit_stopped;
   } catch (const orthopd::IoError& e) {
     std::fprintf(stderr, "orthopd: I/O error: %s\n", e.what());
     return orthopd::exit_io;

@@ -47,6 +47,9 @@ class FieldFile {
   void add_series(const SeriesRow& row);
   // The scene's fields at step (time t); phi from compute_damage.
   void snapshot(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi);
+  // A resumed run's file: copies the first `count` snapshots (and their attributes) of the
+  // field file the run wrote before, `previous`, bit for bit; throws IoError when it cannot.
+  void copy_snapshots(const std::string& previous, std::size_t count);
   // Marks the file complete (or partial, with the error) and flushes it.
   void finish(bool complete, const std::string& error, const std::string& metrics_json);
 

@@ -33,6 +33,24 @@ class VelocityVerlet {
 
   double force_seconds = 0, integration_seconds = 0;  // phase times
 
+  // What the integrator keeps between steps besides the fields (forces included) and the
+  // bonds: a checkpoint (checkpoint.hpp) saves it, and restore() after the fields and bonds
+  // are back continues the run bit for bit.
+  struct State {
+    std::int64_t step = 0;
+    double strain_energy = 0, grip_force = 0, grip_power = 0, grip_work = 0;
+    bool finite = true;
+  };
+  State state() const { return {step_, strain_energy_, grip_force_, grip_power_, grip_work_, finite_}; }
+  void restore(const State& s) {
+    step_ = s.step;
+    strain_energy_ = s.strain_energy;
+    grip_force_ = s.grip_force;
+    grip_power_ = s.grip_power;
+    grip_work_ = s.grip_work;
+    finite_ = s.finite;
+  }
+
  private:
   void update_grip_power();
 

@@ -48,6 +48,28 @@ class CrackObserver {
   std::int64_t initial_damage_points() const { return initial_all_; }
   CrackPath path(const std::vector<double>& phi) const;
 
+  // What the observer has learned so far (its state at t = 0 comes from the model): a
+  // checkpoint saves it and restore() continues the observation bit for bit.
+  struct State {
+    CrackTimes times;
+    bool first_sample = true;
+    std::vector<std::uint8_t> initially_damaged;  // per stored point
+    std::int64_t initial_all = 0, initial_flaw = 0, last_cluster_count = -1, last_damage_count = -1;
+  };
+  State state() const {
+    return {times_, first_sample_, initially_damaged_, initial_all_, initial_flaw_, last_cluster_count_,
+            last_damage_count_};
+  }
+  void restore(const State& s) {
+    times_ = s.times;
+    first_sample_ = s.first_sample;
+    initially_damaged_ = s.initially_damaged;
+    initial_all_ = s.initial_all;
+    initial_flaw_ = s.initial_flaw;
+    last_cluster_count_ = s.last_cluster_count;
+    last_damage_count_ = s.last_damage_count;
+  }
+
  private:
   bool cluster_reaches_edge(const std::vector<double>& phi) const;
   bool grips_disconnected(const std::vector<double>& phi) const;

@@ -6,9 +6,12 @@
 //   metrics.json   the crack-time metrics; written last, "complete": true only when the
 //                  run reached time.end
 //   fields.h5, fields.xmf, images/   only when the scene's [output] asks (run_output.hpp)
+//   checkpoint.bin the state to continue from (checkpoint.hpp): every
+//                  output.checkpoint_interval, and when stopped; removed once complete
 // Files are written to a temporary name and renamed, so a crash never leaves a file that
 // looks complete.
 
+#include <csignal>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -23,6 +26,13 @@ struct RunOptions {
   std::string out_dir;       // empty: write nothing (tests)
   bool progress = false;     // progress line on stderr
   bool log = true;           // summary and phase table on stdout
+  // Continue the run in out_dir from its checkpoint.bin (checkpoint.hpp) instead of
+  // starting it; the model must be built from the run folder's scene.toml.
+  bool resume = false;
+  // When it points at a nonzero value (the number of the signal that asked), the run stops
+  // at the end of the current step, writes a checkpoint and partial results, and throws
+  // Stopped (errors.hpp).
+  const volatile std::sig_atomic_t* stop = nullptr;
 };
 
 struct PhaseTimes {

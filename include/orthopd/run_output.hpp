@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,11 +19,15 @@ namespace orthopd {
 
 class RunOutput {
  public:
-  // Null when the scene asks for no output.
-  static std::unique_ptr<RunOutput> create(const Model& model, const std::string& dir);
-  RunOutput(const Model& model, const std::string& dir);
+  // Null when the scene asks for no output. A resumed run (resumed_snapshots: how many
+  // snapshots its checkpoint counts) keeps that many of the snapshots in its fields.h5 and
+  // continues the file; images already written stay.
+  static std::unique_ptr<RunOutput> create(const Model& model, const std::string& dir,
+                                           std::optional<std::size_t> resumed_snapshots = {});
+  RunOutput(const Model& model, const std::string& dir, std::optional<std::size_t> resumed_snapshots = {});
 
-  // Removes what an earlier run left in dir (fields.h5, fields.xmf, images/damage-*.png),
+  // Removes what an earlier run left in dir (fields.h5, fields.xmf, images/damage-*.png, and
+  // fields.h5.previous of a resume),
   // so that nothing in a run folder comes from another run.
   static void remove_stale(const std::string& dir);
 
@@ -33,6 +38,7 @@ class RunOutput {
   // Every sample of the time series (kept for the field file).
   void sample(const SeriesRow& row);
   void finish(bool complete, const std::string& error, const std::string& metrics_json);
+  std::size_t snapshots() const { return fields_ ? fields_->snapshots() : 0; }
 
   static constexpr const char* image_dir = "images";
 

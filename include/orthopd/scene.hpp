@@ -92,6 +92,9 @@ struct OutputSpec {
   bool images = false;                       // damage images at image_at
   std::vector<double> image_at;              // s
   int image_scale = 1;                       // pixels per lattice spacing
+  // s, a checkpoint (checkpoint.hpp) every interval of simulated time; absent: none
+  // (SIGINT and SIGTERM still write one).
+  std::optional<double> checkpoint_interval;
 
   bool any_field() const { return displacement || damage || velocity; }
   bool wants_fields() const { return any_field() && (!snapshot_at.empty() || snapshot_interval); }

@@ -1,0 +1,316 @@
+// Checkpoints and resume: a run killed (SIGKILL) at random moments and resumed each time,
+// or stopped by SIGTERM and resumed, ends with the same fields.h5 datasets, series.csv and
+// metrics.json as a run that was never interrupted, to the last bit. Timing fields
+// (wall_s, loop_s, bond_updates_per_s, phases_s) are the only ones left out: they measure
+// the machine, not the physics.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <thread>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "../common/test_files.hpp"
+#include "orthopd/checkpoint.hpp"
+#include "orthopd/errors.hpp"
+#include "orthopd/hdf5_file.hpp"
+#include "orthopd/run.hpp"
+#include "orthopd/scene_loader.hpp"
+
+namespace fs = std::filesystem;
+using namespace orthopd;
+using test_files::fresh_dir;
+
+namespace {
+
+const std::string fixture = std::string(ORTHOPD_SOURCE_DIR) + "/tests/fixtures/small-crack.toml";
+
+// The fixture with every field, snapshots every 0.5 us, two images and a checkpoint every
+// 5 steps (1e-7 s at dt = 2e-8 s): 200 steps, 9 snapshots, 40 checkpoints.
+std::vector<std::string> run_args(const fs::path& dir) {
+  return {"run", fixture, "--out", dir.string(), "--threads", "2",
+          "--set", "output.fields=[\"displacement\",\"damage\",\"velocity\"]",
+          "--set", "output.snapshot_interval=5e-7",
+          "--set", "output.image_at=[1e-6,3e-6]",
+          "--checkpoint-interval", "1e-7"};
+}
+std::vector<std::string> resume_args(const fs::path& dir) { return {"run", "--resume", dir.string(), "--threads", "2"}; }
+
+pid_t start(const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    std::vector<char*> argv{const_cast<char*>(ORTHOPD_CLI)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(ORTHOPD_CLI, argv.data());
+    std::_Exit(127);
+  }
+  return pid;
+}
+
+// Exit code, or -signal when killed.
+int finish(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+}
+
+int run_to_end(const std::vector<std::string>& args) { return finish(start(args)); }
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// metrics.json without the wall-clock fields.
+nlohmann::json physics_metrics(const std::string& text) {
+  nlohmann::json j = nlohmann::json::parse(text);
+  for (const char* k : {"wall_s", "loop_s", "bond_updates_per_s", "phases_s"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+    j.erase(k);
+  }
+  return j;
+}
+
+// Every dataset and attribute of fields.h5 that the run writes, bit for bit (doubles compared
+// by their bits through ==, which NaN would fail: there is none in a finite run).
+void expect_same_field_files(const fs::path& a, const fs::path& b) {
+  const Hdf5File x(a.string(), Hdf5File::Mode::read), y(b.string(), Hdf5File::Mode::read);
+  for (const char* attr : {"status", "error", "scene_hash", "scene_toml", "revision"})
+    EXPECT_EQ(x.attribute_string("/", attr), y.attribute_string("/", attr)) << attr;
+  for (const char* attr : {"complete", "snapshots", "points"})
+    EXPECT_EQ(x.attribute_integer("/", attr), y.attribute_integer("/", attr)) << attr;
+  EXPECT_EQ(physics_metrics(x.attribute_string("/", "metrics_json")),
+            physics_metrics(y.attribute_string("/", "metrics_json")));
+  for (const char* d : {"/points/xy", "/snapshot_times"}) EXPECT_EQ(x.read_doubles(d), y.read_doubles(d)) << d;
+  for (const char* d : {"/points/ix", "/points/iy", "/points/vertex", "/snapshot_steps"})
+    EXPECT_EQ(x.read_integers(d), y.read_integers(d)) << d;
+  ASSERT_EQ(x.children("/series"), y.children("/series"));
+  for (const std::string& c : x.children("/series")) {
+    const std::string d = "/series/" + c;
+    EXPECT_EQ(x.read_doubles(d), y.read_doubles(d)) << d;
+  }
+  ASSERT_EQ(x.children("/snapshots"), y.children("/snapshots"));
+  ASSERT_FALSE(x.children("/snapshots").empty());
+  for (const std::string& g : x.children("/snapshots")) {
+    const std::string group = "/snapshots/" + g;
+    EXPECT_EQ(x.attribute_double(group, "time"), y.attribute_double(group, "time")) << group;
+    EXPECT_EQ(x.attribute_integer(group, "step"), y.attribute_integer(group, "step")) << group;
+    ASSERT_EQ(x.children(group), y.children(group)) << group;
+    for (const std::string& field : x.children(group)) {
+      const std::string d = group + "/" + field;
+      EXPECT_EQ(x.read_doubles(d), y.read_doubles(d)) << d;
+    }
+  }
+}
+
+void expect_same_run_folders(const fs::path& reference, const fs::path& resumed) {
+  EXPECT_EQ(physics_metrics(read_text(reference / "metrics.json")),
+            physics_metrics(read_text(resumed / "metrics.json")));
+  EXPECT_EQ(read_text(reference / "series.csv"), read_text(resumed / "series.csv"));
+  EXPECT_EQ(read_text(reference / "scene.toml"), read_text(resumed / "scene.toml"));
+  for (const char* image : {"images/damage-001.000us.png", "images/damage-003.000us.png"})
+    EXPECT_EQ(read_text(reference / image), read_text(resumed / image)) << image;
+  expect_same_field_files(reference / "fields.h5", resumed / "fields.h5");
+  for (const char* left : {RunCheckpoint::file_name, "checkpoint.bin.part", "fields.h5.previous", "series.csv.part",
+                           "metrics.json.part"})
+    EXPECT_FALSE(fs::exists(resumed / left)) << left;
+}
+
+bool complete(const fs::path& dir) {
+  return fs::exists(dir / "metrics.json") &&
+         nlohmann::json::parse(read_text(dir / "metrics.json"))["complete"] == true;
+}
+
+}  // namespace
+
+TEST(Resume, KilledAtRandomMomentsAndResumedGivesTheUninterruptedRunBitForBit) {
+  const fs::path reference = fresh_dir("resume-reference"), dir = fresh_dir("resume-killed");
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(run_to_end(run_args(reference)), 0);
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(complete(reference));
+  for (const char* image : {"images/damage-001.000us.png", "images/damage-003.000us.png"})
+    ASSERT_TRUE(fs::exists(reference / image)) << image;
+
+  // Kill moments: uniform over the first 70 % of the uninterrupted run's time (each attempt
+  // starts from a later checkpoint, so the run moves on). The seed is printed on failure.
+  const unsigned seed = std::random_device{}();
+  SCOPED_TRACE("seed " + std::to_string(seed) + ", uninterrupted run " + std::to_string(run_s) + " s");
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> moment(0.05 * run_s, 0.7 * run_s);
+  int resumed_from_checkpoint = 0, killed = 0;
+  for (int attempt = 0; attempt < 5 && !complete(dir); ++attempt) {
+    const bool resume = fs::exists(dir / RunCheckpoint::file_name);
+    const pid_t pid = start(resume ? resume_args(dir) : run_args(dir));
+    std::this_thread::sleep_for(std::chrono::duration<double>(moment(rng)));
+    ::kill(pid, SIGKILL);
+    const int code = finish(pid);
+    resumed_from_checkpoint += resume;
+    killed += code == -SIGKILL;
+    ASSERT_TRUE(code == -SIGKILL || code == 0) << "attempt " << attempt << ": exit " << code;
+    // What a killed run leaves never looks complete.
+    if (code == -SIGKILL) {
+      EXPECT_FALSE(complete(dir)) << "attempt " << attempt;
+    }
+  }
+  while (!complete(dir)) {
+    const bool resume = fs::exists(dir / RunCheckpoint::file_name);
+    resumed_from_checkpoint += resume;
+    ASSERT_EQ(run_to_end(resume ? resume_args(dir) : run_args(dir)), 0);
+  }
+  EXPECT_GE(killed, 3) << "the runs ended before most kills: the test did not interrupt them";
+  EXPECT_GE(resumed_from_checkpoint, 2) << "too few resumes from a checkpoint to test them";
+  expect_same_run_folders(reference, dir);
+  fs::remove_all(reference);
+  fs::remove_all(dir);
+}
+
+TEST(Resume, SigtermStopsWithACheckpointAndPartialMetricsAndResumesBitForBit) {
+  const fs::path reference = fresh_dir("sigterm-reference"), dir = fresh_dir("sigterm");
+  ASSERT_EQ(run_to_end(run_args(reference)), 0);
+  const pid_t pid = start(run_args(dir));
+  // derived.json is written just before the time loop: the stop comes within its first steps.
+  while (!fs::exists(dir / "derived.json")) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ::kill(pid, SIGTERM);
+  ASSERT_EQ(finish(pid), exit_stopped);
+  ASSERT_TRUE(fs::exists(dir / RunCheckpoint::file_name));
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir / "metrics.json"));
+  EXPECT_EQ(m["complete"], false);
+  EXPECT_EQ(m["status"], "partial");
+  EXPECT_NE(m["error"].get<std::string>().find("stopped by SIGTERM at step"), std::string::npos) << m["error"];
+  EXPECT_LT(m["steps"].get<int>(), 200);
+  {
+    const Hdf5File h5((dir / "fields.h5").string(), Hdf5File::Mode::read);
+    EXPECT_EQ(h5.attribute_integer("/", "complete"), 0);
+    EXPECT_EQ(h5.attribute_string("/", "status"), "partial");
+  }
+  ASSERT_EQ(run_to_end(resume_args(dir)), 0);
+  expect_same_run_folders(reference, dir);
+  fs::remove_all(reference);
+  fs::remove_all(dir);
+}
+
+namespace {
+
+// A run folder stopped at its first step (the stop flag is up from the start), through the
+// library: its checkpoint is what the refusals below are tested on.
+fs::path stopped_run(const std::string& name) {
+  const fs::path dir = fresh_dir(name);
+  Model m = build_model(load_scene(fixture, {{"output.fields", "[\"damage\"]"}, {"output.snapshot_at", "[0.0]"}}));
+  static const volatile std::sig_atomic_t stop = SIGINT;
+  RunOptions opt;
+  opt.out_dir = dir.string();
+  opt.log = false;
+  opt.stop = &stop;
+  EXPECT_THROW(run_model(m, opt), Stopped);
+  return dir;
+}
+
+int cli(const std::string& args, std::string* output = nullptr) {
+  const fs::path log = fs::temp_directory_path() / ("orthopd-resume-" + std::to_string(::getpid()) + ".log");
+  const int status = std::system((std::string(ORTHOPD_CLI) + " " + args + " > " + log.string() + " 2>&1").c_str());
+  if (output) *output = read_text(log);
+  fs::remove(log);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace
+
+TEST(Resume, StoppedRunWritesACheckpointNamingHowToResume) {
+  const fs::path dir = stopped_run("stopped");
+  const nlohmann::json m = nlohmann::json::parse(read_text(dir / "metrics.json"));
+  EXPECT_EQ(m["steps"], 1);
+  EXPECT_NE(m["error"].get<std::string>().find("stopped by SIGINT at step 1"), std::string::npos) << m["error"];
+  EXPECT_NE(m["error"].get<std::string>().find("--resume " + dir.string()), std::string::npos) << m["error"];
+  EXPECT_TRUE(fs::exists(dir / "series.csv"));  // a stopped run keeps its series, like a failed one
+  fs::remove_all(dir);
+}
+
+TEST(Resume, RefusesAChangedScene) {
+  const fs::path dir = stopped_run("changed-scene");
+  std::string toml = read_text(dir / "scene.toml");
+  const std::string before = toml;
+  const std::size_t at = toml.find("velocity = 20.0");
+  ASSERT_NE(at, std::string::npos) << toml;
+  toml.replace(at, 15, "velocity = 21.0");
+  std::ofstream(dir / "scene.toml") << toml;
+  std::string out;
+  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_bad_input);
+  EXPECT_NE(out.find("scene hash"), std::string::npos) << out;
+  EXPECT_NE(out.find("checkpoint.bin"), std::string::npos) << out;
+
+  // The [output] table is not in the hash, but a resumed field file must go on as it began.
+  toml = before;
+  toml.replace(toml.find("image_scale"), 0, "snapshot_interval = 1e-6\n");
+  std::ofstream(dir / "scene.toml") << toml;
+  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_bad_input);
+  EXPECT_NE(out.find("another [output] table"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+TEST(Resume, RefusesADamagedCheckpoint) {
+  const fs::path dir = stopped_run("damaged");
+  const std::string good = read_text(dir / RunCheckpoint::file_name);
+  std::string bad = good;
+  bad[bad.size() / 2] ^= 0x10;
+  std::ofstream(dir / RunCheckpoint::file_name, std::ios::binary) << bad;
+  std::string out;
+  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_io);
+  EXPECT_NE(out.find("CRC-32 does not match"), std::string::npos) << out;
+  std::ofstream(dir / RunCheckpoint::file_name, std::ios::binary) << good.substr(0, good.size() / 3);
+  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_io);
+  EXPECT_NE(out.find("is damaged"), std::string::npos) << out;
+  std::ofstream(dir / RunCheckpoint::file_name, std::ios::binary) << "not a checkpoint";
+  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_bad_input);
+  EXPECT_NE(out.find("is not an OrthoPD checkpoint"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+TEST(Resume, RefusesWhatItCannotResume) {
+  std::string out;
+  const fs::path none = fresh_dir("resume-none");
+  EXPECT_EQ(cli("run --resume " + none.string(), &out), exit_bad_input);
+  EXPECT_NE(out.find("no such folder"), std::string::npos) << out;
+
+  const fs::path dir = stopped_run("resume-flags");
+  EXPECT_EQ(cli("run --resume " + dir.string() + " --set time.end=1e-6", &out), exit_bad_input);
+  EXPECT_NE(out.find("excludes"), std::string::npos) << out;
+  EXPECT_EQ(cli("run " + fixture + " --resume " + dir.string(), &out), exit_bad_input);
+  EXPECT_EQ(cli("run", &out), exit_bad_input);
+  EXPECT_NE(out.find("--resume"), std::string::npos) << out;
+
+  // Resumed to its end, the checkpoint goes: a complete run has nothing to resume.
+  ASSERT_EQ(cli("run --resume " + dir.string(), &out), exit_ok) << out;
+  EXPECT_FALSE(fs::exists(dir / RunCheckpoint::file_name));
+  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_bad_input);
+  EXPECT_NE(out.find("its run is complete"), std::string::npos) << out;
+
+  // A run folder without a checkpoint.
+  fs::remove(dir / "metrics.json");
+  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_bad_input);
+  EXPECT_NE(out.find("has no checkpoint.bin"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+TEST(Resume, CheckpointIntervalIsChecked) {
+  std::string out;
+  const fs::path dir = fresh_dir("interval");
+  EXPECT_EQ(cli("run " + fixture + " --out " + dir.string() + " --checkpoint-interval 1e-9", &out), exit_bad_input);
+  EXPECT_NE(out.find("output.checkpoint_interval"), std::string::npos) << out;
+  EXPECT_NE(out.find("time.dt"), std::string::npos) << out;
+  EXPECT_EQ(cli("run " + fixture + " --out " + dir.string() + " --checkpoint-interval 1", &out), exit_bad_input);
+  EXPECT_NE(out.find("(time.end)"), std::string::npos) << out;
+  EXPECT_EQ(cli("run " + fixture + " --out " + dir.string() + " --checkpoint-interval -1", &out), exit_bad_input);
+  fs::remove_all(dir);
+}
