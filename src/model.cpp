@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include <omp.h>
+#include <unistd.h>
 
 #include "orthopd/crack_cut.hpp"
 #include "orthopd/errors.hpp"
@@ -41,13 +42,48 @@ std::string seconds(double t) {
   return s.str();
 }
 
+std::string gigabytes(double bytes) {
+  std::ostringstream s;
+  s.precision(3);
+  s << bytes / 1e9 << " GB";
+  return s.str();
+}
+
+// Refuses a scene whose run cannot fit, before anything is allocated for it.
+void check_size(const Scene& scene, std::size_t family) {
+  const double sites = std::round(scene.plate.width / scene.lattice.dx) * std::round(scene.plate.height / scene.lattice.dx);
+  const std::string dx = "lattice.dx = " + std::to_string(scene.lattice.dx) + " m";
+  std::ostringstream count;
+  count.precision(3);
+  count << sites << " lattice sites";
+  if (sites > double(std::numeric_limits<std::int32_t>::max()))
+    throw InputError(scene.source_path + ": " + dx + " gives " + count.str() +
+                     ": OrthoPD indexes points with 32-bit integers, at most 2147483647 points");
+  const double bytes = sites * estimated_bytes_per_point(scene, family);
+  const double memory = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
+  if (memory > 0 && bytes > memory)
+    throw InputError(scene.source_path + ": " + dx + " gives " + count.str() + " with " + std::to_string(family) +
+                     " bond slots each: the run needs about " + gigabytes(bytes) + ", more than this machine's " +
+                     gigabytes(memory) + " of memory; use a larger lattice.dx or a smaller plate");
+}
+
 }  // namespace
+
+double estimated_bytes_per_point(const Scene& scene, std::size_t family) {
+  // Per point: the fields, positions, damage norm and damage, strain energy (8 doubles
+  // more than Fields), lattice coordinates and order, flags, the site index; per slot:
+  // the neighbour (4 B), its intact bit and run start (per 8 slots), the Weibull stretch.
+  const double point = 6 * 8 + 2 * 8 + 3 * 8 + 3 * 4 + 2 + 4;
+  const double slot = 4 + 1.0 / 8 + 4.0 / 8 + (scene.material.weibull ? 8 : 0);
+  return point + double(family) * slot;
+}
 
 Model build_model(const Scene& scene, PointOrder order, Isa isa) {
   Model m;
   m.scene = scene;
-  m.lattice = build_lattice(scene, order);
   m.stencil = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio);
+  check_size(scene, m.stencil.size());
+  m.lattice = build_lattice(scene, order);
   m.law = build_law(scene, m.stencil);
   m.bonds = build_bonds(scene, m.lattice, m.stencil, m.law);
   m.grips = build_grips(scene, m.lattice);

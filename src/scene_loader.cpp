@@ -1023,6 +1023,11 @@ Scene load_scene(const std::string& path, const std::vector<Override>& overrides
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such scene file");
   if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a scene file");
+  // Checked before reading: a scene is a few kB, a file of gigabytes is the wrong file.
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_scene_file_bytes)
+    throw InputError(path + ": the scene file is " + std::to_string(size) + " bytes, more than the " +
+                     std::to_string(max_scene_file_bytes) + " (16 MiB) a scene file may have: is it the right file?");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the scene file");
   std::ostringstream text;

@@ -35,8 +35,14 @@ struct Model {
   std::size_t bytes() const;  // memory held by points and bonds
 };
 
+// Memory a run takes per lattice site (bytes), with `family` bond slots per point: times the
+// sites, within 1 % of Model::bytes for the paper's 70k plate (tests/unit, HostileInput).
+double estimated_bytes_per_point(const Scene& scene, std::size_t family);
+
 // Builds the model; throws InputError when dt exceeds dt_crit (unless the scene allows
-// it) or the metrics interval is not a whole number of steps.
+// it) or the metrics interval is not a whole number of steps, and, before allocating
+// anything for it, when the lattice would need more memory than the machine has
+// (the estimate and the memory in the message) or more than 2^31 - 1 points.
 // The force kernel build is the widest this CPU runs unless one is named (all builds
 // give the same bits).
 Model build_model(const Scene& scene, PointOrder order = default_point_order, Isa isa = best_isa());

@@ -3,6 +3,7 @@
 // "did you mean", a value out of range names the file, the key, the value, the allowed
 // range and the unit. Nothing is clamped, nothing is ignored.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -19,8 +20,12 @@ struct Override {
 // Parses "key=value" (as given to --set); throws InputError when malformed.
 Override parse_override(const std::string& text);
 
-// Reads, overrides and validates a scene. Throws InputError (bad content or a missing
-// file; the message starts with the path).
+// Largest scene file read (the paper's scenes are about 1 kB); a larger one is refused
+// before it is read.
+constexpr std::uintmax_t max_scene_file_bytes = 16u << 20;
+
+// Reads, overrides and validates a scene. Throws InputError (bad content, a missing file
+// or one above max_scene_file_bytes; the message starts with the path).
 Scene load_scene(const std::string& path, const std::vector<Override>& overrides = {});
 
 // Same, from TOML text; `origin` names the source in messages.

@@ -1,0 +1,94 @@
+// Hostile input beyond the bad-scene corpus: a scene file of a gigabyte, lattices too large
+// for the machine or for 32-bit point indices: each refused with exit code 2 and a message
+// naming the file and the key, before anything is read or allocated for it.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <omp.h>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "../common/test_files.hpp"
+#include "orthopd/errors.hpp"
+#include "orthopd/model.hpp"
+#include "orthopd/scene_loader.hpp"
+
+namespace fs = std::filesystem;
+using namespace orthopd;
+using test_files::fresh_dir;
+
+namespace {
+
+const std::string fixture = std::string(ORTHOPD_SOURCE_DIR) + "/tests/fixtures/small-crack.toml";
+
+struct Outcome {
+  int code;
+  std::string output;
+};
+
+Outcome orthopd_cli(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("orthopd-hostile-" + std::to_string(::getpid()) + ".log");
+  const int status = std::system((std::string(ORTHOPD_CLI) + " " + args + " > " + log.string() + " 2>&1").c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  fs::remove(log);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+}
+
+double machine_memory() { return double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE)); }
+
+}  // namespace
+
+TEST(HostileInput, GigabyteSceneFileIsRefusedBeforeReading) {
+  const fs::path dir = fresh_dir("huge-file");
+  fs::create_directories(dir);
+  const fs::path file = dir / "huge.toml";
+  { std::ofstream(file) << "name = \"huge\"\n"; }
+  fs::resize_file(file, std::uintmax_t{1} << 30);  // sparse: takes no disk space
+  const Outcome r = orthopd_cli("run " + file.string() + " --out " + (dir / "run").string());
+  EXPECT_EQ(r.code, exit_bad_input) << r.output;
+  EXPECT_NE(r.output.find(file.string() + ": the scene file is 1073741824 bytes, more than the 16777216 (16 MiB)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "run"));
+  fs::remove_all(dir);
+}
+
+TEST(HostileInput, LatticeNeedingMoreMemoryThanTheMachineIsRefusedWithTheEstimate) {
+  // 40,000 x 24,000 sites of 28 bond slots: about 230 GB.
+  const Scene s = load_scene(fixture, {{"lattice.dx", "5e-7"}});
+  const double sites = 40000.0 * 24000.0, estimate = sites * estimated_bytes_per_point(s, 28);
+  if (estimate <= machine_memory()) GTEST_SKIP() << "this machine has " << machine_memory() << " bytes";
+  const Outcome r = orthopd_cli("info " + fixture + " --set lattice.dx=5e-7");
+  EXPECT_EQ(r.code, exit_bad_input) << r.output;
+  for (const std::string& part : {fixture + ": lattice.dx = 0.000000", std::string("9.6e+08 lattice sites with 28 bond slots"),
+                                  std::string("the run needs about 2"), std::string("more than this machine's")})
+    EXPECT_NE(r.output.find(part), std::string::npos) << part << "\n" << r.output;
+}
+
+TEST(HostileInput, LatticeBeyond32BitPointIndicesIsRefused) {
+  for (const char* set : {"--set lattice.dx=1e-7", "--set plate.width=1e300"}) {
+    SCOPED_TRACE(set);
+    const Outcome r = orthopd_cli("info " + fixture + " " + set);
+    EXPECT_EQ(r.code, exit_bad_input) << r.output;
+    EXPECT_NE(r.output.find("at most 2147483647 points"), std::string::npos) << r.output;
+  }
+}
+
+TEST(HostileInput, MemoryEstimateIsCloseToWhatAModelTakes) {
+  // The paper's 70k concrete plate with Weibull stretches (68,024 points): the estimate per
+  // lattice site times the sites against Model::bytes, which adds the kernel's scratch per
+  // thread and counts only the points the hole leaves. (On a plate of 1,000 points the
+  // scratch is half of it: the estimate is for the lattices where memory runs out.)
+  const Model m = build_model(load_scene(std::string(ORTHOPD_SOURCE_DIR) + "/scenes/concrete-iso-m10.toml"));
+  const double sites = double(m.lattice.nx) * double(m.lattice.ny);
+  const double ratio = sites * estimated_bytes_per_point(m.scene, m.stencil.size()) / double(m.bytes());
+  std::printf("estimate / Model::bytes = %.4f (%zu bytes, %d threads)\n", ratio, m.bytes(), omp_get_max_threads());
+  // Measured 1.004 on 2 threads (1 thread: less scratch, a larger ratio).
+  EXPECT_GT(ratio, 0.9);
+  EXPECT_LT(ratio, 1.15);
+}
