@@ -201,6 +201,14 @@ TEST(Reproducibility, BitwiseIdenticalForOneAndTwoThreads) {
   expect_same(one, two, m1, m2);
 }
 
+TEST(Reproducibility, BitwiseIdenticalForRepeatedRuns) {
+  const Scene s = breaking_weibull_scene();
+  Model first_model = build_model(s), second_model = build_model(s);
+  const RunResult first = run_quietly(first_model), second = run_quietly(second_model);
+  ASSERT_GT(first.broken_bonds_final, 100u);
+  expect_same(first, second, first_model, second_model);
+}
+
 TEST(Reproducibility, BitwiseIdenticalForMortonAndRowMajorStorage) {
   const Scene s = breaking_weibull_scene();
   Model morton = build_model(s, PointOrder::morton);
