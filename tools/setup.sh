@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev                     # metrics.json, golden files
   libhdf5-dev                            # field output (fields.h5, HDF5 C API)
   libpng-dev                             # damage images (PNG)
+  zlib1g-dev                             # checkpoint checksums (CRC-32)
   libgtest-dev libgmock-dev              # tests
   libbenchmark-dev                       # benchmarks
   python3                                # tools/ report generators
