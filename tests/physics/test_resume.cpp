@@ -11,6 +11,7 @@
 #include <random>
 #include <sstream>
 #include <thread>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -64,6 +65,32 @@ int finish(pid_t pid) {
 }
 
 int run_to_end(const std::vector<std::string>& args) { return finish(start(args)); }
+
+// Modification time of a file (0 when absent): checkpoint.bin changes with every checkpoint.
+std::int64_t mtime_ns(const fs::path& file) {
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) return 0;
+  return std::int64_t(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+}
+
+// Waits until the run has written `checkpoints` new checkpoints, then `seconds` more, and
+// kills it (SIGKILL); returns its exit code as finish() does (0 when it ended first).
+int kill_after(pid_t pid, const fs::path& checkpoint, int checkpoints, double seconds) {
+  std::int64_t last = mtime_ns(checkpoint);
+  int status = 0;
+  for (int seen = 0; seen < checkpoints;) {
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const std::int64_t now = mtime_ns(checkpoint);
+    if (now != 0 && now != last) {
+      ++seen;
+      last = now;
+    }
+  }
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  ::kill(pid, SIGKILL);
+  return finish(pid);
+}
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -136,26 +163,25 @@ bool complete(const fs::path& dir) {
 
 TEST(Resume, KilledAtRandomMomentsAndResumedGivesTheUninterruptedRunBitForBit) {
   const fs::path reference = fresh_dir("resume-reference"), dir = fresh_dir("resume-killed");
-  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(run_to_end(run_args(reference)), 0);
-  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_TRUE(complete(reference));
   for (const char* image : {"images/damage-001.000us.png", "images/damage-003.000us.png"})
     ASSERT_TRUE(fs::exists(reference / image)) << image;
 
-  // Kill moments: uniform over the first 70 % of the uninterrupted run's time (each attempt
-  // starts from a later checkpoint, so the run moves on). The seed is printed on failure.
+  // Kill moments: after a random number (1 to 8) of new checkpoints of the 40 a run writes,
+  // then a random 0 to 20 ms more, so that kills land anywhere in a step, a snapshot, an
+  // image or a checkpoint write, whatever the speed of the machine. The seed is printed on
+  // failure.
   const unsigned seed = std::random_device{}();
-  SCOPED_TRACE("seed " + std::to_string(seed) + ", uninterrupted run " + std::to_string(run_s) + " s");
+  SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> moment(0.05 * run_s, 0.7 * run_s);
+  std::uniform_int_distribution<int> checkpoints(1, 8);
+  std::uniform_real_distribution<double> delay(0.0, 0.02);
   int resumed_from_checkpoint = 0, killed = 0;
   for (int attempt = 0; attempt < 5 && !complete(dir); ++attempt) {
     const bool resume = fs::exists(dir / RunCheckpoint::file_name);
     const pid_t pid = start(resume ? resume_args(dir) : run_args(dir));
-    std::this_thread::sleep_for(std::chrono::duration<double>(moment(rng)));
-    ::kill(pid, SIGKILL);
-    const int code = finish(pid);
+    const int code = kill_after(pid, dir / RunCheckpoint::file_name, checkpoints(rng), delay(rng));
     resumed_from_checkpoint += resume;
     killed += code == -SIGKILL;
     ASSERT_TRUE(code == -SIGKILL || code == 0) << "attempt " << attempt << ": exit " << code;
@@ -170,7 +196,7 @@ TEST(Resume, KilledAtRandomMomentsAndResumedGivesTheUninterruptedRunBitForBit) {
     ASSERT_EQ(run_to_end(resume ? resume_args(dir) : run_args(dir)), 0);
   }
   EXPECT_GE(killed, 3) << "the runs ended before most kills: the test did not interrupt them";
-  EXPECT_GE(resumed_from_checkpoint, 2) << "too few resumes from a checkpoint to test them";
+  EXPECT_GE(resumed_from_checkpoint, 3) << "too few resumes from a checkpoint to test them";
   expect_same_run_folders(reference, dir);
   fs::remove_all(reference);
   fs::remove_all(dir);
