@@ -10,11 +10,17 @@ endif()
 
 option(ORTHOPD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ORTHOPD_BUILD_BENCHMARKS "Build the Google Benchmark harness (bench/)" ON)
+option(ORTHOPD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (tools/build.sh --sanitize)" OFF)
 
 # Results must not depend on whether the compiler fuses a*b+c: the golden crack times
 # are compared bit for bit across machines, so contraction is off everywhere.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(ORTHOPD_SANITIZE)
+  # Every finding stops the process (no recovery), so a test that triggers one fails.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
 
 find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)   # scene files

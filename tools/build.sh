@@ -1,7 +1,18 @@
 #!/usr/bin/env bash
 # Configures and builds OrthoPD (Release) in build/.
+#   --sanitize   instead: the same with AddressSanitizer and UndefinedBehaviorSanitizer
+#                (every finding fatal), without the benchmarks, in build-asan/
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > build.log 2>&1 || { cat build.log; exit 1; }
-cmake --build build -j"$(nproc)" >> build.log 2>&1 || { tail -50 build.log; exit 1; }
-echo "build: ok (build/orthopd)"
+dir=build
+options=(-DCMAKE_BUILD_TYPE=Release)
+if [ "${1:-}" = "--sanitize" ]; then
+  dir=build-asan
+  options+=(-DORTHOPD_SANITIZE=ON -DORTHOPD_BUILD_BENCHMARKS=OFF)
+elif [ -n "${1:-}" ]; then
+  echo "usage: bash tools/build.sh [--sanitize]" >&2
+  exit 2
+fi
+cmake -S . -B "$dir" "${options[@]}" > "$dir.log" 2>&1 || { cat "$dir.log"; exit 1; }
+cmake --build "$dir" -j"$(nproc)" >> "$dir.log" 2>&1 || { tail -50 "$dir.log"; exit 1; }
+echo "build: ok ($dir/orthopd)"
