@@ -12,6 +12,7 @@ packages=(
   libpng-dev                             # damage images (PNG)
   zlib1g-dev                             # checkpoint checksums (CRC-32)
   libgtest-dev libgmock-dev              # tests
+  clang libclang-rt-14-dev               # fuzzing the scene loader (clang 14 and its libFuzzer)
   libbenchmark-dev                       # benchmarks
   python3                                # tools/ report generators
   python3-matplotlib                     # tools/plot_runs.py, montage.py, make_gallery.py (brings Pillow: GIFs)
