@@ -81,7 +81,7 @@ class Reader {
   void get(std::vector<T>& v) {
     const std::size_t n = length(sizeof(T));
     v.resize(n);
-    std::memcpy(v.data(), data_.data() + pos_, n * sizeof(T));
+    if (n) std::memcpy(v.data(), data_.data() + pos_, n * sizeof(T));  // an empty vector's data() may be null
     pos_ += n * sizeof(T);
   }
   void get(std::optional<double>& v) {
