@@ -10,11 +10,17 @@ endif()
 
 option(ORTHOPD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ORTHOPD_BUILD_BENCHMARKS "Build the Google Benchmark harness (bench/)" ON)
+option(ORTHOPD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (tools/build.sh --sanitize)" OFF)
 
 # Results must not depend on whether the compiler fuses a*b+c: the golden crack times
 # are compared bit for bit across machines, so contraction is off everywhere.
 add_compile_options(-Wall -Wextra -ffp-contract=off)
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(ORTHOPD_SANITIZE)
+  # Every finding stops the process (no recovery), so a test that triggers one fails.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+endif()
 
 find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)   # scene files
@@ -23,6 +29,7 @@ find_package(nlohmann_json REQUIRED)  # metrics.json, derived values, golden fil
 enable_language(C)                    # FindHDF5 probes its library with the C compiler
 find_package(HDF5 REQUIRED COMPONENTS C)  # fields.h5 (Debian's serial libhdf5 1.10)
 find_package(PNG REQUIRED)            # damage images
+find_package(ZLIB REQUIRED)           # checkpoint checksums (CRC-32)
 
 # Revision stamped into metrics.json and golden files.
 execute_process(COMMAND git rev-parse --short=12 HEAD
@@ -55,7 +62,7 @@ target_include_directories(orthopd_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_compile_definitions(orthopd_core PRIVATE
   ORTHOPD_REVISION="${ORTHOPD_REVISION}" ORTHOPD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(orthopd_core PUBLIC OpenMP::OpenMP_CXX hdf5::hdf5
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PNG::PNG)
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB)
 
 add_executable(orthopd apps/orthopd/main.cpp)
 target_link_libraries(orthopd PRIVATE orthopd_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -139,6 +139,17 @@ std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
   return broke;
 }
 
+bool VelocityVerlet::complete_step() {
+  if (kick_pending_) {
+    const auto t0 = Clock::now();
+    kick_pending_ = false;
+    finite_ = half_kick(f_, model_.dt, model_.scene.material.rho);
+    model_.grips.apply(time(), f_);
+    integration_seconds += seconds_since(t0);
+  }
+  return finite_;
+}
+
 void VelocityVerlet::update_grip_power() {
   // Grip points follow their path, so the grip supplies what the bonds do not:
   // m a_grip - F_internal on each of its points.

@@ -677,7 +677,8 @@ class Reader {
   }
 
   void read_output(const Section& o, Scene& s) const {
-    check_keys(o, {"fields", "snapshot_at", "snapshot_interval", "images", "image_at", "image_scale"});
+    check_keys(o, {"fields", "snapshot_at", "snapshot_interval", "images", "image_at", "image_scale",
+                   "checkpoint_interval"});
     OutputSpec& out = s.output;
     out = OutputSpec{};
     if (const Node* n = o.get("fields")) {
@@ -709,6 +710,13 @@ class Reader {
       if (s.time.dt && v < *s.time.dt)
         out_of_range(n, key, fmt(v), "s", "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
       out.snapshot_interval = v;
+    }
+    if (const Node* n = o.get("checkpoint_interval")) {
+      const std::string key = o.key("checkpoint_interval");
+      const double v = checked(n, key, as_number(*n, key), "s", {0, s.time.end, true, false, "(time.end)"});
+      if (s.time.dt && v < *s.time.dt)
+        out_of_range(n, key, fmt(v), "s", "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
+      out.checkpoint_interval = v;
     }
     const bool snapshot_times = !out.snapshot_at.empty() || out.snapshot_interval;
     if (out.any_field() && !snapshot_times)
@@ -1019,6 +1027,7 @@ ojson output_json(const OutputSpec& o) {
   j["images"] = o.images;
   j["image_at"] = o.image_at;
   j["image_scale"] = o.image_scale;
+  if (o.checkpoint_interval) j["checkpoint_interval"] = *o.checkpoint_interval;
   return j;
 }
 
@@ -1097,6 +1106,11 @@ Scene load_scene(const std::string& path, const std::vector<Override>& overrides
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such scene file");
   if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a scene file");
+  // Checked before reading: a scene is a few kB, a file of gigabytes is the wrong file.
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_scene_file_bytes)
+    throw InputError(path + ": the scene file is " + std::to_string(size) + " bytes, more than the " +
+                     std::to_string(max_scene_file_bytes) + " (16 MiB) a scene file may have: is it the right file?");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the scene file");
   std::ostringstream text;
