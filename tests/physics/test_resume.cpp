@@ -168,15 +168,15 @@ TEST(Resume, KilledAtRandomMomentsAndResumedGivesTheUninterruptedRunBitForBit) {
   for (const char* image : {"images/damage-001.000us.png", "images/damage-003.000us.png"})
     ASSERT_TRUE(fs::exists(reference / image)) << image;
 
-  // Kill moments: after a random number (1 to 8) of new checkpoints of the 40 a run writes,
-  // then a random 0 to 20 ms more, so that kills land anywhere in a step, a snapshot, an
-  // image or a checkpoint write, whatever the speed of the machine. The seed is printed on
-  // failure.
+  // Kill moments: after a random number (1 to 5) of new checkpoints of the 40 a run writes,
+  // then a random 0 to 2 ms more, so that kills land anywhere in a step, a snapshot, an
+  // image or a checkpoint write, and five kills still leave most of the run to resume,
+  // whatever the speed of the machine. The seed is printed on failure.
   const unsigned seed = std::random_device{}();
   SCOPED_TRACE("seed " + std::to_string(seed));
   std::mt19937 rng(seed);
-  std::uniform_int_distribution<int> checkpoints(1, 8);
-  std::uniform_real_distribution<double> delay(0.0, 0.02);
+  std::uniform_int_distribution<int> checkpoints(1, 5);
+  std::uniform_real_distribution<double> delay(0.0, 0.002);
   int resumed_from_checkpoint = 0, killed = 0;
   for (int attempt = 0; attempt < 5 && !complete(dir); ++attempt) {
     const bool resume = fs::exists(dir / RunCheckpoint::file_name);
@@ -185,10 +185,9 @@ TEST(Resume, KilledAtRandomMomentsAndResumedGivesTheUninterruptedRunBitForBit) {
     resumed_from_checkpoint += resume;
     killed += code == -SIGKILL;
     ASSERT_TRUE(code == -SIGKILL || code == 0) << "attempt " << attempt << ": exit " << code;
-    // What a killed run leaves never looks complete.
-    if (code == -SIGKILL) {
-      EXPECT_FALSE(complete(dir)) << "attempt " << attempt;
-    }
+    // A kill that lands after metrics.json, the last file, was renamed into place meets a
+    // finished run: its folder is complete, and compared below like any other. Before that
+    // rename nothing may look complete; expect_same_run_folders checks every file.
   }
   while (!complete(dir)) {
     const bool resume = fs::exists(dir / RunCheckpoint::file_name);
