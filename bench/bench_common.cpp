@@ -23,12 +23,13 @@ std::vector<Config> configs() {
     out.push_back({isa, false, PointOrder::morton, n + "/per-point/morton"});
     out.push_back({isa, false, PointOrder::row_major, n + "/per-point/row-major"});
     out.push_back({isa, true, PointOrder::row_major, n + "/pairs/row-major"});
+    out.push_back({isa, true, PointOrder::column_strips, n + "/pairs/strips"});
   }
   return out;
 }
 
 Model build(const Scene& scene, const Config& config) {
-  Model m = build_model(scene, config.order, config.isa);
+  Model m = build_model(scene, config.order, config.isa, config.max_strip_width);
   m.kernel.pairs = config.pairs && m.bonds.backward_reach >= 0;
   return m;
 }

@@ -12,16 +12,19 @@ namespace orthopd::bench {
 // A scene from scenes/, with overrides ("time.end=2e-5").
 Scene paper_scene(const std::string& name, const std::vector<std::string>& overrides = {});
 
-// A kernel configuration: instruction set, bond layout and storage order.
+// A kernel configuration: instruction set, bond layout, storage order (and its strip
+// width in column-strip order).
 struct Config {
   Isa isa;
   bool pairs;
   PointOrder order;
-  std::string name;  // "avx512/pairs/row-major"
+  std::string name;  // "avx512/pairs/strips"
+  std::int32_t max_strip_width = 0;  // 0: the model's choice (pair_strip_columns)
 };
 
 // Every configuration this CPU runs: the scalar reference, and each vector build in the
-// per-point layout (Morton and row-major order) and the pair layout (row-major).
+// per-point layout (Morton and row-major order) and the pair layout (row-major and
+// column strips, the default).
 std::vector<Config> configs();
 
 Model build(const Scene& scene, const Config& config);

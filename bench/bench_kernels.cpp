@@ -4,6 +4,8 @@
 // does the same work). Rate counter: bond updates per second (pairs per evaluation).
 //
 //   bench_kernels --benchmark_filter=Forces/iso    (tools/bench.sh runs them all)
+//   StripWidth/dx=<mm>/w=<columns>/...             the pair layout's strip width, on the
+//                                                  70k plate and the 1.1-million-point one
 #include <benchmark/benchmark.h>
 
 #include <omp.h>
@@ -49,7 +51,7 @@ Fields loaded_field(const Model& m) {
 // Models are built once per (variant, configuration) and reused across threads counts.
 Model& model_for(const SceneVariant& v, const bench::Config& c) {
   static std::map<std::string, std::unique_ptr<Model>> cache;
-  const std::string key = std::string(v.name) + "|" + c.name;
+  const std::string key = std::string(v.name) + "|" + c.name + "|" + std::to_string(c.max_strip_width);
   auto it = cache.find(key);
   if (it == cache.end()) {
     it = cache.emplace(key, std::make_unique<Model>(bench::build(bench::paper_scene(v.scene, v.overrides), c))).first;
@@ -101,6 +103,22 @@ int main(int argc, char** argv) {
         ->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("Damage/iso/" + c.name).c_str(), damage, c)
         ->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+  }
+  // Strip widths for the widest build's pair layout (w=0: the model's choice): narrow
+  // strips keep the ring small but compute more bonds from both ends (those across strip
+  // edges). The 70k plate is 350 columns wide, the 1.1M one 1,400.
+  const bench::Config widest = bench::configs().back();
+  static const SceneVariant fine[] = {{"dx=0.2e-3", "concrete-iso", {}},
+                                      {"dx=0.05e-3", "concrete-iso", {"lattice.dx=0.05e-3"}}};
+  for (const SceneVariant& v : fine) {
+    for (const std::int32_t w : {0, 64, 128, 256, 512, 1024}) {
+      bench::Config c = widest;
+      c.max_strip_width = w;
+      c.name += "/w=" + std::to_string(w);
+      benchmark::RegisterBenchmark(("StripWidth/" + std::string(v.name) + "/w=" + std::to_string(w) + "/" +
+                                    widest.name).c_str(), forces, &v, c, false)
+          ->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+    }
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

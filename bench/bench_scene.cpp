@@ -47,23 +47,23 @@ void run_scene(benchmark::State& state, Scene scene, bench::Config c) {
 int main(int argc, char** argv) {
   bench::add_context();
   const Scene plate = bench::paper_scene("concrete-iso", {"time.end=2e-5"});
-  // The reference, every layout of the widest build, and the pair layout of the others
-  // (bench_kernels compares every configuration kernel by kernel).
+  // The reference, every layout of the widest build, and the default layout (pairs in
+  // column strips) of the others (bench_kernels compares every configuration kernel by kernel).
   const std::vector<bench::Config> all = bench::configs();
   const Isa widest = all.back().isa;
   for (const bench::Config& c : all) {
-    if (c.isa != Isa::scalar && c.isa != widest && !c.pairs) continue;
+    if (c.isa != Isa::scalar && c.isa != widest && c.order != PointOrder::column_strips) continue;
     benchmark::RegisterBenchmark(("Scene/concrete-iso/" + c.name).c_str(), run_scene, plate, c)
         ->Arg(1)->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
   }
-  // Scaling, for the widest build in row-major order, both layouts.
+  // Scaling, for the widest build: both layouts in row-major order, and the default.
   for (const char* dx : {"0.5e-3", "0.2e-3", "0.1e-3", "0.05e-3"}) {
     const Scene s = bench::paper_scene(
         "concrete-iso", {std::string("lattice.dx=") + dx, "time.end=2e-6", "metrics.damage_at=[1e-6]", "output.image_at=[1e-6]"});
     for (const bench::Config& c : all) {
-      // The widest build's two layouts in row-major order: the pair layout's ring grows
-      // with the row length, the per-point layout has none.
-      if (c.isa != widest || c.order != PointOrder::row_major) continue;
+      // In row-major order the pair layout's ring grows with the row length, the per-point
+      // layout has none; in column strips the ring has the strip's width at any size.
+      if (c.isa != widest || c.order == PointOrder::morton) continue;
       benchmark::RegisterBenchmark(("Scaling/dx=" + std::string(dx) + "/" + c.name).c_str(), run_scene, s, c)
           ->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
     }

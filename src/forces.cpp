@@ -107,10 +107,27 @@ const char* bond_layout_name(const KernelOptions& opt) {
   return opt.isa == Isa::scalar ? "reference" : (opt.pairs ? "pairs" : "per-point");
 }
 
+namespace {
+std::size_t ring_bytes(std::int32_t backward_reach, std::size_t planes, bool energy) {
+  const std::size_t w = kernels::pair_ring_width(backward_reach);
+  return planes * ((w + Bonds::tile) * sizeof(double) * (energy ? 4 : 2) + w / 8 + 2);
+}
+}  // namespace
+
 std::size_t kernel_scratch_bytes(const KernelOptions& opt, const Bonds& bonds, bool energy) {
   if (opt.isa == Isa::scalar || !opt.pairs || bonds.backward_reach < 0) return 0;
-  const std::size_t w = kernels::pair_ring_width(bonds.backward_reach), planes = bonds.family / 2;
-  return planes * ((w + Bonds::tile) * sizeof(double) * (energy ? 4 : 2) + w / 8 + 2);
+  return ring_bytes(bonds.backward_reach, bonds.family / 2, energy);
+}
+
+std::int32_t pair_strip_columns(const Stencil& st) {
+  // A backward neighbour within the strip is at most `rows` strip rows and `rows` columns
+  // back: i - j <= rows * (width + 1).
+  std::int32_t rows = 1;
+  for (std::int32_t b : st.b) rows = std::max(rows, b < 0 ? -b : b);
+  const std::size_t budget = l2_cache_bytes() / 2;
+  std::int32_t width = 8;
+  while (ring_bytes(rows * (width + 8 + 1), st.forward_offsets.size(), false) <= budget) width += 8;
+  return width;
 }
 
 std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const BondLaw& law,

@@ -8,17 +8,39 @@
 
 namespace orthopd {
 
+const char* to_string(PointOrder order) {
+  switch (order) {
+    case PointOrder::column_strips: return "strips";
+    case PointOrder::row_major: return "row-major";
+    case PointOrder::morton: return "morton";
+  }
+  return "?";
+}
+
 bool inside(const Hole& hole, const Vec2& p) {
   const double rx = p[0] - hole.center[0], ry = p[1] - hole.center[1];
   return rx * rx + ry * ry < hole.radius * hole.radius;
 }
 
-Lattice build_lattice(const Scene& scene, PointOrder order) {
+namespace {
+std::int32_t strip_width_for(std::int32_t nx, std::int32_t max_width) {
+  const std::int32_t strips = (nx + max_width - 1) / max_width;
+  if (strips == 1) return nx;
+  const std::int32_t width = (nx + strips - 1) / strips;
+  const std::int32_t whole_tiles = (width + 7) / 8 * 8;
+  return whole_tiles <= max_width ? whole_tiles : width;
+}
+}  // namespace
+
+Lattice build_lattice(const Scene& scene, PointOrder order, std::int32_t max_strip_width) {
   Lattice lat;
   lat.dx = scene.lattice.dx;
   lat.nx = static_cast<std::int32_t>(std::llround(scene.plate.width / lat.dx));
   lat.ny = static_cast<std::int32_t>(std::llround(scene.plate.height / lat.dx));
   const double x0 = -0.5 * scene.plate.width, y0 = -0.5 * scene.plate.height;
+  lat.strip_width = order == PointOrder::morton ? 0
+                    : order == PointOrder::row_major ? std::max(lat.nx, 1)
+                    : strip_width_for(std::max(lat.nx, 1), max_strip_width > 0 ? max_strip_width : std::max(lat.nx, 1));
 
   struct Site {
     std::int32_t i, j;
@@ -32,10 +54,12 @@ Lattice build_lattice(const Scene& scene, PointOrder order) {
       const bool removed = std::any_of(scene.holes.begin(), scene.holes.end(),
                                        [&](const Hole& h) { return inside(h, p); });
       if (removed) continue;
+      // Strip order: (strip, row, column), row-major order being a single strip.
       const std::uint64_t key =
           order == PointOrder::morton
               ? morton_code(static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j))
-              : static_cast<std::uint64_t>(j) * lat.nx + i;
+              : (std::uint64_t(lat.strip(i)) * std::uint64_t(lat.ny) + std::uint64_t(j)) * std::uint64_t(lat.nx) +
+                    std::uint64_t(i);
       kept.push_back({i, j, key});
     }
   }

@@ -78,12 +78,12 @@ double estimated_bytes_per_point(const Scene& scene, std::size_t family) {
   return point + double(family) * slot;
 }
 
-Model build_model(const Scene& scene, PointOrder order, Isa isa) {
+Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t max_strip_width) {
   Model m;
   m.scene = scene;
   m.stencil = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio);
   check_size(scene, m.stencil.size());
-  m.lattice = build_lattice(scene, order);
+  m.lattice = build_lattice(scene, order, max_strip_width > 0 ? max_strip_width : pair_strip_columns(m.stencil));
   m.law = build_law(scene, m.stencil);
   m.bonds = build_bonds(scene, m.lattice, m.stencil, m.law);
   if (scene.quasi_static) {

@@ -337,7 +337,10 @@ std::string static_derived_json(const Model& m, const StaticSetup& setup) {
   d["solver"] = to_string(q.solver);
   d["tolerance"] = q.tolerance;
   d["increments"] = q.increments();
-  d["kernel"] = {{"isa", to_string(m.kernel.isa)}, {"bond_layout", bond_layout_name(m.kernel)}};
+  d["kernel"] = {{"isa", to_string(m.kernel.isa)},
+                 {"bond_layout", bond_layout_name(m.kernel)},
+                 {"point_order", m.lattice.strip_width > 0 ? "column strips" : "morton"},
+                 {"strip_columns", m.lattice.strip_width}};
   d["memory_bytes"] = m.bytes();
   d["threads"] = omp_get_max_threads();
   return d.dump(2);

@@ -130,6 +130,8 @@ std::string derived_json(const Model& m) {
   d["grip_points"] = {m.grips.negative.size(), m.grips.positive.size()};
   d["kernel"] = {{"isa", to_string(m.kernel.isa)},
                  {"bond_layout", bond_layout_name(m.kernel)},
+                 {"point_order", m.lattice.strip_width > 0 ? "column strips" : "morton"},
+                 {"strip_columns", m.lattice.strip_width},
                  {"contact", m.kernel.contact},
                  {"per_bond_critical_stretch", m.kernel.per_bond_stretch}};
   d["memory_bytes"] = m.bytes();
@@ -467,9 +469,18 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     line("integration", r.phases.integration);
     line("damage", r.phases.damage);
     line("output", r.phases.output);
-    std::printf("  memory %.1f MB (%.1f B per bond), bond layout: %s\n", double(m.bytes()) / 1e6,
+    std::printf("  memory %.1f MB (%.1f B per bond), bond layout: %s, ", double(m.bytes()) / 1e6,
                 double(m.bytes()) / double(std::max<std::size_t>(m.bonds.pairs(), 1)),
                 bond_layout_name(m.kernel));
+    const Lattice& lat = m.lattice;
+    if (lat.strip_width >= lat.nx) {
+      std::printf("points in rows\n");
+    } else if (lat.strip_width > 0) {
+      std::printf("points in %d column strips of %d columns\n", int((lat.nx + lat.strip_width - 1) / lat.strip_width),
+                  int(lat.strip_width));
+    } else {
+      std::printf("points in Morton order\n");
+    }
     std::printf("  time loop %.3f s, %.3f ms/step, %.3e bond updates/s\n", r.loop_s,
                 1e3 * r.loop_s / std::max<std::int64_t>(r.steps, 1), r.bond_updates_per_s);
     std::fflush(stdout);

@@ -193,13 +193,14 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
   return broke + forces_scalar(a, std::size_t(full_tiles) * T, bonds.points);
 }
 
-// Pair layout, for storage orders where every backward neighbour comes first (row-major:
-// Bonds::backward_reach >= 0). Each pair is computed once, at its forward end, into a
-// ring of the last W points' pair terms (W > backward_reach, so it stays in L2); a point
-// then sums its slots in stencil order: its forward pairs from its own ring entries, its
-// backward ones as minus its neighbours' (the pair seen from j is -e, the same bits
-// negated). The backward slots' intact bits are copied from the pair's, so every slot
-// keeps its state as in the per-point layout.
+// Pair layout, for points stored by rows in column strips (Bonds::backward_reach >= 0).
+// Each pair is computed once, at its forward end, into a ring of the last W points' pair
+// terms (W > backward_reach, so it stays in L2); a point then sums its slots in stencil
+// order: its forward pairs from its own ring entries, its backward ones as minus its
+// neighbours' (the pair seen from j is -e, the same bits negated), or, for a neighbour
+// outside the ring (in another strip), computed from this end as the per-point layout
+// does. The backward slots' intact bits are copied from the pair's, so every slot keeps
+// its state as in the per-point layout.
 //
 // Threads take contiguous ranges of tiles; each first recomputes, read-only, the pairs of
 // the backward_reach points before its range (its halo) into its own ring.
@@ -249,7 +250,8 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
     double* const point_energy = a.point_energy;
     const std::int64_t threads = omp_get_num_threads(), id = omp_get_thread_num();
     const std::int64_t first = full_tiles * id / threads, last = full_tiles * (id + 1) / threads;
-    const std::int64_t halo_tiles = (bonds.backward_reach + std::int64_t(T) - 1) / std::int64_t(T);
+    const std::int64_t reach = bonds.backward_reach;
+    const std::int64_t halo_tiles = (reach + std::int64_t(T) - 1) / std::int64_t(T);
     // Plain pointers: the compiler must not reload them after every byte store.
     const std::size_t stride = ring.stride(), bit_stride = ring.bit_stride(), width = ring.width,
                       ring_mask = ring.mask;
@@ -340,7 +342,24 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
           unsigned mu = 0;
           B fx_j, fy_j, eb_j(0.0), ec_j(0.0);
           const std::int32_t run_start = runs[std::size_t(t) * K + k];
+          // A neighbour in another strip is not in the ring: this end computes the bond
+          // itself, from the same displacements, so both halves see the same stretch.
+          auto from_this_end = [&] {
+            const B uxi = B::load_unaligned(ux + i0), uyi = B::load_unaligned(uy + i0);
+            B uxj, uyj;
+            neighbour_displacements<A>(ux, uy, neighbor, run_start, g, uxj, uyj);
+            const BondTerms<B> b = bond_terms<A, kContact, kPerBondStretch, kEnergy>(
+                o, k, slot, g, uxj, uyj, uxi, uyi, flags_of[std::size_t(t) * K + k], broke);
+            sum_x += b.fx;
+            sum_y += b.fy;
+            if constexpr (kEnergy) energy = energy + b.energy_bond + b.energy_contact;
+          };
           if (run_start >= 0) {
+            const std::int64_t back = std::int64_t(i0) - (std::int64_t(run_start) + std::int64_t(g));
+            if (back <= 0 || back > reach) {
+              from_this_end();
+              continue;
+            }
             const std::size_t r = std::size_t(run_start + std::int32_t(g)) & ring_mask;
             fx_j = B::load_unaligned(ring_fx + p + r);
             fy_j = B::load_unaligned(ring_fy + p + r);
@@ -352,9 +371,12 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
             mu = (two_bytes >> (r % 8)) & all_lanes;
           } else {
             alignas(64) double lx[N], ly[N], lb[N], lc[N];
+            bool in_ring = true;
             for (std::size_t lane = 0; lane < N; ++lane) {
               const std::int32_t j = neighbor[lane];
               const bool bond = j != std::int32_t(i0 + lane);  // else no bond: adds nothing
+              const std::int64_t back = std::int64_t(i0 + lane) - j;
+              in_ring = in_ring && (!bond || (back > 0 && back <= reach));
               const std::size_t r = std::size_t(j) & ring_mask;
               lx[lane] = bond ? ring_fx[p + r] : 0.0;
               ly[lane] = bond ? ring_fy[p + r] : 0.0;
@@ -363,6 +385,10 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
                 lc[lane] = bond ? ring_ec[p + r] : 0.0;
               }
               if (bond && ((ring_bits[r / 8] >> (r % 8)) & 1u)) mu |= 1u << lane;
+            }
+            if (!in_ring) {
+              from_this_end();
+              continue;
             }
             fx_j = B::load_aligned(lx);
             fy_j = B::load_aligned(ly);

@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   CLI::App app{"OrthoPD: orthotropic bond-based peridynamic fracture solver"};
   app.require_subcommand(1);
 
-  std::string scene_path, out_dir, order = "row-major", kernel = "auto", resume_dir, checkpoint_interval;
+  std::string scene_path, out_dir, order = "strips", kernel = "auto", resume_dir, checkpoint_interval;
   std::vector<std::string> sets;
   int threads = 0;
   bool no_images = false, no_fields = false;
@@ -88,9 +88,11 @@ int main(int argc, char** argv) {
       "--resume", resume_dir, "continue the run in this folder from its checkpoint, as its scene.toml says");
   run->add_option("--kernel", kernel, "force kernel build: auto (widest this CPU runs), scalar, sse2, avx2, avx512")
       ->default_str("auto");
-  run->add_option("--point-order", order, "storage order of the points: row-major (fastest) or morton; results do not depend on it")
-      ->default_str("row-major")
-      ->check(CLI::IsMember({"morton", "row-major"}));
+  run->add_option("--point-order", order,
+                  "storage order of the points: strips (rows inside column strips: fastest), row-major or morton; "
+                  "results do not depend on it")
+      ->default_str("strips")
+      ->check(CLI::IsMember({"strips", "row-major", "morton"}));
   CLI::Option* no_images_opt = run->add_flag("--no-images", no_images, "write no damage images, whatever the scene's [output] asks");
   CLI::Option* no_fields_opt =
       run->add_flag("--no-fields", no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
@@ -144,7 +146,9 @@ int main(int argc, char** argv) {
       scene.output.snapshot_at.clear();
       scene.output.snapshot_interval.reset();
     }
-    const auto point_order = order == "row-major" ? orthopd::PointOrder::row_major : orthopd::PointOrder::morton;
+    const auto point_order = order == "strips"      ? orthopd::PointOrder::column_strips
+                             : order == "row-major" ? orthopd::PointOrder::row_major
+                                                    : orthopd::PointOrder::morton;
     orthopd::Model model = orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel));
     if (info->parsed()) {
       std::cout << (scene.quasi_static

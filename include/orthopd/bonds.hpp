@@ -1,7 +1,7 @@
 #pragma once
 // The bonds of a scene as flat structure-of-arrays in tiles of 8 points.
 //
-// Points are stored in the lattice's (Morton) order and grouped in tiles of
+// Points are stored in the lattice's order (lattice.hpp) and grouped in tiles of
 // `Bonds::tile` consecutive points. Every point has one slot per stencil offset; a tile
 // stores its slots offset-major, so the k-th bonds of the 8 points of a tile are
 // contiguous:
@@ -46,8 +46,11 @@ struct Bonds {
   // kernel gathers them one by one). Row-major storage makes most of them runs, Morton
   // order few.
   std::vector<std::int32_t> run_start;
-  // Largest i - j over the backward bonds (stencil.hpp: forward) when every backward
-  // neighbour j is stored before its point i, as in row-major order; else -1.
+  // Points stored by rows inside column strips (lattice.hpp; row-major order is one
+  // strip): the largest i - j over the backward bonds (stencil.hpp: forward) whose two
+  // ends share a strip, where j always comes before i. The pair kernel keeps that many
+  // points' pair terms and computes the other backward bonds from both ends. -1 in Morton
+  // order.
   std::int32_t backward_reach = -1;
   std::vector<double> crit_stretch;      // per slot; empty unless the scene is heterogeneous
 

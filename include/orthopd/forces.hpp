@@ -47,6 +47,11 @@ std::int64_t compute_forces(const KernelOptions& options, const Stencil& stencil
 // Scratch memory the kernel holds per thread (the pair layout's ring of pair terms).
 std::size_t kernel_scratch_bytes(const KernelOptions& options, const Bonds& bonds, bool energy);
 
+// The widest column strip (lattice.hpp) whose pair ring, a horizon's rows of the strip,
+// takes at most half the L2 cache, leaving the other half to the points and bonds the
+// kernel streams through (bench_kernels, StripWidth). A multiple of 8.
+std::int32_t pair_strip_columns(const Stencil& stencil);
+
 // Local damage (damage.hpp) with the given kernel build.
 void compute_damage(Isa isa, const Bonds& bonds, const BondLaw& law,
                     const std::vector<double>& damage_norm, std::vector<double>& phi);

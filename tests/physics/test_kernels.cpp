@@ -69,19 +69,40 @@ class KernelBuilds : public ::testing::TestWithParam<Isa> {};
 
 struct Layout {
   PointOrder order;
+  std::int32_t strip_width;
   bool pairs;
   int threads;
   const char* name;
 };
 
-// Per-point slots in Morton and row-major order, and the pair layout (row-major only) on
-// 1, 2 and 3 threads: the pair kernel's threads recompute a halo of their neighbours'
-// pairs, which 3 threads on a small plate exercise at several boundaries.
-const Layout layouts[] = {{PointOrder::morton, false, 2, "per-point, Morton"},
-                          {PointOrder::row_major, false, 2, "per-point, row-major"},
-                          {PointOrder::row_major, true, 1, "pairs, 1 thread"},
-                          {PointOrder::row_major, true, 2, "pairs, 2 threads"},
-                          {PointOrder::row_major, true, 3, "pairs, 3 threads"}};
+// Per-point slots in Morton, row-major and strip order, and the pair layout on 1, 2 and
+// 3 threads: the pair kernel's threads recompute a halo of their neighbours' pairs, which
+// 3 threads on a small plate exercise at several boundaries. The 40-column plate in
+// strips of 16 and of 12 columns (a strip edge inside a tile) puts many backward
+// neighbours in other strips, which the pair kernel computes from both ends.
+const Layout layouts[] = {{PointOrder::morton, 0, false, 2, "per-point, Morton"},
+                          {PointOrder::row_major, 0, false, 2, "per-point, row-major"},
+                          {PointOrder::row_major, 0, true, 1, "pairs, row-major, 1 thread"},
+                          {PointOrder::row_major, 0, true, 2, "pairs, row-major, 2 threads"},
+                          {PointOrder::row_major, 0, true, 3, "pairs, row-major, 3 threads"},
+                          {PointOrder::column_strips, 16, false, 2, "per-point, strips of 16"},
+                          {PointOrder::column_strips, 16, true, 1, "pairs, strips of 16, 1 thread"},
+                          {PointOrder::column_strips, 16, true, 2, "pairs, strips of 16, 2 threads"},
+                          {PointOrder::column_strips, 12, true, 3, "pairs, strips of 12, 3 threads"},
+                          {PointOrder::column_strips, 0, true, 2, "pairs, default strips, 2 threads"}};
+
+// Backward bonds whose neighbour is not among the backward_reach points before their
+// point: the pair kernel computes them from this end.
+int outside_ring(const Model& m) {
+  int outside = 0;
+  for (std::size_t i = 0; i < m.bonds.points; ++i) {
+    m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+      const std::int64_t back = std::int64_t(i) - j;
+      outside += !m.stencil.forward[k] && (back <= 0 || back > m.bonds.backward_reach);
+    });
+  }
+  return outside;
+}
 
 class ThreadCount {
  public:
@@ -101,13 +122,18 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
       SCOPED_TRACE(std::string(layout.name) + ", contact " + (v.contact ? "on" : "off") + ", weibull " +
                    (v.weibull ? "on" : "off") + ", energy " + (energy ? "on" : "off"));
       const ThreadCount threads(layout.threads);
-      const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar);
+      const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.strip_width);
       ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
-      ASSERT_EQ(base.bonds.backward_reach >= 0, layout.order == PointOrder::row_major);
-      if (layout.order == PointOrder::row_major) {
-        EXPECT_GT(base.bonds.run_fraction(), 0.5);
-      } else {
+      ASSERT_EQ(base.bonds.backward_reach >= 0, layout.order != PointOrder::morton);
+      if (layout.order == PointOrder::morton) {
         EXPECT_LT(base.bonds.run_fraction(), 0.1);  // Morton order rarely puts 8 neighbours in a row
+      } else {
+        // Rows of tiles make most neighbour sets runs: fewer in narrow strips, whose edges
+        // break them (0.47 in strips of 16 columns, 0.31 of 10).
+        EXPECT_GT(base.bonds.run_fraction(), base.lattice.strip_width >= 32 ? 0.5 : 0.25);
+        // Strips narrower than the plate send some backward bonds past the ring; a single
+        // strip (row-major, or the default width on this plate) sends none.
+        EXPECT_EQ(outside_ring(base) > 0, base.lattice.strip_width < base.lattice.nx);
       }
       Model ref = base, fast = base;
       fast.kernel.isa = isa;

@@ -1,7 +1,9 @@
-// Lattice: Morton order, hole removal, canonical order.
+// Lattice: column strips, Morton order, hole removal, canonical order.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <string>
+#include <tuple>
 
 #include "../common/test_scenes.hpp"
 #include "orthopd/lattice.hpp"
@@ -31,14 +33,43 @@ TEST(Lattice, PointsAreInMortonOrder) {
   EXPECT_DOUBLE_EQ(lat.y[lat.find(0, 0)], -3e-3 + 0.25e-3);
 }
 
+TEST(Lattice, ColumnStripsAreEqualAndStoredRowByRow) {
+  const Scene s = scenes::elastic_plate(20e-3, 3e-3, 0.5e-3);  // 40 x 6 sites
+  struct Case {
+    std::int32_t max_width, width;
+  };
+  // 40 columns: one strip; 3 strips of 16 (whole tiles, 16 + 16 + 8); 4 of 10 (the
+  // nearest multiple of 8, 16, is over the maximum of 12).
+  for (const Case c : {Case{0, 40}, Case{64, 40}, Case{16, 16}, Case{12, 10}}) {
+    SCOPED_TRACE("max_strip_width = " + std::to_string(c.max_width));
+    const Lattice lat = build_lattice(s, PointOrder::column_strips, c.max_width);
+    ASSERT_EQ(lat.size(), 240u);
+    EXPECT_EQ(lat.strip_width, c.width);
+    for (std::size_t p = 1; p < lat.size(); ++p) {
+      const auto key = [&](std::size_t q) {
+        return std::tuple(lat.strip(lat.ix[q]), lat.iy[q], lat.ix[q]);
+      };
+      EXPECT_LT(key(p - 1), key(p));
+    }
+  }
+  // Row-major order is one strip.
+  const Lattice rows = build_lattice(s, PointOrder::row_major), one = build_lattice(s, PointOrder::column_strips);
+  EXPECT_EQ(rows.ix, one.ix);
+  EXPECT_EQ(rows.iy, one.iy);
+}
+
 TEST(Lattice, CanonicalOrderIsRowMajorWhateverTheStorage) {
   const Scene s = scenes::elastic_plate(10e-3, 6e-3, 0.5e-3);
   const Lattice morton = build_lattice(s, PointOrder::morton);
   const Lattice rows = build_lattice(s, PointOrder::row_major);
+  const Lattice strips = build_lattice(s, PointOrder::column_strips, 8);
   ASSERT_EQ(morton.size(), rows.size());
+  ASSERT_EQ(strips.size(), rows.size());
   for (std::size_t c = 0; c < morton.size(); ++c) {
     EXPECT_EQ(morton.ix[morton.canonical[c]], rows.ix[rows.canonical[c]]);
     EXPECT_EQ(morton.iy[morton.canonical[c]], rows.iy[rows.canonical[c]]);
+    EXPECT_EQ(strips.ix[strips.canonical[c]], rows.ix[rows.canonical[c]]);
+    EXPECT_EQ(strips.iy[strips.canonical[c]], rows.iy[rows.canonical[c]]);
   }
 }
 
