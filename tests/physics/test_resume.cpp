@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 #include "orthopd/checkpoint.hpp"
 #include "orthopd/errors.hpp"
@@ -43,19 +44,7 @@ std::vector<std::string> run_args(const fs::path& dir) {
 }
 std::vector<std::string> resume_args(const fs::path& dir) { return {"run", "--resume", dir.string(), "--threads", "2"}; }
 
-pid_t start(const std::vector<std::string>& args) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
-    std::vector<char*> argv{const_cast<char*>(ORTHOPD_CLI)};
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(ORTHOPD_CLI, argv.data());
-    std::_Exit(127);
-  }
-  return pid;
-}
+pid_t start(const std::vector<std::string>& args) { return test_cli::start_cli(args, "/dev/null"); }
 
 // Exit code, or -signal when killed.
 int finish(pid_t pid) {
@@ -243,11 +232,9 @@ fs::path stopped_run(const std::string& name) {
 }
 
 int cli(const std::string& args, std::string* output = nullptr) {
-  const fs::path log = fs::temp_directory_path() / ("orthopd-resume-" + std::to_string(::getpid()) + ".log");
-  const int status = std::system((std::string(ORTHOPD_CLI) + " " + args + " > " + log.string() + " 2>&1").c_str());
-  if (output) *output = read_text(log);
-  fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const test_cli::Outcome r = test_cli::run_cli(args);
+  if (output) *output = r.output;
+  return r.code;
 }
 
 }  // namespace

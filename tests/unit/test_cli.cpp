@@ -1,38 +1,23 @@
 // The command line: exit codes, messages and the run folder.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
 
+#include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Outcome {
-  int code;
-  std::string output;  // stdout and stderr
-};
-
-Outcome orthopd(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / ("orthopd-cli-" + std::to_string(::getpid()) + ".log");
-  const std::string cmd = std::string(ORTHOPD_CLI) + " " + args + " > " + log.string() + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
-}
-
 const std::string fixture = std::string(ORTHOPD_SOURCE_DIR) + "/tests/fixtures/small-crack.toml";
 
+using test_cli::Outcome;
+using test_cli::run_cli;
 using test_files::fresh_dir;
 
 nlohmann::json read_json(const fs::path& p) {
@@ -44,7 +29,7 @@ nlohmann::json read_json(const fs::path& p) {
 
 TEST(Cli, RunWritesACompleteRunFolder) {
   const fs::path out = fresh_dir("run");
-  const Outcome r = orthopd("run " + fixture + " --out " + out.string() + " --threads 2");
+  const Outcome r = run_cli("run " + fixture + " --out " + out.string() + " --threads 2");
   ASSERT_EQ(r.code, 0) << r.output;
   for (const char* name : {"scene.toml", "derived.json", "series.csv", "metrics.json"}) {
     EXPECT_TRUE(fs::exists(out / name)) << name;
@@ -61,7 +46,7 @@ TEST(Cli, RunWritesACompleteRunFolder) {
   EXPECT_NE(r.output.find("forces"), std::string::npos) << r.output;
   // The resolved scene runs again and gives the same metrics.
   const fs::path again = fresh_dir("again");
-  ASSERT_EQ(orthopd("run " + (out / "scene.toml").string() + " --out " + again.string()).code, 0);
+  ASSERT_EQ(run_cli("run " + (out / "scene.toml").string() + " --out " + again.string()).code, 0);
   const nlohmann::json m2 = read_json(again / "metrics.json");
   for (const char* key : {"t_break", "t_init", "t_init_flaw", "t_edge", "t_fail", "damage_points_at",
                           "broken_bonds_final", "scene_hash"}) {
@@ -72,7 +57,7 @@ TEST(Cli, RunWritesACompleteRunFolder) {
 }
 
 TEST(Cli, InfoPrintsDerivedValues) {
-  const Outcome r = orthopd("info " + fixture);
+  const Outcome r = run_cli("info " + fixture);
   ASSERT_EQ(r.code, 0) << r.output;
   const nlohmann::json d = nlohmann::json::parse(r.output);
   EXPECT_EQ(d["points"], 40 * 24);
@@ -82,7 +67,7 @@ TEST(Cli, InfoPrintsDerivedValues) {
 }
 
 TEST(Cli, MissingSceneFileIsBadInput) {
-  const Outcome r = orthopd("run no-such-scene.toml");
+  const Outcome r = run_cli("run no-such-scene.toml");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("no-such-scene.toml"), std::string::npos) << r.output;
 }
@@ -92,23 +77,23 @@ TEST(Cli, UnwritableOutputFolderIsAnIoError) {
   const fs::path out = fresh_dir("unwritable");
   fs::create_directories(out);
   std::ofstream(out / "file") << "x";
-  const Outcome r = orthopd("run " + fixture + " --out " + (out / "file" / "run").string());
+  const Outcome r = run_cli("run " + fixture + " --out " + (out / "file" / "run").string());
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_NE(r.output.find("output folder"), std::string::npos) << r.output;
   fs::remove_all(out);
 }
 
 TEST(Cli, DtAboveDtCritIsRefused) {
-  const Outcome r = orthopd("info " + fixture + " --set time.dt=1e-6 --set metrics.interval=1e-6");
+  const Outcome r = run_cli("info " + fixture + " --set time.dt=1e-6 --set metrics.interval=1e-6");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("dt_crit"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("small-crack.toml"), std::string::npos) << r.output;
 }
 
 TEST(Cli, MalformedOverrideIsBadInput) {
-  const Outcome r = orthopd("info " + fixture + " --set time.dt");
+  const Outcome r = run_cli("info " + fixture + " --set time.dt");
   EXPECT_EQ(r.code, 2) << r.output;
-  const Outcome unknown = orthopd("info " + fixture + " --set time.dtt=1e-8");
+  const Outcome unknown = run_cli("info " + fixture + " --set time.dtt=1e-8");
   EXPECT_EQ(unknown.code, 2) << unknown.output;
   EXPECT_NE(unknown.output.find("did you mean"), std::string::npos) << unknown.output;
 }
@@ -117,7 +102,7 @@ TEST(Cli, OutputIsWrittenOnlyWhenAskedAndTheFlagsTurnItOff) {
   const fs::path out = fresh_dir("output");
   const std::string asked = " --set 'output.fields=[\"damage\"]' --set output.snapshot_at=[2e-6]"
                             " --set 'output.image_at=[0.0, 4e-6]'";
-  Outcome r = orthopd("run " + fixture + " --out " + out.string() + asked);
+  Outcome r = run_cli("run " + fixture + " --out " + out.string() + asked);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(fs::exists(out / "fields.h5"));
   EXPECT_TRUE(fs::exists(out / "fields.xmf"));
@@ -125,7 +110,7 @@ TEST(Cli, OutputIsWrittenOnlyWhenAskedAndTheFlagsTurnItOff) {
   EXPECT_TRUE(fs::exists(out / "images" / "damage-004.000us.png"));
   EXPECT_NE(r.output.find("output"), std::string::npos) << r.output;  // the phase table
   // Same run, both kinds turned off: nothing of it is left, and scene.toml says so.
-  r = orthopd("run " + fixture + " --out " + out.string() + asked + " --no-images --no-fields");
+  r = run_cli("run " + fixture + " --out " + out.string() + asked + " --no-images --no-fields");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_FALSE(fs::exists(out / "fields.h5"));
   EXPECT_FALSE(fs::exists(out / "fields.xmf"));
@@ -139,19 +124,19 @@ TEST(Cli, OutputIsWrittenOnlyWhenAskedAndTheFlagsTurnItOff) {
 
 TEST(Cli, UnstableDtRunsWithAWarningOnlyWhenAllowed) {
   const std::string dt = " --set time.dt=3.8e-7 --set metrics.interval=3.8e-7";  // 1.99 dt_crit
-  Outcome r = orthopd("info " + fixture + dt + " --set time.allow_unstable_dt=true");
+  Outcome r = run_cli("info " + fixture + dt + " --set time.allow_unstable_dt=true");
   ASSERT_EQ(r.code, 0) << r.output;
   const nlohmann::json d = nlohmann::json::parse(r.output);
   ASSERT_TRUE(d.contains("warnings")) << r.output;
   EXPECT_NE(d["warnings"][0].get<std::string>().find("above the stable step dt_crit"), std::string::npos);
-  EXPECT_FALSE(nlohmann::json::parse(orthopd("info " + fixture).output).contains("warnings"));
+  EXPECT_FALSE(nlohmann::json::parse(run_cli("info " + fixture).output).contains("warnings"));
 }
 
 TEST(Cli, BlowUpIsANumericalFailureWithPartialResults) {
   // Twice dt_crit with bonds that cannot break: nothing goes NaN for a while, the energy
   // detector stops the run.
   const fs::path out = fresh_dir("blow-up");
-  const Outcome r = orthopd("run " + fixture + " --out " + out.string() +
+  const Outcome r = run_cli("run " + fixture + " --out " + out.string() +
                             " --set time.dt=3.8e-7 --set metrics.interval=3.8e-7 --set time.allow_unstable_dt=true"
                             " --set material.s0=1000 --set 'metrics.damage_at=[]'");
   EXPECT_EQ(r.code, 3) << r.output;

@@ -4,13 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <omp.h>
 #include <fstream>
-#include <sstream>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/model.hpp"
@@ -18,26 +16,13 @@
 
 namespace fs = std::filesystem;
 using namespace orthopd;
+using test_cli::Outcome;
+using test_cli::run_cli;
 using test_files::fresh_dir;
 
 namespace {
 
 const std::string fixture = std::string(ORTHOPD_SOURCE_DIR) + "/tests/fixtures/small-crack.toml";
-
-struct Outcome {
-  int code;
-  std::string output;
-};
-
-Outcome orthopd_cli(const std::string& args) {
-  const fs::path log = fs::temp_directory_path() / ("orthopd-hostile-" + std::to_string(::getpid()) + ".log");
-  const int status = std::system((std::string(ORTHOPD_CLI) + " " + args + " > " + log.string() + " 2>&1").c_str());
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
-}
 
 double machine_memory() { return double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE)); }
 
@@ -49,7 +34,7 @@ TEST(HostileInput, GigabyteSceneFileIsRefusedBeforeReading) {
   const fs::path file = dir / "huge.toml";
   { std::ofstream(file) << "name = \"huge\"\n"; }
   fs::resize_file(file, std::uintmax_t{1} << 30);  // sparse: takes no disk space
-  const Outcome r = orthopd_cli("run " + file.string() + " --out " + (dir / "run").string());
+  const Outcome r = run_cli("run " + file.string() + " --out " + (dir / "run").string());
   EXPECT_EQ(r.code, exit_bad_input) << r.output;
   EXPECT_NE(r.output.find(file.string() + ": the scene file is 1073741824 bytes, more than the 16777216 (16 MiB)"),
             std::string::npos)
@@ -63,7 +48,7 @@ TEST(HostileInput, LatticeNeedingMoreMemoryThanTheMachineIsRefusedWithTheEstimat
   const Scene s = load_scene(fixture, {{"lattice.dx", "5e-7"}});
   const double sites = 40000.0 * 24000.0, estimate = sites * estimated_bytes_per_point(s, 28);
   if (estimate <= machine_memory()) GTEST_SKIP() << "this machine has " << machine_memory() << " bytes";
-  const Outcome r = orthopd_cli("info " + fixture + " --set lattice.dx=5e-7");
+  const Outcome r = run_cli("info " + fixture + " --set lattice.dx=5e-7");
   EXPECT_EQ(r.code, exit_bad_input) << r.output;
   for (const std::string& part : {fixture + ": lattice.dx = 0.000000", std::string("9.6e+08 lattice sites with 28 bond slots"),
                                   std::string("the run needs about 2"), std::string("more than this machine's")})
@@ -73,7 +58,7 @@ TEST(HostileInput, LatticeNeedingMoreMemoryThanTheMachineIsRefusedWithTheEstimat
 TEST(HostileInput, LatticeBeyond32BitPointIndicesIsRefused) {
   for (const char* set : {"--set lattice.dx=1e-7", "--set plate.width=1e300"}) {
     SCOPED_TRACE(set);
-    const Outcome r = orthopd_cli("info " + fixture + " " + set);
+    const Outcome r = run_cli("info " + fixture + " " + set);
     EXPECT_EQ(r.code, exit_bad_input) << r.output;
     EXPECT_NE(r.output.find("at most 2147483647 points"), std::string::npos) << r.output;
   }

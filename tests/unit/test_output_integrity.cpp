@@ -4,60 +4,38 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
-#include <fcntl.h>
-#include <fstream>
-#include <sstream>
+#include <cstdlib>
 #include <sys/resource.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/hdf5_file.hpp"
 
 namespace fs = std::filesystem;
+using test_cli::Outcome;
+using test_cli::run_cli;
 using test_files::fresh_dir;
 
 namespace {
 
 const std::string fixture = std::string(ORTHOPD_SOURCE_DIR) + "/tests/fixtures/small-crack.toml";
 
-struct Outcome {
-  int code;
-  std::string output;
-};
-
 // Runs the CLI on the fixture with a snapshot of every field every 0.1 us (41 snapshots,
 // about 1.6 MB of fields.h5), optionally under a file size limit (bytes; SIGXFSZ ignored, so
 // a write past it fails with EFBIG as on a full disk).
 Outcome run_into(const fs::path& out, long file_size_limit = 0) {
-  const fs::path log = fs::temp_directory_path() / ("orthopd-integrity-" + std::to_string(::getpid()) + ".log");
-  const std::vector<std::string> args{ORTHOPD_CLI, "run", fixture, "--out", out.string(), "--threads", "2",
-                                      "--set", "output.fields=[\"displacement\",\"damage\",\"velocity\"]",
-                                      "--set", "output.snapshot_interval=1e-7"};
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    if (file_size_limit > 0) {
-      std::signal(SIGXFSZ, SIG_IGN);
-      const rlimit limit{rlim_t(file_size_limit), rlim_t(file_size_limit)};
-      ::setrlimit(RLIMIT_FSIZE, &limit);
-    }
-    std::vector<char*> argv;
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(ORTHOPD_CLI, argv.data());
-    std::_Exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  std::ifstream in(log);
-  std::stringstream text;
-  text << in.rdbuf();
-  fs::remove(log);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
+  return run_cli({"run", fixture, "--out", out.string(), "--threads", "2",
+                  "--set", "output.fields=[\"displacement\",\"damage\",\"velocity\"]",
+                  "--set", "output.snapshot_interval=1e-7"},
+                 [file_size_limit] {
+                   if (file_size_limit > 0) {
+                     std::signal(SIGXFSZ, SIG_IGN);
+                     const rlimit limit{rlim_t(file_size_limit), rlim_t(file_size_limit)};
+                     ::setrlimit(RLIMIT_FSIZE, &limit);
+                   }
+                 });
 }
 
 bool mount_tmpfs(const fs::path& dir, const std::string& options) {
