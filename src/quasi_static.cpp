@@ -36,9 +36,17 @@ std::string format_g(double v, int precision = 6) {
 // The state of one solve: the fields, the body force of the load and the free points.
 class Equilibrium {
  public:
-  Equilibrium(Model& m, const StaticSetup& setup, double F, Fields& f)
+  Equilibrium(Model& m, const StaticSetup& setup, double F, Fields& f, const volatile std::sig_atomic_t* stop = nullptr)
       : m_(m), setup_(setup), F_(F), f_(f), n_(static_cast<std::int64_t>(f.size())),
-        V_(m.law.volume), by_(F / (double(setup.loaded.size()) * m.law.volume)) {}
+        V_(m.law.volume), by_(F / (double(setup.loaded.size()) * m.law.volume)), stop_(stop) {}
+
+  // Called once per iteration of the solvers' loops (each costs a force evaluation or
+  // more, so the check is free): a raised stop flag ends the solve.
+  void poll_stop() const {
+    if (stop_ && *stop_)
+      throw Stopped(std::string("stopped by ") + signal_name(*stop_) + " at F = " + format_g(F_) + " N after " +
+                    std::to_string(evaluations) + " force evaluations, not converged");
+  }
 
   // Forces of the current displacement; counts the evaluation.
   void evaluate(Fields& fields) {
@@ -91,6 +99,7 @@ class Equilibrium {
   Fields& f_;
   std::int64_t n_;
   double V_, by_;
+  const volatile std::sig_atomic_t* stop_;
   std::int64_t evaluations = 0;
 };
 
@@ -112,9 +121,10 @@ std::vector<double> relaxation_masses(const Model& m) {
   return lambda;
 }
 
-std::int64_t dynamic_relaxation(Model& m, const StaticSetup& setup, double F, Fields& f, double& residual) {
+std::int64_t dynamic_relaxation(Model& m, const StaticSetup& setup, double F, Fields& f, double& residual,
+                                const volatile std::sig_atomic_t* stop) {
   const QuasiStatic& q = *m.scene.quasi_static;
-  Equilibrium eq(m, setup, F, f);
+  Equilibrium eq(m, setup, F, f, stop);
   const std::int64_t n = eq.n_;
   const std::vector<double> lambda = relaxation_masses(m);
   std::vector<double> rx(n), ry(n), px(n, 0.0), py(n, 0.0), kx(n), ky(n);
@@ -123,6 +133,7 @@ std::int64_t dynamic_relaxation(Model& m, const StaticSetup& setup, double F, Fi
   std::fill(vy.begin(), vy.end(), 0.0);
   const auto* clamped = setup.clamped.data();
   for (std::int64_t it = 0;; ++it) {
+    eq.poll_stop();
     eq.evaluate(f);
     eq.residual_density(f, rx, ry);
     residual = eq.relative_norm(rx, ry);
@@ -164,9 +175,10 @@ std::int64_t dynamic_relaxation(Model& m, const StaticSetup& setup, double F, Fi
 // difference -V (f(u + e p) - f(u)) / e with e |p|_max = 1e-6 dx: small enough that the
 // bond law's curvature costs 1e-6 of K p, large enough that round-off in the stretch
 // costs about 1e-10. The preconditioner is the diagonal of K, V sum_j (k/L) e e^T.
-std::int64_t conjugate_gradient(Model& m, const StaticSetup& setup, double F, Fields& f, double& residual) {
+std::int64_t conjugate_gradient(Model& m, const StaticSetup& setup, double F, Fields& f, double& residual,
+                                const volatile std::sig_atomic_t* stop) {
   const QuasiStatic& q = *m.scene.quasi_static;
-  Equilibrium eq(m, setup, F, f);
+  Equilibrium eq(m, setup, F, f, stop);
   const std::int64_t n = eq.n_;
   const double V = m.law.volume;
   const auto* clamped = setup.clamped.data();
@@ -188,6 +200,7 @@ std::int64_t conjugate_gradient(Model& m, const StaticSetup& setup, double F, Fi
   const double probe_size = 1e-6 * m.scene.lattice.dx;
 
   while (true) {
+    eq.poll_stop();
     eq.evaluate(f);
     eq.residual_density(f, rx, ry);
     residual = eq.relative_norm(rx, ry);
@@ -213,6 +226,7 @@ std::int64_t conjugate_gradient(Model& m, const StaticSetup& setup, double F, Fi
     // residual of the next Newton step usually passes.
     const double inner = 0.1 * q.tolerance * F;
     while (true) {
+      eq.poll_stop();
       double pmax = 0;
       for (std::int64_t i = 0; i < n; ++i) pmax = std::max({pmax, std::abs(px[i]), std::abs(py[i])});
       eq.check_finite(pmax, "search direction");
@@ -312,11 +326,12 @@ double relative_residual(Model& m, const StaticSetup& setup, double F, Fields& f
   return eq.relative_norm(rx, ry);
 }
 
-std::int64_t solve_equilibrium(Model& m, const StaticSetup& setup, double F, Fields& f, double& residual) {
+std::int64_t solve_equilibrium(Model& m, const StaticSetup& setup, double F, Fields& f, double& residual,
+                               const volatile std::sig_atomic_t* stop) {
   flush_subnormals_to_zero();
   return m.scene.quasi_static->solver == StaticSolver::dynamic_relaxation
-             ? dynamic_relaxation(m, setup, F, f, residual)
-             : conjugate_gradient(m, setup, F, f, residual);
+             ? dynamic_relaxation(m, setup, F, f, residual, stop)
+             : conjugate_gradient(m, setup, F, f, residual, stop);
 }
 
 std::string static_derived_json(const Model& m, const StaticSetup& setup) {
@@ -360,12 +375,14 @@ StaticResult run_quasi_static(Model& m, const RunOptions& opt) {
   StaticResult r;
   r.fields = Fields(m.lattice.size());
   std::string error;
+  int stopped_by = 0;
+  std::int64_t k = 1;  // the increment being solved
   try {
-    for (std::int64_t k = 1; k <= q.increments(); ++k) {
+    for (; k <= q.increments(); ++k) {
       const auto t0 = Clock::now();
       Increment inc;
       inc.load = q.load_step * double(k);
-      inc.force_evaluations = solve_equilibrium(m, setup, inc.load, r.fields, inc.residual);
+      inc.force_evaluations = solve_equilibrium(m, setup, inc.load, r.fields, inc.residual, opt.stop);
       inc.deflection = deflection_of(setup, r.fields);
       inc.eq30 = timoshenko_deflection(m.scene, inc.load);
       inc.wall_s = seconds_since(t0);
@@ -387,6 +404,16 @@ StaticResult run_quasi_static(Model& m, const RunOptions& opt) {
         std::fflush(stdout);
       }
     }
+  } catch (const Stopped&) {
+    // The increment being solved is dropped (its unconverged state is not returned: the run
+    // throws); the rows written are those of the converged increments. There is no
+    // checkpoint: a stopped run is run again.
+    stopped_by = *opt.stop;
+    error = std::string("stopped by ") + signal_name(stopped_by) + " at increment " + std::to_string(k) + " of " +
+            std::to_string(q.increments()) + " (F = " + format_g(q.load_step * double(k)) + " N, not converged; " +
+            std::to_string(r.increments.size()) + " increments done" +
+            (writes ? " and written to load_deflection.csv" : "") +
+            "); quasi-static runs write no checkpoint and cannot be resumed: run the scene again";
   } catch (const NumericalError& e) {
     error = e.what();
   }
@@ -428,6 +455,7 @@ StaticResult run_quasi_static(Model& m, const RunOptions& opt) {
                 static_cast<long long>(r.force_evaluations), r.wall_s);
     std::fflush(stdout);
   }
+  if (stopped_by) throw Stopped(error);
   if (!error.empty()) throw NumericalError(error);
   return r;
 }

@@ -92,11 +92,11 @@ std::string series_line(const SeriesRow& s) {
   return row.str();
 }
 
+}  // namespace
+
 const char* signal_name(int signal) {
   return signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "a signal";
 }
-
-}  // namespace
 
 std::string scene_hash(const Scene& scene) {
   std::uint64_t h = 0xcbf29ce484222325ULL;

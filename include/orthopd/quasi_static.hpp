@@ -21,6 +21,7 @@
 // Both count force evaluations per increment, the measure of their cost. Sums over points
 // run in canonical order: results do not depend on thread count or storage order.
 
+#include <csignal>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -64,9 +65,12 @@ struct StaticResult {
 // Solves for equilibrium under the end load F, starting from the displacement in fields;
 // returns the force evaluations it took and writes |r|_2 / F to relative_residual. Throws
 // NumericalError when it does not converge within quasi_static.max_iterations, goes
-// non-finite, or breaks a bond (the solver is elastic: raise the critical stretch).
+// non-finite, or breaks a bond (the solver is elastic: raise the critical stretch). When
+// stop points at a nonzero value (the number of the signal that asked), it throws Stopped
+// (errors.hpp) at its next iteration, fields left unconverged: the flag is read once per
+// iteration of the dynamic relaxation, and of the Newton and conjugate-gradient loops.
 std::int64_t solve_equilibrium(Model& model, const StaticSetup& setup, double F, Fields& fields,
-                               double& relative_residual);
+                               double& relative_residual, const volatile std::sig_atomic_t* stop = nullptr);
 
 // Relative residual |r|_2 / F of a state (a fresh force evaluation): the convergence test.
 double relative_residual(Model& model, const StaticSetup& setup, double F, Fields& fields);
@@ -76,6 +80,10 @@ double relative_residual(Model& model, const StaticSetup& setup, double F, Field
 //   load_deflection.csv           one row per converged increment, beside Eq. 30
 //   metrics.json                  written last; "complete": true only when every
 //                                 increment converged
+// options.stop (SIGINT, SIGTERM) ends the run within one solver iteration: the increment
+// being solved is dropped, the rows of the converged ones and a metrics.json with
+// "complete": false, "status": "partial" and the reason are written, and it throws Stopped.
+// There is no checkpoint (options.resume does not apply): a stopped run is run again.
 StaticResult run_quasi_static(Model& model, const RunOptions& options);
 
 std::string static_derived_json(const Model& model, const StaticSetup& setup);

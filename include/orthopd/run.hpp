@@ -78,4 +78,7 @@ std::string scene_hash(const Scene& scene);
 
 const char* revision();
 
+// The name of a stop signal in messages: "SIGINT", "SIGTERM", else "a signal".
+const char* signal_name(int signal);
+
 }  // namespace orthopd

@@ -2,19 +2,26 @@
 // stated convergence criterion holds on a fresh force evaluation, both solvers agree, the
 // response is linear in the load, results do not depend on threads or storage order, and
 // the deflection lies within the measured distance of Eq. 30 (improved closer than
-// classical, as the paper's Fig. 7 says).
+// classical, as the paper's Fig. 7 says), and a stop signal ends a run within one solver
+// iteration with its converged increments.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
+#include "../common/run_cli.hpp"
+#include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/quasi_static.hpp"
@@ -227,5 +234,115 @@ TEST(QuasiStatic, RunFolderHoldsTheCurveAndSaysWhetherItIsComplete) {
   EXPECT_EQ(j["status"], "partial");
   EXPECT_EQ(j["increments_done"], 0);
   EXPECT_NE(j["error"].get<std::string>().find("did not converge"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// The stop flag up from the start (through the library): both solvers stop at their first
+// iteration, and the run folder says why, with no increment done.
+TEST(QuasiStatic, StopFlagStopsBothSolversBeforeAnyIncrement) {
+  static const volatile std::sig_atomic_t stop = SIGTERM;
+  for (StaticSolver solver : {StaticSolver::conjugate_gradient, StaticSolver::dynamic_relaxation}) {
+    SCOPED_TRACE(to_string(solver));
+    Scene s = scenes::beam();
+    s.quasi_static->solver = solver;
+    Model m = build_model(s);
+    const StaticSetup setup = build_static_setup(m);
+    Fields f(m.lattice.size());
+    double residual = 0;
+    try {
+      solve_equilibrium(m, setup, 1e4, f, residual, &stop);
+      FAIL() << "the stop flag is up";
+    } catch (const Stopped& e) {
+      EXPECT_NE(std::string(e.what()).find("stopped by SIGTERM at F = 10000 N after 0 force evaluations"),
+                std::string::npos) << e.what();
+    }
+    const fs::path dir = test_files::fresh_dir("beam-stop-flag");
+    RunOptions opt;
+    opt.log = false;
+    opt.out_dir = dir.string();
+    opt.stop = &stop;
+    EXPECT_THROW(run_quasi_static(m, opt), Stopped);
+    const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "metrics.json"));
+    EXPECT_EQ(j["complete"], false);
+    EXPECT_EQ(j["status"], "partial");
+    EXPECT_EQ(j["increments_done"], 0);
+    EXPECT_TRUE(j["load_N"].is_null());
+    EXPECT_NE(j["error"].get<std::string>().find("stopped by SIGTERM at increment 1 of 1 (F = 10000 N, not converged; "
+                                                 "0 increments done and written to load_deflection.csv)"),
+              std::string::npos) << j["error"];
+    std::ifstream csv(dir / "load_deflection.csv");
+    std::string header, row;
+    EXPECT_TRUE(std::getline(csv, header));
+    EXPECT_FALSE(std::getline(csv, row)) << row;
+    fs::remove_all(dir);
+  }
+}
+
+// SIGINT (Ctrl-C) during a quasi-static run of the command line stops it within one solver
+// iteration, as it stops a dynamic run within one step: exit code 5, the message naming the
+// signal and the increment, the rows of the converged increments in load_deflection.csv,
+// and metrics.json partial with the reason. The paper's classical beam at dx = 6 mm (10,000
+// points): 10 increments of about 650 force evaluations, 0.3 to 1.4 s each on 2 threads of
+// a shared machine (measured), so the signal, sent when the first row is written, comes
+// early in the run; a run that ignores it ends complete (exit 0).
+TEST(QuasiStatic, SigintStopsTheRunAndKeepsTheConvergedIncrements) {
+  using Clock = std::chrono::steady_clock;
+  const fs::path dir = test_files::fresh_dir("beam-sigint");
+  const fs::path log = dir.string() + ".log", csv = dir / "load_deflection.csv";
+  const std::string scene = std::string(ORTHOPD_SOURCE_DIR) + "/scenes/quasi-static/beam-classical.toml";
+  const pid_t pid =
+      test_cli::start_cli({"run", scene, "--out", dir.string(), "--threads", "2", "--set", "lattice.dx=0.006"}, log);
+  auto lines = [](const fs::path& file) {
+    std::ifstream in(file);
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line)) ++n;
+    return n;
+  };
+  // Waits (at most `seconds`) for the run to end; its exit code as test_cli::exit_code gives
+  // it, or -2 when it is still running.
+  auto wait_exit = [pid](double seconds) {
+    const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+    int status = 0;
+    while (Clock::now() < until) {
+      if (::waitpid(pid, &status, WNOHANG) == pid) return test_cli::exit_code(status);
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return -2;
+  };
+  // The first increment converged: its row follows the header in the file being written.
+  const auto started = Clock::now();
+  while (lines(fs::path(csv.string() + ".part")) < 2 && Clock::now() - started < std::chrono::seconds(120) &&
+         ::waitpid(pid, nullptr, WNOHANG) == 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_EQ(::kill(pid, SIGINT), 0) << "the run ended before its first increment was written";
+  const auto sent = Clock::now();
+  const int code = wait_exit(30);
+  const double stop_s = std::chrono::duration<double>(Clock::now() - sent).count();
+  if (code == -2) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+  }
+  const std::string output = test_cli::take_text(log);
+  ASSERT_EQ(code, exit_stopped) << "the first SIGINT did not stop the run\n" << output;
+  // One force evaluation and the run folder's files: measured 0.006 to 0.022 s. The bound
+  // leaves room for a loaded machine and the sanitizer build.
+  EXPECT_LT(stop_s, 10.0) << output;
+
+  ASSERT_TRUE(fs::exists(csv));
+  const int rows = lines(csv) - 1;
+  std::printf("stopped %.3f s after SIGINT, %d increments done\n", stop_s, rows);
+  EXPECT_GE(rows, 1);
+  EXPECT_LT(rows, 10) << "every increment converged: the run was not stopped";
+  const nlohmann::json m = nlohmann::json::parse(std::ifstream(dir / "metrics.json"));
+  EXPECT_EQ(m["complete"], false);
+  EXPECT_EQ(m["status"], "partial");
+  EXPECT_EQ(m["increments_done"], rows);
+  const std::string reason = "stopped by SIGINT at increment " + std::to_string(rows + 1) + " of 10";
+  EXPECT_NE(m["error"].get<std::string>().find(reason), std::string::npos) << m["error"];
+  EXPECT_NE(m["error"].get<std::string>().find("cannot be resumed"), std::string::npos) << m["error"];
+  EXPECT_EQ(m["load_N"], 1e3 * rows);
+  EXPECT_NE(output.find("orthopd: " + reason), std::string::npos) << output;
+  for (const char* part : {"load_deflection.csv.part", "metrics.json.part"}) EXPECT_FALSE(fs::exists(dir / part)) << part;
   fs::remove_all(dir);
 }
