@@ -1,5 +1,6 @@
 #include "orthopd/forces.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "force_kernels.hpp"
@@ -29,10 +30,15 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
   double* fy = a.fields.fy.data();
   std::int64_t broke = 0;
 
-  // A vector kernel's last partial tile (under 8 points) runs here without threads.
+  // Threads take whole tiles: the 8 points of a tile share their intact bytes, and two
+  // threads updating bits of one byte would lose one of the updates. A vector kernel's
+  // last partial tile (under 8 points) runs here without threads.
+  const std::int64_t first_tile = std::int64_t(begin / Bonds::tile),
+                     end_tile = std::int64_t((end + Bonds::tile - 1) / Bonds::tile);
 #pragma omp parallel for schedule(static) reduction(+ : broke) if (end - begin > Bonds::tile)
-  for (std::int64_t ii = std::int64_t(begin); ii < std::int64_t(end); ++ii) {
-    const std::size_t i = std::size_t(ii);
+  for (std::int64_t t = first_tile; t < end_tile; ++t)
+  for (std::size_t i = std::max(begin, std::size_t(t) * Bonds::tile);
+       i < std::min(end, std::size_t(t + 1) * Bonds::tile); ++i) {
     const double uxi = ux[i], uyi = uy[i];
     double sum_x = 0.0, sum_y = 0.0, energy = 0.0;
     for (std::size_t k = 0; k < bonds.family; ++k) {
