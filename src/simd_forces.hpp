@@ -338,13 +338,20 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
           }
           const std::size_t slot = (std::size_t(t) * K + k) * T + g;
           const std::int32_t* neighbor = neighbors + slot;
-          const std::uint8_t* ring_bits = ring_intact + std::size_t(plane_of[k]) * bit_stride;
-          unsigned mu = 0;
-          B fx_j, fy_j, eb_j(0.0), ec_j(0.0);
           const std::int32_t run_start = runs[std::size_t(t) * K + k];
           // A neighbour in another strip is not in the ring: this end computes the bond
           // itself, from the same displacements, so both halves see the same stretch.
-          auto from_this_end = [&] {
+          bool in_ring = true;
+          if (run_start >= 0) {
+            const std::int64_t back = std::int64_t(i0) - (std::int64_t(run_start) + std::int64_t(g));
+            in_ring = back > 0 && back <= reach;
+          } else {
+            for (std::size_t lane = 0; lane < N; ++lane) {
+              const std::int64_t i = std::int64_t(i0 + lane), back = i - neighbor[lane];
+              in_ring = in_ring && (back == 0 || (back > 0 && back <= reach));  // 0: no bond
+            }
+          }
+          if (!in_ring) {
             const B uxi = B::load_unaligned(ux + i0), uyi = B::load_unaligned(uy + i0);
             B uxj, uyj;
             neighbour_displacements<A>(ux, uy, neighbor, run_start, g, uxj, uyj);
@@ -353,13 +360,12 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
             sum_x += b.fx;
             sum_y += b.fy;
             if constexpr (kEnergy) energy = energy + b.energy_bond + b.energy_contact;
-          };
+            continue;
+          }
+          const std::uint8_t* ring_bits = ring_intact + std::size_t(plane_of[k]) * bit_stride;
+          unsigned mu = 0;
+          B fx_j, fy_j, eb_j(0.0), ec_j(0.0);
           if (run_start >= 0) {
-            const std::int64_t back = std::int64_t(i0) - (std::int64_t(run_start) + std::int64_t(g));
-            if (back <= 0 || back > reach) {
-              from_this_end();
-              continue;
-            }
             const std::size_t r = std::size_t(run_start + std::int32_t(g)) & ring_mask;
             fx_j = B::load_unaligned(ring_fx + p + r);
             fy_j = B::load_unaligned(ring_fy + p + r);
@@ -371,12 +377,9 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
             mu = (two_bytes >> (r % 8)) & all_lanes;
           } else {
             alignas(64) double lx[N], ly[N], lb[N], lc[N];
-            bool in_ring = true;
             for (std::size_t lane = 0; lane < N; ++lane) {
               const std::int32_t j = neighbor[lane];
               const bool bond = j != std::int32_t(i0 + lane);  // else no bond: adds nothing
-              const std::int64_t back = std::int64_t(i0 + lane) - j;
-              in_ring = in_ring && (!bond || (back > 0 && back <= reach));
               const std::size_t r = std::size_t(j) & ring_mask;
               lx[lane] = bond ? ring_fx[p + r] : 0.0;
               ly[lane] = bond ? ring_fy[p + r] : 0.0;
@@ -385,10 +388,6 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
                 lc[lane] = bond ? ring_ec[p + r] : 0.0;
               }
               if (bond && ((ring_bits[r / 8] >> (r % 8)) & 1u)) mu |= 1u << lane;
-            }
-            if (!in_ring) {
-              from_this_end();
-              continue;
             }
             fx_j = B::load_aligned(lx);
             fy_j = B::load_aligned(ly);

@@ -74,8 +74,10 @@ struct DeformedBond {
   T ex, ey, l, s, inv_l;
 };
 
+// Always inlined: GCC called it out of line from the AVX-512 kernels, passing and
+// returning its vectors through the stack, which took a fifth of the kernel's time.
 template <class T>
-inline DeformedBond<T> deform(T xi_x, T xi_y, T L, T inv_L, T du_x, T du_y) {
+[[gnu::always_inline]] inline DeformedBond<T> deform(T xi_x, T xi_y, T L, T inv_L, T du_x, T du_y) {
   const T ex = xi_x + du_x, ey = xi_y + du_y;
   const T l2 = ex * ex + ey * ey;
   const T inv_l = inverse_sqrt(l2);
