@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Markdown summary of one benchmark result folder (kernels.json, scene.json) from
 tools/bench.sh: whole-scene throughput with ratios to the scalar reference of the same
-run, kernel variants, scaling with the number of points, and memory per bond."""
+run, kernel variants, scaling with the number of points, the pair layout's strip width,
+and memory per bond."""
 import json
 import sys
 from pathlib import Path
@@ -57,12 +58,12 @@ def main():
     if scaling:
         rows = sorted((b["points"], n, b) for n, b in scaling.items())
         print("**Scaling with the number of points (200 steps, 2 threads)**\n")
-        print("| dx [mm] | points | layout | ns per point-step | vs 68k points, same layout | bytes/bond |")
+        print("| dx [mm] | points | layout/order | ns per point-step | vs 68k points, same layout | bytes/bond |")
         print("|---:|---:|---|---:|---:|---:|")
-        bases = {split(n)[3]: b["ns_per_point_step"] for p, n, b in rows if abs(p - 68024) < 1}
+        bases = {"/".join(split(n)[3:5]): b["ns_per_point_step"] for p, n, b in rows if abs(p - 68024) < 1}
         for points, n, b in rows:
             dx = float(split(n)[1].split("=")[1]) * 1e3
-            layout = split(n)[3]
+            layout = "/".join(split(n)[3:5])
             base = bases.get(layout)
             rel = f"{b['ns_per_point_step'] / base:.2f}" if base else "-"
             print(f"| {dx:g} | {int(points):,} | {layout} | {b['ns_per_point_step']:.1f} | {rel} | {b['bytes_per_bond']:.1f} |")
@@ -70,7 +71,7 @@ def main():
 
     print("**Force kernel, one evaluation of the 70k plate (ms; bond updates/s)**\n")
     variants = ["Forces/iso", "Forces/iso-no-contact", "Forces/weibull", "Forces/fiber", "ForcesWithEnergy/iso", "Damage/iso"]
-    configs = sorted({"/".join(split(n)[2:5]) for n in kernels})
+    configs = sorted({"/".join(split(n)[2:5]) for n in kernels if split(n)[0] != "StripWidth"})
     labels = {"Forces/iso": "iso", "Forces/iso-no-contact": "iso, no contact", "Forces/weibull": "Weibull",
               "Forces/fiber": "fibers", "ForcesWithEnergy/iso": "iso + energy", "Damage/iso": "damage"}
     print("| kernel/layout/order | threads | " + " | ".join(labels[v] for v in variants) + " |")
@@ -83,6 +84,25 @@ def main():
                 cells.append(f"{b['real_time']:.2f} ({b['bond_updates_per_s']:.2g})" if b else "-")
             print(f"| {c} | {threads} | " + " | ".join(cells) + " |")
     print()
+
+    strips = {n: b for n, b in kernels.items() if n.startswith("StripWidth/")}
+    if strips:
+        # StripWidth/dx=0.2e-3/w=128/avx512/pairs/strips/2
+        plates = sorted({split(n)[1] for n in strips}, key=lambda d: -float(d.split("=")[1]))
+        widths = sorted({int(split(n)[2].split("=")[1]) for n in strips})
+        points = {"dx=0.2e-3": 68024, "dx=0.05e-3": 1088572}
+        print("**Strip width of the pair layout (columns at most; 0: the model's choice), force kernel, "
+              "2 threads: ms, and ns per point**\n")
+        print("| plate | " + " | ".join(f"w = {w}" for w in widths) + " |")
+        print("|---|" + "---:|" * len(widths))
+        for d in plates:
+            cells = []
+            for w in widths:
+                b = next((b for n, b in strips.items() if split(n)[1] == d and split(n)[2] == f"w={w}"), None)
+                per_point = f", {1e6 * b['real_time'] / points[d]:.1f}" if b and d in points else ""
+                cells.append(f"{b['real_time']:.2f}{per_point}" if b else "-")
+            print(f"| {d} | " + " | ".join(cells) + " |")
+        print()
 
 
 if __name__ == "__main__":

@@ -209,11 +209,16 @@ TEST(Reproducibility, BitwiseIdenticalForRepeatedRuns) {
   expect_same(first, second, first_model, second_model);
 }
 
-TEST(Reproducibility, BitwiseIdenticalForMortonAndRowMajorStorage) {
+TEST(Reproducibility, BitwiseIdenticalForMortonRowMajorAndColumnStripStorage) {
   const Scene s = breaking_weibull_scene();
   Model morton = build_model(s, PointOrder::morton);
   Model rows = build_model(s, PointOrder::row_major);
-  const RunResult a = run_quietly(morton), b = run_quietly(rows);
+  // Strips of 16 columns: the pair kernel computes the bonds across strip edges from
+  // both ends.
+  Model strips = build_model(s, PointOrder::column_strips, best_isa(), 16);
+  ASSERT_LT(strips.lattice.strip_width, strips.lattice.nx);
+  const RunResult a = run_quietly(morton), b = run_quietly(rows), c = run_quietly(strips);
   ASSERT_GT(a.broken_bonds_final, 100u);
   expect_same(a, b, morton, rows);
+  expect_same(a, c, morton, strips);
 }
