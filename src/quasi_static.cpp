@@ -16,6 +16,7 @@
 #include "orthopd/errors.hpp"
 #include "orthopd/forces.hpp"
 #include "orthopd/scene_loader.hpp"
+#include "format_g.hpp"
 
 namespace orthopd {
 
@@ -26,18 +27,11 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::string format_g(double v, int precision = 6) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-
 // The state of one solve: the fields, the body force of the load and the free points.
 class Equilibrium {
  public:
   Equilibrium(Model& m, const StaticSetup& setup, double F, Fields& f, const volatile std::sig_atomic_t* stop = nullptr)
-      : m_(m), setup_(setup), F_(F), f_(f), n_(static_cast<std::int64_t>(f.size())),
+      : m_(m), setup_(setup), F_(F), n_(static_cast<std::int64_t>(f.size())),
         V_(m.law.volume), by_(F / (double(setup.loaded.size()) * m.law.volume)), stop_(stop) {}
 
   // Called once per iteration of the solvers' loops (each costs a force evaluation or
@@ -86,6 +80,21 @@ class Equilibrium {
                          std::to_string(evaluations) + " force evaluations at F = " + format_g(F_) + " N");
   }
 
+  // The stated criterion, on a fresh force evaluation of fields: true when
+  // |V (f + b)|_2 / F (into residual; f + b into rx, ry) is within the tolerance. Throws
+  // when a stop is asked for, when it is not finite, or when the solver has spent its
+  // force evaluations.
+  bool converged(Fields& fields, std::vector<double>& rx, std::vector<double>& ry, double& residual) {
+    poll_stop();
+    evaluate(fields);
+    residual_density(fields, rx, ry);
+    residual = relative_norm(rx, ry);
+    check_finite(residual, "residual");
+    if (residual <= m_.scene.quasi_static->tolerance) return true;
+    if (evaluations >= m_.scene.quasi_static->max_iterations) not_converged(residual);
+    return false;
+  }
+
   [[noreturn]] void not_converged(double residual) const {
     throw NumericalError("the quasi-static solver did not converge within quasi_static.max_iterations = " +
                          std::to_string(m_.scene.quasi_static->max_iterations) +
@@ -96,7 +105,6 @@ class Equilibrium {
   Model& m_;
   const StaticSetup& setup_;
   double F_;
-  Fields& f_;
   std::int64_t n_;
   double V_, by_;
   const volatile std::sig_atomic_t* stop_;
@@ -123,7 +131,6 @@ std::vector<double> relaxation_masses(const Model& m) {
 
 std::int64_t dynamic_relaxation(Model& m, const StaticSetup& setup, double F, Fields& f, double& residual,
                                 const volatile std::sig_atomic_t* stop) {
-  const QuasiStatic& q = *m.scene.quasi_static;
   Equilibrium eq(m, setup, F, f, stop);
   const std::int64_t n = eq.n_;
   const std::vector<double> lambda = relaxation_masses(m);
@@ -133,13 +140,7 @@ std::int64_t dynamic_relaxation(Model& m, const StaticSetup& setup, double F, Fi
   std::fill(vy.begin(), vy.end(), 0.0);
   const auto* clamped = setup.clamped.data();
   for (std::int64_t it = 0;; ++it) {
-    eq.poll_stop();
-    eq.evaluate(f);
-    eq.residual_density(f, rx, ry);
-    residual = eq.relative_norm(rx, ry);
-    eq.check_finite(residual, "residual");
-    if (residual <= q.tolerance) return eq.evaluations;
-    if (eq.evaluations >= q.max_iterations) eq.not_converged(residual);
+    if (eq.converged(f, rx, ry, residual)) return eq.evaluations;
     // Damping from Rayleigh's quotient of the local diagonal stiffness (unit time step):
     // K_ii = -(r_i^n - r_i^(n-1)) / (Lambda_i v_i^(n-1/2)).
     double c = 0;
@@ -200,13 +201,7 @@ std::int64_t conjugate_gradient(Model& m, const StaticSetup& setup, double F, Fi
   const double probe_size = 1e-6 * m.scene.lattice.dx;
 
   while (true) {
-    eq.poll_stop();
-    eq.evaluate(f);
-    eq.residual_density(f, rx, ry);
-    residual = eq.relative_norm(rx, ry);
-    eq.check_finite(residual, "residual");
-    if (residual <= q.tolerance) return eq.evaluations;
-    if (eq.evaluations >= q.max_iterations) eq.not_converged(residual);
+    if (eq.converged(f, rx, ry, residual)) return eq.evaluations;
     fx0 = f.fx;
     fy0 = f.fy;
     ux0 = f.ux;

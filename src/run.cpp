@@ -23,6 +23,7 @@
 #include "orthopd/run_output.hpp"
 #include "orthopd/scene_loader.hpp"
 #include "orthopd/stability.hpp"
+#include "format_g.hpp"
 
 namespace orthopd {
 
@@ -50,13 +51,6 @@ std::int32_t first_non_finite(const Model& m, const Fields& f) {
     if (!std::isfinite(f.vx[i]) || !std::isfinite(f.vy[i])) return i;
   }
   return -1;
-}
-
-std::string format_g(double v, int precision = 6) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
 }
 
 class Progress {

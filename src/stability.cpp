@@ -1,29 +1,21 @@
 #include "orthopd/stability.hpp"
 
 #include <cmath>
-#include <sstream>
+
+#include "format_g.hpp"
 
 namespace orthopd {
 
-namespace {
-std::string g(double v, int precision = 4) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << v;
-  return s.str();
-}
-}  // namespace
-
 std::string unstable_dt_warning(const Model& m) {
   if (!(m.dt > m.dt_crit)) return "";
-  return "time.dt = " + g(m.dt, 6) + " s is " + g(m.dt / m.dt_crit) + " dt_crit, above the stable step dt_crit = " +
-         g(m.dt_crit, 6) + " s (paper Eq. 29), run only because time.allow_unstable_dt = true: the run may blow up";
+  return "time.dt = " + format_g(m.dt) + " s is " + format_g(m.dt / m.dt_crit, 4) + " dt_crit, above the stable step dt_crit = " +
+         format_g(m.dt_crit) + " s (paper Eq. 29), run only because time.allow_unstable_dt = true: the run may blow up";
 }
 
 std::string likely_cause(const Model& m) {
-  const std::string ratio = "dt = " + g(m.dt / m.dt_crit) + " dt_crit";
+  const std::string ratio = "dt = " + format_g(m.dt / m.dt_crit, 4) + " dt_crit";
   if (m.dt > m.dt_crit) {
-    return ratio + " is above the stable step dt_crit = " + g(m.dt_crit, 6) +
+    return ratio + " is above the stable step dt_crit = " + format_g(m.dt_crit) +
            " s (paper Eq. 29, allowed by time.allow_unstable_dt): lower time.dt";
   }
   return ratio + " is within the stable step, so look for points pressed together (the contact "
