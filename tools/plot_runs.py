@@ -15,7 +15,7 @@ A RUN is a run folder (runs/concrete-iso). A run that did not complete (metrics.
 A RUN of `beam` is the run folder of a quasi-static scene (scenes/quasi-static/), read from
 its load_deflection.csv; Eq. 30 is drawn for the beam of its scene.toml.
 
-Plots fed by other tools: plot_error_vs_wall_time(ax, points) (tools/study.py).
+Plots fed by other tools: plot_error_vs_wall_time(ax, points, ...) (tools/study.py).
 """
 
 import argparse
@@ -52,16 +52,21 @@ class RunError(Exception):
 
 # ---- reading a run ------------------------------------------------------------------------
 
-def read_series(run):
-    """series.csv of a run folder as a dict of columns (floats)."""
-    path = Path(run) / "series.csv"
+def read_columns(path, missing, empty):
+    """A CSV file with a header as a dict of columns (floats); RunError with the file and the
+    given reasons when it is missing or has no rows."""
     if not path.is_file():
-        raise RunError(f"{path}: missing (is {run} a run folder?)")
+        raise RunError(f"{path}: missing ({missing})")
     with path.open(newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows:
-        raise RunError(f"{path}: no samples")
+        raise RunError(f"{path}: {empty}")
     return {k: [float(r[k]) for r in rows] for k in rows[0]}
+
+
+def read_series(run):
+    """series.csv of a run folder as a dict of columns (floats)."""
+    return read_columns(Path(run) / "series.csv", f"is {run} a run folder?", "no samples")
 
 
 def read_metrics(run):
@@ -75,15 +80,9 @@ def read_metrics(run):
 def read_load_deflection(run):
     """load_deflection.csv of a quasi-static run folder as a dict of columns (floats), and its
     scene.toml (the beam's geometry and material)."""
-    path = Path(run) / "load_deflection.csv"
-    if not path.is_file():
-        raise RunError(f"{path}: missing (is {run} the run folder of a quasi-static scene?)")
-    with path.open(newline="") as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        raise RunError(f"{path}: no converged increment")
-    scene = tomllib.loads((Path(run) / "scene.toml").read_text())
-    return {k: [float(r[k]) for r in rows] for k in rows[0]}, scene
+    cols = read_columns(Path(run) / "load_deflection.csv", f"is {run} the run folder of a quasi-static scene?",
+                        "no converged increment")
+    return cols, tomllib.loads((Path(run) / "scene.toml").read_text())
 
 
 def run_label(run, metrics):
@@ -205,16 +204,20 @@ def plot_beam_load_deflection(ax, loads, deflections, label, L=1.2, H=0.3, thick
     ax.legend()
 
 
-def plot_error_vs_wall_time(ax, points):
-    """Error against wall time, one marker per run: points is a list of dicts with 'label',
-    'wall_s' and 'error' (a relative error, > 0), as a convergence study measures them."""
+def plot_error_vs_wall_time(ax, points, label=None, marker="o", color=None):
+    """Error against wall time, one series joined in the order given: points is a list of
+    dicts with 'label' (written beside its marker), 'wall_s' and 'error' (a relative error,
+    > 0), as a convergence study measures them; label names the series in the legend."""
     if not points:
         raise ValueError("plot_error_vs_wall_time: no points")
     for p in points:
         if not (p["wall_s"] > 0 and p["error"] > 0):
             raise ValueError(f"plot_error_vs_wall_time: {p['label']}: wall_s and error must be > 0 (log axes)")
-        ax.loglog([p["wall_s"]], [p["error"]], "o")
-        ax.annotate(p["label"], (p["wall_s"], p["error"]), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    ax.loglog([p["wall_s"] for p in points], [p["error"] for p in points], "-", marker=marker, color=color,
+              label=label)
+    for p in points:
+        ax.annotate(p["label"], (p["wall_s"], p["error"]), textcoords="offset points", xytext=(3, 3), fontsize=7,
+                    color=color)
     ax.set_xlabel("wall time (s)")
     ax.set_ylabel("relative error")
     ax.grid(True, which="both", alpha=0.3)

@@ -180,45 +180,39 @@ def write_csv(path, rows):
     part.replace(path)
 
 
+def finish(fig, ax, ylabel, title, out):
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    plot_runs.save(fig, out)
+
+
 def plot_beam(rows, out):
     fig, ax = plt.subplots(figsize=(7.2, 4.8), dpi=100)
     markers = {2: "s", 3: "o", 4: "^"}
     colours = {"classical": "tab:red", "improved": "tab:blue"}
     for model in BEAM_MODELS:
         for ratio in BEAM_RATIOS:
-            series = [r for r in rows if r["model"] == model and r["ratio"] == ratio]
-            ax.loglog([r["wall_s"] for r in series], [abs(r["error"]) for r in series], "-",
-                      marker=markers[ratio], color=colours[model], label=f"{model}, delta = {ratio} dx")
-            for r in series:
-                ax.annotate(f"{r['dx_mm']:g}", (r["wall_s"], abs(r["error"])), textcoords="offset points",
-                            xytext=(3, 3), fontsize=7, color=colours[model])
-    ax.set_xlabel("wall time (s)")
-    ax.set_ylabel("|relative error| of the deflection at 10 kN vs Eq. 30")
-    ax.set_title("beam: error against wall time (labels: dx in mm)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    plot_runs.save(fig, out)
+            series = [{"label": f"{r['dx_mm']:g}", "wall_s": r["wall_s"], "error": abs(r["error"])}
+                      for r in rows if r["model"] == model and r["ratio"] == ratio]
+            if series:
+                plot_runs.plot_error_vs_wall_time(ax, series, label=f"{model}, delta = {ratio} dx",
+                                                  marker=markers[ratio], color=colours[model])
+    finish(fig, ax, "|relative error| of the deflection at 10 kN vs Eq. 30",
+           "beam: error against wall time (labels: dx in mm)", out)
 
 
 def plot_concrete(rows, out):
     fig, ax = plt.subplots(figsize=(7.2, 4.8), dpi=100)
     for key, label, marker in (("t_init", "t_init", "o"), ("t_fail", "t_fail", "s"),
                                ("damage_length_mm", "damage points x dx at 11.3 us", "^")):
-        pts = [r for r in rows if r["error_" + key]]
-        if not pts:
-            continue
-        ax.loglog([r["wall_s"] for r in pts], [r["error_" + key] for r in pts], "-", marker=marker, label=label)
-        for r in pts:
-            ax.annotate(f"{r['dx_mm']:.3g}", (r["wall_s"], r["error_" + key]), textcoords="offset points",
-                        xytext=(3, 3), fontsize=7)
-    ax.set_xlabel("wall time (s)")
-    ax.set_ylabel("relative difference from the finest run")
-    ax.set_title("concrete-iso: error against wall time (labels: dx in mm)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    plot_runs.save(fig, out)
+        pts = [{"label": f"{r['dx_mm']:.3g}", "wall_s": r["wall_s"], "error": r["error_" + key]}
+               for r in rows if r["error_" + key]]
+        if pts:
+            plot_runs.plot_error_vs_wall_time(ax, pts, label=label, marker=marker)
+    finish(fig, ax, "relative difference from the finest run",
+           "concrete-iso: error against wall time (labels: dx in mm)", out)
 
 
 def fmt_pct(v):
