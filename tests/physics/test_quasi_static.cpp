@@ -54,6 +54,22 @@ double relative_error(const Scene& s, double deflection) {
   return (deflection - exact) / exact;
 }
 
+// The message of the NumericalError that solving s at F = 10 kN must end with ("" and a
+// failure when the solve succeeds).
+std::string failed_solve(const Scene& s, const char* why_it_must_fail) {
+  Model m = build_model(s);
+  const StaticSetup setup = build_static_setup(m);
+  Fields f(m.lattice.size());
+  double residual = 0;
+  try {
+    solve_equilibrium(m, setup, 1e4, f, residual);
+  } catch (const NumericalError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << why_it_must_fail;
+  return "";
+}
+
 }  // namespace
 
 TEST(QuasiStatic, SetupClampsTheLayerWithinDeltaAndLoadsTheLastColumn) {
@@ -169,33 +185,16 @@ TEST(QuasiStatic, BeamDeflectionWithinMeasuredDistanceOfEq30) {
 TEST(QuasiStatic, NotConvergingStopsWithTheNumbers) {
   Scene s = scenes::beam();
   s.quasi_static->max_iterations = 20;
-  Model m = build_model(s);
-  const StaticSetup setup = build_static_setup(m);
-  Fields f(m.lattice.size());
-  double residual = 0;
-  try {
-    solve_equilibrium(m, setup, 1e4, f, residual);
-    FAIL() << "20 force evaluations cannot converge";
-  } catch (const NumericalError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("did not converge within quasi_static.max_iterations = 20"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("F = 10000 N"), std::string::npos) << msg;
-  }
+  const std::string msg = failed_solve(s, "20 force evaluations cannot converge");
+  EXPECT_NE(msg.find("did not converge within quasi_static.max_iterations = 20"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("F = 10000 N"), std::string::npos) << msg;
 }
 
 TEST(QuasiStatic, BreakingBondIsAnErrorNotASilentlyDamagedBeam) {
   Scene s = scenes::beam();
   s.material.s_m0 = s.material.s_a0 = 1e-6;  // the strain at 10 kN is about 4e-5
-  Model m = build_model(s);
-  const StaticSetup setup = build_static_setup(m);
-  Fields f(m.lattice.size());
-  double residual = 0;
-  try {
-    solve_equilibrium(m, setup, 1e4, f, residual);
-    FAIL() << "bonds must break at s0 = 1e-6";
-  } catch (const NumericalError& e) {
-    EXPECT_NE(std::string(e.what()).find("the quasi-static solver is elastic"), std::string::npos) << e.what();
-  }
+  const std::string msg = failed_solve(s, "bonds must break at s0 = 1e-6");
+  EXPECT_NE(msg.find("the quasi-static solver is elastic"), std::string::npos) << msg;
 }
 
 // The run folder: load_deflection.csv with one row per increment, metrics.json last and
