@@ -8,15 +8,6 @@
 
 namespace orthopd {
 
-const char* to_string(PointOrder order) {
-  switch (order) {
-    case PointOrder::column_strips: return "strips";
-    case PointOrder::row_major: return "row-major";
-    case PointOrder::morton: return "morton";
-  }
-  return "?";
-}
-
 bool inside(const Hole& hole, const Vec2& p) {
   const double rx = p[0] - hole.center[0], ry = p[1] - hole.center[1];
   return rx * rx + ry * ry < hole.radius * hole.radius;

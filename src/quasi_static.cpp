@@ -349,7 +349,7 @@ std::string static_derived_json(const Model& m, const StaticSetup& setup) {
   d["increments"] = q.increments();
   d["kernel"] = {{"isa", to_string(m.kernel.isa)},
                  {"bond_layout", bond_layout_name(m.kernel)},
-                 {"point_order", m.lattice.strip_width > 0 ? "column strips" : "morton"},
+                 {"point_order", point_order_name(m.lattice)},
                  {"strip_columns", m.lattice.strip_width}};
   d["memory_bytes"] = m.bytes();
   d["threads"] = omp_get_max_threads();

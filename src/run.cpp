@@ -124,7 +124,7 @@ std::string derived_json(const Model& m) {
   d["grip_points"] = {m.grips.negative.size(), m.grips.positive.size()};
   d["kernel"] = {{"isa", to_string(m.kernel.isa)},
                  {"bond_layout", bond_layout_name(m.kernel)},
-                 {"point_order", m.lattice.strip_width > 0 ? "column strips" : "morton"},
+                 {"point_order", point_order_name(m.lattice)},
                  {"strip_columns", m.lattice.strip_width},
                  {"contact", m.kernel.contact},
                  {"per_bond_critical_stretch", m.kernel.per_bond_stretch}};

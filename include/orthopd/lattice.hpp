@@ -49,8 +49,10 @@ bool inside(const Hole& hole, const Vec2& p);
 // (bench/, README "Speed") measure them, and results do not depend on the order.
 constexpr PointOrder default_point_order = PointOrder::column_strips;
 
-// "strips", "row-major", "morton": the --point-order values.
-const char* to_string(PointOrder order);
+// "column strips" (row-major order being one strip) or "morton": what derived.json says.
+inline const char* point_order_name(const Lattice& lattice) {
+  return lattice.strip_width > 0 ? "column strips" : "morton";
+}
 
 // In column-strip order, the plate is cut into as few strips of at most max_strip_width
 // columns as it takes, of equal width (a multiple of 8 where that stays within the
