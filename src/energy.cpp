@@ -11,11 +11,12 @@ double canonical_sum(const Lattice& lat, const std::vector<double>& values) {
 }
 
 double kinetic_energy(const Model& m, const Fields& f) {
-  const std::size_t n = f.size();
-  std::vector<double> e(n);
+  // Each point's term summed in canonical order as it is formed: canonical_sum's bits,
+  // without a vector of terms on every sampling step.
   const double mass = m.scene.material.rho * m.law.volume;
-  for (std::size_t i = 0; i < n; ++i) e[i] = 0.5 * mass * (f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i]);
-  return canonical_sum(m.lattice, e);
+  double sum = 0;
+  for (std::int32_t i : m.lattice.canonical) sum += 0.5 * mass * (f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i]);
+  return sum;
 }
 
 double strain_energy(const Model& m, const Fields& f) {
