@@ -119,9 +119,9 @@ class Reader {
 };
 
 // Per-point values, storage order <-> canonical order.
-template <class T>
-std::vector<T> canonical(const Lattice& lat, const std::vector<T>& v) {
-  std::vector<T> out(v.size());
+template <class V>
+std::vector<typename V::value_type> canonical(const Lattice& lat, const V& v) {
+  std::vector<typename V::value_type> out(v.size());
   for (std::size_t k = 0; k < v.size(); ++k) out[k] = v[lat.canonical[k]];
   return out;
 }
@@ -165,7 +165,7 @@ void write_checkpoint(const std::string& path, const Model& m, const RunCheckpoi
   w.put(std::uint64_t{bonds.family});
 
   w.put(c.step);
-  for (const std::vector<double>* v : {&c.fields.ux, &c.fields.uy, &c.fields.vx, &c.fields.vy, &c.fields.fx, &c.fields.fy})
+  for (const FieldArray* v : {&c.fields.ux, &c.fields.uy, &c.fields.vx, &c.fields.vy, &c.fields.fx, &c.fields.fy})
     w.put(canonical(lat, *v));
   w.put(canonical(lat, c.phi));
   std::vector<std::uint8_t> intact(lat.size() * bonds.family);
@@ -249,16 +249,17 @@ RunCheckpoint read_checkpoint(const std::string& path, const Model& m) {
                      std::to_string(stored_family) + " bonds per point, the scene builds " +
                      std::to_string(lat.size()) + " and " + std::to_string(family));
 
-  auto per_point = [&](std::vector<double>& out, bool may_be_empty) {
+  auto per_point = [&](auto& out, bool may_be_empty) {
     std::vector<double> v;
     r.get(v);
     if (v.size() != lat.size() && !(may_be_empty && v.empty())) r.damaged("a field has the wrong length");
-    out = stored(lat, v);
+    const std::vector<double> in_storage_order = stored(lat, v);
+    out.assign(in_storage_order.begin(), in_storage_order.end());
   };
   r.get(c.step);
   if (c.step < 0 || c.step > m.steps) r.damaged("its step is outside the run");
   c.fields = Fields(lat.size());
-  for (std::vector<double>* v : {&c.fields.ux, &c.fields.uy, &c.fields.vx, &c.fields.vy, &c.fields.fx, &c.fields.fy})
+  for (FieldArray* v : {&c.fields.ux, &c.fields.uy, &c.fields.vx, &c.fields.vy, &c.fields.fx, &c.fields.fy})
     per_point(*v, false);
   per_point(c.phi, true);
   std::vector<std::uint8_t> intact;

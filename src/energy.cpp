@@ -4,7 +4,7 @@
 
 namespace orthopd {
 
-double canonical_sum(const Lattice& lat, const std::vector<double>& values) {
+double canonical_sum(const Lattice& lat, std::span<const double> values) {
   double sum = 0;
   for (std::int32_t i : lat.canonical) sum += values[i];
   return sum;

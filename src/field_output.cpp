@@ -136,7 +136,7 @@ void FieldFile::write_series() {
   pending_.clear();
 }
 
-void FieldFile::gather(const std::vector<double>& x, const std::vector<double>& y) {
+void FieldFile::gather(std::span<const double> x, std::span<const double> y) {
   const std::vector<std::int32_t>& order = model_.lattice.canonical;
   for (std::size_t k = 0; k < order.size(); ++k) {
     pair_[2 * k] = x[order[k]];
@@ -144,7 +144,7 @@ void FieldFile::gather(const std::vector<double>& x, const std::vector<double>& 
   }
 }
 
-void FieldFile::gather(const std::vector<double>& v) {
+void FieldFile::gather(std::span<const double> v) {
   const std::vector<std::int32_t>& order = model_.lattice.canonical;
   for (std::size_t k = 0; k < order.size(); ++k) single_[k] = v[order[k]];
 }

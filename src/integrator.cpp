@@ -155,7 +155,7 @@ void VelocityVerlet::update_grip_power() {
   // m a_grip - F_internal on each of its points.
   const GripLoading& g = model_.grips;
   const double t = time();
-  const std::vector<double>& fa = g.axis == 0 ? f_.fx : f_.fy;
+  const FieldArray& fa = g.axis == 0 ? f_.fx : f_.fy;
   const double volume = model_.law.volume, mass = model_.scene.material.rho * volume;
   const double accel = g.acceleration(t);
   double positive = 0, negative = 0;  // external force on each grip along +axis

@@ -20,10 +20,10 @@ double GripLoading::acceleration(double t) const {
 
 void GripLoading::apply(double t, Fields& f) const {
   const double u = displacement(t), v = speed(t);
-  std::vector<double>& u_axis = axis == 0 ? f.ux : f.uy;
-  std::vector<double>& v_axis = axis == 0 ? f.vx : f.vy;
-  std::vector<double>& u_other = axis == 0 ? f.uy : f.ux;
-  std::vector<double>& v_other = axis == 0 ? f.vy : f.vx;
+  FieldArray& u_axis = axis == 0 ? f.ux : f.uy;
+  FieldArray& v_axis = axis == 0 ? f.vx : f.vy;
+  FieldArray& u_other = axis == 0 ? f.uy : f.ux;
+  FieldArray& v_other = axis == 0 ? f.vy : f.vx;
   auto hold = [&](const std::vector<std::int32_t>& grip, double sign) {
     for (std::int32_t i : grip) {
       u_axis[i] = sign * u;
@@ -61,7 +61,7 @@ void set_strain_rate_start(const GripLoading& g, const Lattice& lat, Fields& f) 
   double lo = -1e300, hi = 1e300;
   for (std::int32_t i : g.negative) lo = std::max(lo, coord[i]);
   for (std::int32_t i : g.positive) hi = std::min(hi, coord[i]);
-  std::vector<double>& v_axis = g.axis == 0 ? f.vx : f.vy;
+  FieldArray& v_axis = g.axis == 0 ? f.vx : f.vy;
   const double v = g.velocity;  // the loader refuses a ramp with this mode
   for (std::size_t i = 0; i < lat.size(); ++i) {
     const double q = std::clamp((coord[i] - lo) / (hi - lo), 0.0, 1.0);

@@ -135,7 +135,7 @@ std::int64_t dynamic_relaxation(Model& m, const StaticSetup& setup, double F, Fi
   const std::int64_t n = eq.n_;
   const std::vector<double> lambda = relaxation_masses(m);
   std::vector<double> rx(n), ry(n), px(n, 0.0), py(n, 0.0), kx(n), ky(n);
-  std::vector<double>&vx = f.vx, &vy = f.vy;
+  FieldArray &vx = f.vx, &vy = f.vy;
   std::fill(vx.begin(), vx.end(), 0.0);
   std::fill(vy.begin(), vy.end(), 0.0);
   const auto* clamped = setup.clamped.data();
@@ -196,7 +196,8 @@ std::int64_t conjugate_gradient(Model& m, const StaticSetup& setup, double F, Fi
     dy_[i] = clamped[i] || sy <= 0 ? 0.0 : 1.0 / (V * sy);
   }
   // The Newton step's base state u0 and its forces f(u0): K p is taken there while u moves.
-  std::vector<double> rx(n), ry(n), zx(n), zy(n), px(n), py(n), ax(n), ay(n), fx0(n), fy0(n), ux0(n), uy0(n);
+  std::vector<double> rx(n), ry(n), zx(n), zy(n), px(n), py(n), ax(n), ay(n);
+  FieldArray fx0(n), fy0(n), ux0(n), uy0(n);
   Fields probe(static_cast<std::size_t>(n));
   const double probe_size = 1e-6 * m.scene.lattice.dx;
 

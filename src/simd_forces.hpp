@@ -20,6 +20,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include "force_kernels.hpp"
+#include "orthopd/aligned_vector.hpp"
 
 namespace orthopd::kernels {
 
@@ -206,7 +207,7 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
 // the backward_reach points before its range (its halo) into its own ring.
 struct PairRing {
   std::size_t width = 0, mask = 0, planes = 0;
-  std::vector<double> fx, fy, energy_bond, energy_contact;  // [plane][width + tile]
+  AlignedVector<double> fx, fy, energy_bond, energy_contact;  // [plane][width + tile]
   std::vector<std::uint8_t> intact;                          // [plane][width/8 + 2] bits
 
   void reserve(std::int32_t reach, std::size_t forward_offsets, bool energy) {

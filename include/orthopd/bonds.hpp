@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "orthopd/aligned_vector.hpp"
 #include "orthopd/lattice.hpp"
 #include "orthopd/law.hpp"
 #include "orthopd/scene.hpp"
@@ -39,7 +40,7 @@ struct Bonds {
   std::size_t tiles = 0;    // ceil(points / tile); lanes past the last point are empty slots
   std::size_t pair_count = 0;            // bonds, each pair once
   std::size_t cut_by_cracks = 0;         // pairs broken at t = 0 by pre-existing cracks
-  std::vector<std::int32_t> neighbor;    // per slot: j, or the point itself (no bond)
+  AlignedVector<std::int32_t> neighbor;  // per slot: j, or the point itself (no bond)
   std::vector<std::uint8_t> intact;      // per (tile, offset): bit lane set while intact
   // Per (tile, offset): j when the 8 neighbours are consecutive stored points (j, j+1, ...,
   // j+7), so a kernel loads them as one vector and never reads their slots; else -1 (the
@@ -52,7 +53,7 @@ struct Bonds {
   // points' pair terms and computes the other backward bonds from both ends. -1 in Morton
   // order.
   std::int32_t backward_reach = -1;
-  std::vector<double> crit_stretch;      // per slot; empty unless the scene is heterogeneous
+  AlignedVector<double> crit_stretch;    // per slot; empty unless the scene is heterogeneous
 
   std::size_t slot(std::size_t i, std::size_t k) const {
     return ((i / tile) * family + k) * tile + i % tile;

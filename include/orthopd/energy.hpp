@@ -3,7 +3,7 @@
 // plus the contact potential. Summed in canonical point order, so the totals do not
 // depend on the storage order or the thread count.
 
-#include <vector>
+#include <span>
 
 #include "orthopd/fields.hpp"
 #include "orthopd/model.hpp"
@@ -14,6 +14,6 @@ double kinetic_energy(const Model& model, const Fields& fields);
 double strain_energy(const Model& model, const Fields& fields);
 
 // Sum of values[i] over the points in canonical order.
-double canonical_sum(const Lattice& lattice, const std::vector<double>& values);
+double canonical_sum(const Lattice& lattice, std::span<const double> values);
 
 }  // namespace orthopd

@@ -20,6 +20,7 @@
 // snapshot before it readable, and complete = 0 says it did not finish.
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -60,8 +61,8 @@ class FieldFile {
  private:
   void write_series();
   void write_xdmf() const;
-  void gather(const std::vector<double>& x, const std::vector<double>& y);  // -> pair_
-  void gather(const std::vector<double>& v);                                // -> single_
+  void gather(std::span<const double> x, std::span<const double> y);  // -> pair_
+  void gather(std::span<const double> v);                            // -> single_
 
   const Model& model_;
   std::string dir_;

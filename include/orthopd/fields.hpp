@@ -2,14 +2,16 @@
 // Per-point state as structure-of-arrays: displacement, velocity and the force density
 // (sum over the family of F_ij, N/m^3) of every stored point.
 
-#include <vector>
+#include "orthopd/aligned_vector.hpp"
 
 namespace orthopd {
 
+using FieldArray = AlignedVector<double>;  // one value per stored point
+
 struct Fields {
-  std::vector<double> ux, uy;  // m
-  std::vector<double> vx, vy;  // m/s
-  std::vector<double> fx, fy;  // N/m^3
+  FieldArray ux, uy;  // m
+  FieldArray vx, vy;  // m/s
+  FieldArray fx, fy;  // N/m^3
 
   explicit Fields(std::size_t n = 0)
       : ux(n, 0.0), uy(n, 0.0), vx(n, 0.0), vy(n, 0.0), fx(n, 0.0), fy(n, 0.0) {}

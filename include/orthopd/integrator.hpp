@@ -68,7 +68,7 @@ class VelocityVerlet {
 
   Model& model_;
   Fields& f_;
-  std::vector<double> point_energy_;  // allocated only when the run tracks energy
+  FieldArray point_energy_;  // allocated only when the run tracks energy
   double strain_energy_ = 0;
   std::int64_t step_ = 0;
   bool finite_ = true;
