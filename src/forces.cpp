@@ -9,7 +9,7 @@ namespace orthopd {
 
 KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa) {
   KernelOptions opt{contact_enabled, !bonds.crit_stretch.empty(), isa, bonds.backward_reach >= 0};
-  opt.pairs = opt.pairs && kernel_scratch_bytes(opt, bonds, /*energy=*/false) <= l2_cache_bytes();
+  opt.pairs = opt.pairs && kernel_scratch_bytes(opt, bonds) <= l2_cache_bytes();
   return opt;
 }
 
@@ -55,14 +55,17 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
         broke += st.forward[k];
       }
       double magnitude = intact ? law.force_coef[k] * s : 0.0;
+      // A pair's energy is counted once, at its forward end.
       if constexpr (kEnergy) {
-        if (intact) energy += 0.25 * law.force_coef[k] * st.length[k] * s * s;
+        if (intact && st.forward[k]) energy += 0.5 * law.force_coef[k] * st.length[k] * s * s;
       }
       if constexpr (kContact) {
         const double d = law.contact_dist[k];
         if (l < d) {
           magnitude -= law.contact_coef[k] * (d - l);
-          if constexpr (kEnergy) energy += 0.25 * law.contact_coef[k] * (d - l) * (d - l);
+          if constexpr (kEnergy) {
+            if (st.forward[k]) energy += 0.5 * law.contact_coef[k] * (d - l) * (d - l);
+          }
         }
       }
       const double per_length = magnitude * inv_l;
@@ -114,15 +117,15 @@ const char* bond_layout_name(const KernelOptions& opt) {
 }
 
 namespace {
-std::size_t ring_bytes(std::int32_t backward_reach, std::size_t planes, bool energy) {
+std::size_t ring_bytes(std::int32_t backward_reach, std::size_t planes) {
   const std::size_t w = kernels::pair_ring_width(backward_reach);
-  return planes * ((w + Bonds::tile) * sizeof(double) * (energy ? 4 : 2) + w / 8 + 2);
+  return planes * ((w + Bonds::tile) * sizeof(double) * 2 + w / 8 + 2);  // fx, fy, bits
 }
 }  // namespace
 
-std::size_t kernel_scratch_bytes(const KernelOptions& opt, const Bonds& bonds, bool energy) {
+std::size_t kernel_scratch_bytes(const KernelOptions& opt, const Bonds& bonds) {
   if (opt.isa == Isa::scalar || !opt.pairs || bonds.backward_reach < 0) return 0;
-  return ring_bytes(bonds.backward_reach, bonds.family / 2, energy);
+  return ring_bytes(bonds.backward_reach, bonds.family / 2);
 }
 
 std::int32_t pair_strip_columns(const Stencil& st) {
@@ -132,7 +135,7 @@ std::int32_t pair_strip_columns(const Stencil& st) {
   for (std::int32_t b : st.b) rows = std::max(rows, b < 0 ? -b : b);
   const std::size_t budget = l2_cache_bytes() / 2;
   std::int32_t width = 8;
-  while (ring_bytes(rows * (width + 8 + 1), st.forward_offsets.size(), false) <= budget) width += 8;
+  while (ring_bytes(rows * (width + 8 + 1), st.forward_offsets.size()) <= budget) width += 8;
   return width;
 }
 

@@ -20,7 +20,7 @@ std::size_t Model::bytes() const {
   // order (int32), near_flaw and near_edge flags; the kernel's scratch on every thread.
   return bonds.bytes() + n * (point_arrays * sizeof(double) + 3 * sizeof(std::int32_t) + 2) +
          lattice.index_of_site.size() * sizeof(std::int32_t) +
-         std::size_t(omp_get_max_threads()) * kernel_scratch_bytes(kernel, bonds, /*energy=*/true);
+         std::size_t(omp_get_max_threads()) * kernel_scratch_bytes(kernel, bonds);
 }
 
 namespace {

@@ -50,7 +50,7 @@ namespace orthopd::kernels {
 // here may be reached through the shared tables.
 struct OffsetConstants {
   double xi_x, xi_y, length, inv_length, crit_stretch, force_coef, contact_dist, contact_coef;
-  double energy_coef, contact_energy_coef;  // 0.25 k L and 0.25 k / delta, as the reference forms them
+  double energy_coef, contact_energy_coef;  // 0.5 k L and 0.5 k / delta, as the reference forms them
 };
 
 struct OffsetTables {
@@ -62,8 +62,8 @@ struct OffsetTables {
     for (std::size_t k = 0; k < rows.size(); ++k) {
       rows[k] = {a.stencil.xi_x[k],        a.stencil.xi_y[k],      a.stencil.length[k],
                  a.stencil.inv_length[k],  a.law.crit_stretch[k],  a.law.force_coef[k],
-                 a.law.contact_dist[k],    a.law.contact_coef[k],  0.25 * a.law.force_coef[k] * a.stencil.length[k],
-                 0.25 * a.law.contact_coef[k]};
+                 a.law.contact_dist[k],    a.law.contact_coef[k],  0.5 * a.law.force_coef[k] * a.stencil.length[k],
+                 0.5 * a.law.contact_coef[k]};
     }
     c = rows.data();
     bond_s0 = a.bonds.crit_stretch.data();
@@ -72,7 +72,8 @@ struct OffsetTables {
 };
 
 // What one bond (the k-th of N points) adds to its point: the force density
-// (per_length * e) and, with energy, the strain energy and contact potential terms.
+// (per_length * e) and, with energy, the pair's strain energy and contact potential
+// (which only its forward end adds).
 template <class B>
 struct BondTerms {
   B fx, fy, energy_bond, energy_contact;
@@ -182,7 +183,9 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
             o, k, slot, g, uxj, uyj, uxi, uyi, flags_of[std::size_t(t) * K + k], broke);
         sum_x += b.fx;
         sum_y += b.fy;
-        if constexpr (kEnergy) energy = energy + b.energy_bond + b.energy_contact;
+        if constexpr (kEnergy) {
+          if (o.forward[k]) energy = energy + b.energy_bond + b.energy_contact;
+        }
       }
       sum_x.store_unaligned(fx + i0);
       sum_y.store_unaligned(fy + i0);
@@ -201,18 +204,19 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
 // neighbours' (the pair seen from j is -e, the same bits negated), or, for a neighbour
 // outside the ring (in another strip), computed from this end as the per-point layout
 // does. The backward slots' intact bits are copied from the pair's, so every slot keeps
-// its state as in the per-point layout.
+// its state as in the per-point layout. A pair's energy belongs to its forward end, so
+// pass 1 sums it and the ring holds forces and bits only.
 //
 // Threads take contiguous ranges of tiles; each first recomputes, read-only, the pairs of
 // the backward_reach points before its range (its halo) into its own ring.
 struct PairRing {
   std::size_t width = 0, mask = 0, planes = 0;
-  AlignedVector<double> fx, fy, energy_bond, energy_contact;  // [plane][width + tile]
+  AlignedVector<double> fx, fy;      // [plane][width + tile]
   std::vector<std::uint8_t> intact;                          // [plane][width/8 + 2] bits
 
-  void reserve(std::int32_t reach, std::size_t forward_offsets, bool energy) {
+  void reserve(std::int32_t reach, std::size_t forward_offsets) {
     const std::size_t w = pair_ring_width(reach);
-    if (w != width || planes != forward_offsets || (energy && energy_bond.empty())) {
+    if (w != width || planes != forward_offsets) {
       width = w;
       mask = w - 1;
       planes = forward_offsets;
@@ -220,10 +224,6 @@ struct PairRing {
       const std::size_t stride = w + Bonds::tile;
       fx.assign(planes * stride, 0.0);
       fy.assign(planes * stride, 0.0);
-      if (energy) {
-        energy_bond.assign(planes * stride, 0.0);
-        energy_contact.assign(planes * stride, 0.0);
-      }
       intact.assign(planes * (w / 8 + 2), 0);
     }
   }
@@ -244,7 +244,7 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
 #pragma omp parallel reduction(+ : broke)
   {
     thread_local PairRing ring;
-    ring.reserve(bonds.backward_reach, st.forward_offsets.size(), kEnergy);
+    ring.reserve(bonds.backward_reach, st.forward_offsets.size());
     const std::size_t K = bonds.family;
     const std::size_t forward_count = st.forward_offsets.size();
     const std::uint16_t* const forward_list = st.forward_offsets.data();
@@ -258,8 +258,6 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
                       ring_mask = ring.mask;
     double* const ring_fx = ring.fx.data();
     double* const ring_fy = ring.fy.data();
-    double* const ring_eb = kEnergy ? ring.energy_bond.data() : nullptr;
-    double* const ring_ec = kEnergy ? ring.energy_contact.data() : nullptr;
     std::uint8_t* const ring_intact = ring.intact.data();
     const double* const ux = a.fields.ux.data();
     const double* const uy = a.fields.uy.data();
@@ -278,37 +276,33 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
     std::vector<unsigned> tile_intact(forward_count);
     unsigned* const after = tile_intact.data();
 
-    // Pass 1 on one tile: its forward pairs into the ring.
+    // Pass 1 on one tile: its forward pairs into the ring, and their energy (not for the
+    // halo, whose points another thread owns).
     auto compute_pairs = [&](std::int64_t t, auto write_bits) {
-      constexpr bool kWrite = decltype(write_bits)::value;
+      constexpr bool kWrite = decltype(write_bits)::value, kTileEnergy = kEnergy && kWrite;
       const std::size_t pos = (std::size_t(t) * T) & ring_mask;  // a multiple of the tile
       for (std::size_t g = 0; g < T; g += N) {
         const std::size_t i0 = std::size_t(t) * T + g;
         const B uxi = B::load_unaligned(ux + i0), uyi = B::load_unaligned(uy + i0);
+        B energy(0.0);
         for (std::size_t f = 0; f < forward_count; ++f) {
           const std::size_t k = forward_list[f];
           const std::size_t slot = (std::size_t(t) * K + k) * T + g;
           B uxj, uyj;
           neighbour_displacements<A>(ux, uy, neighbors + slot, runs[std::size_t(t) * K + k], g, uxj, uyj);
-          const BondTerms<B> b = bond_terms<A, kContact, kPerBondStretch, kEnergy, kWrite>(
+          const BondTerms<B> b = bond_terms<A, kContact, kPerBondStretch, kTileEnergy, kWrite>(
               o, k, slot, g, uxj, uyj, uxi, uyi, flags_of[std::size_t(t) * K + k], broke);
           const std::size_t at = std::size_t(plane_of[k]) * stride + pos + g;
           b.fx.store_unaligned(ring_fx + at);
           b.fy.store_unaligned(ring_fy + at);
-          if constexpr (kEnergy) {
-            b.energy_bond.store_unaligned(ring_eb + at);
-            b.energy_contact.store_unaligned(ring_ec + at);
-          }
           if (pos == 0) {  // the mirror past the end
             b.fx.store_unaligned(ring_fx + at + width);
             b.fy.store_unaligned(ring_fy + at + width);
-            if constexpr (kEnergy) {
-              b.energy_bond.store_unaligned(ring_eb + at + width);
-              b.energy_contact.store_unaligned(ring_ec + at + width);
-            }
           }
+          if constexpr (kTileEnergy) energy = energy + b.energy_bond + b.energy_contact;
           after[f] = (g == 0 ? 0u : after[f]) | (b.intact << g);
         }
+        if constexpr (kTileEnergy) (energy * B(volume)).store_unaligned(point_energy + i0);
       }
       for (std::size_t f = 0; f < forward_count; ++f) {
         std::uint8_t* bits = ring_intact + std::size_t(plane_of[forward_list[f]]) * bit_stride;
@@ -325,16 +319,13 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
       // Pass 2: each point sums its slots in stencil order.
       for (std::size_t g = 0; g < T; g += N) {
         const std::size_t i0 = std::size_t(t) * T + g;
-        B sum_x(0.0), sum_y(0.0), energy(0.0);
+        B sum_x(0.0), sum_y(0.0);
         for (std::size_t k = 0; k < K; ++k) {
           const std::size_t p = std::size_t(plane_of[k]) * stride;
           if (forward[k]) {
             const std::size_t r = p + (i0 & ring_mask);
             sum_x += B::load_unaligned(ring_fx + r);
             sum_y += B::load_unaligned(ring_fy + r);
-            if constexpr (kEnergy) {
-              energy = energy + B::load_unaligned(ring_eb + r) + B::load_unaligned(ring_ec + r);
-            }
             continue;
           }
           const std::size_t slot = (std::size_t(t) * K + k) * T + g;
@@ -356,57 +347,42 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
             const B uxi = B::load_unaligned(ux + i0), uyi = B::load_unaligned(uy + i0);
             B uxj, uyj;
             neighbour_displacements<A>(ux, uy, neighbor, run_start, g, uxj, uyj);
-            const BondTerms<B> b = bond_terms<A, kContact, kPerBondStretch, kEnergy>(
+            const BondTerms<B> b = bond_terms<A, kContact, kPerBondStretch, false>(
                 o, k, slot, g, uxj, uyj, uxi, uyi, flags_of[std::size_t(t) * K + k], broke);
             sum_x += b.fx;
             sum_y += b.fy;
-            if constexpr (kEnergy) energy = energy + b.energy_bond + b.energy_contact;
             continue;
           }
           const std::uint8_t* ring_bits = ring_intact + std::size_t(plane_of[k]) * bit_stride;
           unsigned mu = 0;
-          B fx_j, fy_j, eb_j(0.0), ec_j(0.0);
+          B fx_j, fy_j;
           if (run_start >= 0) {
             const std::size_t r = std::size_t(run_start + std::int32_t(g)) & ring_mask;
             fx_j = B::load_unaligned(ring_fx + p + r);
             fy_j = B::load_unaligned(ring_fy + p + r);
-            if constexpr (kEnergy) {
-              eb_j = B::load_unaligned(ring_eb + p + r);
-              ec_j = B::load_unaligned(ring_ec + p + r);
-            }
             const unsigned two_bytes = unsigned(ring_bits[r / 8]) | (unsigned(ring_bits[r / 8 + 1]) << 8);
             mu = (two_bytes >> (r % 8)) & all_lanes;
           } else {
-            alignas(64) double lx[N], ly[N], lb[N], lc[N];
+            alignas(64) double lx[N], ly[N];
             for (std::size_t lane = 0; lane < N; ++lane) {
               const std::int32_t j = neighbor[lane];
               const bool bond = j != std::int32_t(i0 + lane);  // else no bond: adds nothing
               const std::size_t r = std::size_t(j) & ring_mask;
               lx[lane] = bond ? ring_fx[p + r] : 0.0;
               ly[lane] = bond ? ring_fy[p + r] : 0.0;
-              if constexpr (kEnergy) {
-                lb[lane] = bond ? ring_eb[p + r] : 0.0;
-                lc[lane] = bond ? ring_ec[p + r] : 0.0;
-              }
               if (bond && ((ring_bits[r / 8] >> (r % 8)) & 1u)) mu |= 1u << lane;
             }
             fx_j = B::load_aligned(lx);
             fy_j = B::load_aligned(ly);
-            if constexpr (kEnergy) {
-              eb_j = B::load_aligned(lb);
-              ec_j = B::load_aligned(lc);
-            }
           }
           sum_x -= fx_j;
           sum_y -= fy_j;
-          if constexpr (kEnergy) energy = energy + eb_j + ec_j;
           // This end's half of the pair takes the pair's state.
           std::uint8_t& flags = flags_of[std::size_t(t) * K + k];
           flags = std::uint8_t((flags & ~(all_lanes << g)) | (mu << g));
         }
         sum_x.store_unaligned(fx + i0);
         sum_y.store_unaligned(fy + i0);
-        if constexpr (kEnergy) (energy * B(volume)).store_unaligned(point_energy + i0);
       }
     }
   }

@@ -37,15 +37,15 @@ KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa i
 const char* bond_layout_name(const KernelOptions& options);
 
 // Writes f from u; returns the number of bonds (pairs) that broke in this call.
-// With point_energy (one value per point), also writes each point's share of the strain
-// energy, J (a quarter of c w V L s^2 V per intact bond from each end, and the contact
-// potential), computed from the same stretches the forces use.
+// With point_energy (one value per point), also writes the strain energy, J, of the pairs
+// whose forward end the point is (half of c w V L s^2 V per intact pair, and the contact
+// potential): each pair counted once, from the same stretches the forces use.
 std::int64_t compute_forces(const KernelOptions& options, const Stencil& stencil,
                             const BondLaw& law, Bonds& bonds, Fields& fields,
                             double* point_energy = nullptr);
 
 // Scratch memory the kernel holds per thread (the pair layout's ring of pair terms).
-std::size_t kernel_scratch_bytes(const KernelOptions& options, const Bonds& bonds, bool energy);
+std::size_t kernel_scratch_bytes(const KernelOptions& options, const Bonds& bonds);
 
 // The widest column strip (lattice.hpp) whose pair ring, a horizon's rows of the strip,
 // takes at most half the L2 cache, leaving the other half to the points and bonds the
