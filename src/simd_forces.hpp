@@ -212,7 +212,7 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
 struct PairRing {
   std::size_t width = 0, mask = 0, planes = 0;
   AlignedVector<double> fx, fy;      // [plane][width + tile]
-  std::vector<std::uint8_t> intact;                          // [plane][width/8 + 2] bits
+  std::vector<std::uint8_t> intact;  // [plane][width/8 + 2] bits
 
   void reserve(std::int32_t reach, std::size_t forward_offsets) {
     const std::size_t w = pair_ring_width(reach);

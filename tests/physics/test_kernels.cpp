@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <random>
 #include <span>
@@ -178,6 +179,18 @@ TEST_P(KernelBuilds, CarryANonFiniteDisplacementIntoTheForce) {
   compute_forces(m.kernel, m.stencil, m.law, m.bonds, f);
   EXPECT_TRUE(std::isnan(f.fx[i]));
   m.bonds.for_each_bond(i, [&](std::size_t, std::int32_t j) { EXPECT_TRUE(std::isnan(f.fx[j])) << j; });
+}
+
+TEST(KernelArrays, Are64ByteAligned) {
+  // A tile's 8 doubles are one cache line only if the arrays start on one
+  // (aligned_vector.hpp); std::vector's allocations of these sizes start 16 bytes past one.
+  const Model m = build_model(kernel_scene({true, true}), PointOrder::row_major, Isa::scalar);
+  const Fields f(m.lattice.size());
+  auto offset = [](const void* p) { return reinterpret_cast<std::uintptr_t>(p) % 64; };
+  for (const FieldArray* a : {&f.ux, &f.uy, &f.vx, &f.vy, &f.fx, &f.fy}) EXPECT_EQ(offset(a->data()), 0u);
+  EXPECT_EQ(offset(m.bonds.neighbor.data()), 0u);
+  ASSERT_FALSE(m.bonds.crit_stretch.empty());
+  EXPECT_EQ(offset(m.bonds.crit_stretch.data()), 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Isa, KernelBuilds, ::testing::Values(Isa::sse2, Isa::avx2, Isa::avx512),
