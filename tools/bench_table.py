@@ -32,7 +32,7 @@ def main():
     ctx, scene = medians(folder / "scene.json")
     _, kernels = medians(folder / "kernels.json")
     print(f"Revision `{ctx.get('orthopd_revision')}`, {ctx.get('cpu_model')}, {ctx.get('num_cpus')} cores, "
-          f"kernel builds {ctx.get('orthopd_isas')}; medians of 3 repetitions (`bash tools/bench.sh`).\n")
+          f"kernel builds {ctx.get('orthopd_isas')}; medians of 3 repetitions interleaved in random order (`bash tools/bench.sh`).\n")
 
     runs = {n: b for n, b in scene.items() if n.startswith("Scene/")}
     ref = {int(split(n)[-1]): b for n, b in runs.items() if "/scalar/" in n}
