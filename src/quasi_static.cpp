@@ -365,7 +365,10 @@ StaticResult run_quasi_static(Model& m, const RunOptions& opt) {
   std::unique_ptr<StreamingFile> csv;
   if (writes) {
     prepare_output_dir(opt.out_dir);
+    // An earlier run's results must not pass for this one's if it is killed before it
+    // commits its own (load_deflection.csv.part until then).
     std::remove((opt.out_dir + "/metrics.json").c_str());
+    std::remove((opt.out_dir + "/load_deflection.csv").c_str());
     write_file_atomic(opt.out_dir + "/scene.toml", to_toml(m.scene));
     write_file_atomic(opt.out_dir + "/derived.json", static_derived_json(m, setup) + "\n");
     csv = std::make_unique<StreamingFile>(opt.out_dir + "/load_deflection.csv");

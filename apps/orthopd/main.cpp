@@ -53,6 +53,11 @@ void check_resumable(const std::string& dir) {
     std::string text((std::istreambuf_iterator<char>(metrics)), std::istreambuf_iterator<char>());
     if (text.find("\"complete\": true") != std::string::npos)
       throw orthopd::InputError("cannot resume '" + dir + "': its run is complete, there is nothing to continue");
+    if (fs::exists(fs::path(dir) / "load_deflection.csv") || fs::exists(fs::path(dir) / "load_deflection.csv.part"))
+      throw orthopd::InputError("cannot resume '" + dir +
+                                "': it holds a quasi-static run, and quasi-static runs write no checkpoint; "
+                                "run its scene.toml again (orthopd run " + (fs::path(dir) / "scene.toml").string() +
+                                " --out DIR)");
     throw orthopd::InputError("cannot resume '" + dir + "': it has no " + orthopd::RunCheckpoint::file_name +
                               " (a run writes one every output.checkpoint_interval, or --checkpoint-interval, "
                               "and when stopped by SIGINT or SIGTERM)");

@@ -343,5 +343,39 @@ TEST(QuasiStatic, SigintStopsTheRunAndKeepsTheConvergedIncrements) {
   EXPECT_EQ(m["load_N"], 1e3 * rows);
   EXPECT_NE(output.find("orthopd: " + reason), std::string::npos) << output;
   for (const char* part : {"load_deflection.csv.part", "metrics.json.part"}) EXPECT_FALSE(fs::exists(dir / part)) << part;
+
+  // A stopped quasi-static run has no checkpoint: --resume says why, not only what is missing.
+  const test_cli::Outcome resumed = test_cli::run_cli({"run", "--resume", dir.string()});
+  EXPECT_EQ(resumed.code, exit_bad_input) << resumed.output;
+  EXPECT_NE(resumed.output.find("it holds a quasi-static run, and quasi-static runs write no checkpoint"),
+            std::string::npos)
+      << resumed.output;
+  fs::remove_all(dir);
+}
+
+TEST(QuasiStatic, AKilledRunLeavesNoEarlierRunsResultsInItsFolder) {
+  // A run folder reused: the earlier run's load_deflection.csv and metrics.json go when the
+  // new run starts, so a run killed (SIGKILL: no handler) before it commits its own leaves
+  // only its .part file, not a complete-looking table of the earlier run.
+  using Clock = std::chrono::steady_clock;
+  const fs::path dir = test_files::fresh_dir("beam-killed");
+  const fs::path log = dir.string() + ".log", csv = dir / "load_deflection.csv";
+  fs::create_directories(dir);
+  std::ofstream(csv) << "load_N,deflection_m\n1000,1e-3\n";
+  std::ofstream(dir / "metrics.json") << "{\"complete\": true}\n";
+  const std::string scene = std::string(ORTHOPD_SOURCE_DIR) + "/scenes/quasi-static/beam-classical.toml";
+  const pid_t pid =
+      test_cli::start_cli({"run", scene, "--out", dir.string(), "--threads", "2", "--set", "lattice.dx=0.006"}, log);
+  const auto started = Clock::now();
+  while (!fs::exists(csv.string() + ".part") && Clock::now() - started < std::chrono::seconds(120) &&
+         ::waitpid(pid, nullptr, WNOHANG) == 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  const bool running = ::kill(pid, SIGKILL) == 0;
+  ::waitpid(pid, nullptr, 0);
+  const std::string output = test_cli::take_text(log);
+  ASSERT_TRUE(running) << "the run ended before it was killed\n" << output;
+  ASSERT_TRUE(fs::exists(csv.string() + ".part")) << output;
+  EXPECT_FALSE(fs::exists(csv)) << "the earlier run's table is still there";
+  EXPECT_FALSE(fs::exists(dir / "metrics.json"));
   fs::remove_all(dir);
 }
