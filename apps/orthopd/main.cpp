@@ -53,7 +53,8 @@ void check_resumable(const std::string& dir) {
     std::string text((std::istreambuf_iterator<char>(metrics)), std::istreambuf_iterator<char>());
     if (text.find("\"complete\": true") != std::string::npos)
       throw orthopd::InputError("cannot resume '" + dir + "': its run is complete, there is nothing to continue");
-    if (fs::exists(fs::path(dir) / "load_deflection.csv") || fs::exists(fs::path(dir) / "load_deflection.csv.part"))
+    // The folder's own scene says what kind of run it held, whatever files a kill left.
+    if (orthopd::load_scene((fs::path(dir) / "scene.toml").string()).quasi_static)
       throw orthopd::InputError("cannot resume '" + dir +
                                 "': it holds a quasi-static run, and quasi-static runs write no checkpoint; "
                                 "run its scene.toml again (orthopd run " + (fs::path(dir) / "scene.toml").string() +
