@@ -10,6 +10,7 @@ endif()
 
 option(ORTHOPD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ORTHOPD_BUILD_BENCHMARKS "Build the Google Benchmark harness (bench/)" ON)
+option(ORTHOPD_MPI "Run on several processes with MPI (Open MPI from Debian; tools/build.sh --mpi)" OFF)
 option(ORTHOPD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (tools/build.sh --sanitize)" OFF)
 
 # Results must not depend on whether the compiler fuses a*b+c: the golden crack times
@@ -41,6 +42,12 @@ if(NOT ORTHOPD_REVISION)
 endif()
 
 file(GLOB ORTHOPD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+# One communicator (communicator.hpp): MPI_COMM_WORLD, or one rank in a build without MPI.
+if(ORTHOPD_MPI)
+  list(REMOVE_ITEM ORTHOPD_SOURCES ${CMAKE_SOURCE_DIR}/src/communicator_serial.cpp)
+else()
+  list(REMOVE_ITEM ORTHOPD_SOURCES ${CMAKE_SOURCE_DIR}/src/communicator_mpi.cpp)
+endif()
 add_library(orthopd_core STATIC ${ORTHOPD_SOURCES})
 
 # The force kernel is built once per x86 instruction set and chosen at run time, so one
@@ -63,6 +70,11 @@ target_compile_definitions(orthopd_core PRIVATE
   ORTHOPD_REVISION="${ORTHOPD_REVISION}" ORTHOPD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(orthopd_core PUBLIC OpenMP::OpenMP_CXX hdf5::hdf5
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB)
+if(ORTHOPD_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)  # the C API, from C++
+  target_link_libraries(orthopd_core PRIVATE MPI::MPI_C)
+  target_compile_definitions(orthopd_core PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)  # no C++ bindings
+endif()
 
 add_executable(orthopd apps/orthopd/main.cpp)
 target_link_libraries(orthopd PRIVATE orthopd_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -19,6 +19,12 @@ double kinetic_energy(const Model& m, const Fields& f) {
   return sum;
 }
 
+void kinetic_energy_terms(const Model& m, const Fields& f, std::size_t begin, std::size_t end,
+                          std::span<double> terms) {
+  const double mass = m.scene.material.rho * m.law.volume;
+  for (std::size_t i = begin; i < end; ++i) terms[i] = 0.5 * mass * (f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i]);
+}
+
 double strain_energy(const Model& m, const Fields& f) {
   const std::int64_t n = static_cast<std::int64_t>(f.size());
   std::vector<double> e(n);

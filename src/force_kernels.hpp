@@ -1,6 +1,7 @@
 #pragma once
 // Entry points of each build of the force and damage kernels (internal to the library).
 
+#include <algorithm>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
@@ -20,6 +21,9 @@ struct ForceArgs {
   double* point_energy;  // null: no energy
   bool contact, per_bond_stretch;
   bool pairs;            // pair layout (Bonds::backward_reach >= 0), else per point
+  std::size_t tile_begin, tile_end;  // the tiles whose points get forces
+  std::size_t point_begin() const { return std::min(tile_begin * Bonds::tile, bonds.points); }
+  std::size_t point_end() const { return std::min(tile_end * Bonds::tile, bonds.points); }
 };
 
 struct DamageArgs {
@@ -53,7 +57,8 @@ inline std::size_t pair_ring_width(std::int32_t backward_reach) {
 std::int64_t forces_scalar(const ForceArgs& a, std::size_t begin, std::size_t end);
 void damage_scalar(const DamageArgs& a, std::size_t begin, std::size_t end);
 
-// Vector builds over every point (they leave a last partial tile to the scalar loop).
+// Vector builds over the tiles [tile_begin, tile_end) (they leave a last partial tile to the
+// scalar loop).
 std::int64_t forces_sse2(const ForceArgs& a);
 std::int64_t forces_avx2(const ForceArgs& a);
 std::int64_t forces_avx512(const ForceArgs& a);

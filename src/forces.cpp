@@ -102,9 +102,9 @@ void damage_scalar(const DamageArgs& a, std::size_t begin, std::size_t end) {
 
 #if !ORTHOPD_X86_KERNELS
 // Builds without the x86 variants never select them (available_isas()).
-std::int64_t forces_sse2(const ForceArgs& a) { return forces_scalar(a, 0, a.bonds.points); }
-std::int64_t forces_avx2(const ForceArgs& a) { return forces_scalar(a, 0, a.bonds.points); }
-std::int64_t forces_avx512(const ForceArgs& a) { return forces_scalar(a, 0, a.bonds.points); }
+std::int64_t forces_sse2(const ForceArgs& a) { return forces_scalar(a, a.point_begin(), a.point_end()); }
+std::int64_t forces_avx2(const ForceArgs& a) { return forces_scalar(a, a.point_begin(), a.point_end()); }
+std::int64_t forces_avx512(const ForceArgs& a) { return forces_scalar(a, a.point_begin(), a.point_end()); }
 void damage_sse2(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
 void damage_avx2(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
 void damage_avx512(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
@@ -140,16 +140,25 @@ std::int32_t pair_strip_columns(const Stencil& st) {
 }
 
 std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const BondLaw& law,
-                            Bonds& bonds, Fields& fld, double* point_energy) {
-  const kernels::ForceArgs a{st, law, bonds, fld, point_energy, opt.contact, opt.per_bond_stretch,
-                             opt.pairs && bonds.backward_reach >= 0};
+                            Bonds& bonds, Fields& fld, double* point_energy, std::optional<TileRange> tiles) {
+  const TileRange range = tiles.value_or(TileRange{0, bonds.tiles});
+  const kernels::ForceArgs a{st,
+                             law,
+                             bonds,
+                             fld,
+                             point_energy,
+                             opt.contact,
+                             opt.per_bond_stretch,
+                             opt.pairs && bonds.backward_reach >= 0,
+                             range.begin,
+                             range.end};
   switch (opt.isa) {
     case Isa::sse2: return kernels::forces_sse2(a);
     case Isa::avx2: return kernels::forces_avx2(a);
     case Isa::avx512: return kernels::forces_avx512(a);
     case Isa::scalar: break;
   }
-  return kernels::forces_scalar(a, 0, bonds.points);
+  return kernels::forces_scalar(a, a.point_begin(), a.point_end());
 }
 
 void compute_damage(Isa isa, const Bonds& bonds, const BondLaw& law, const std::vector<double>& damage_norm,

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "orthopd/communicator.hpp"
 #include "orthopd/denormals.hpp"
 #include "orthopd/energy.hpp"
 #include "orthopd/forces.hpp"
@@ -15,6 +16,7 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// The loops run over the points [begin, n) this process computes (all, or a rank's).
 // The kick is v += (dt / 2 rho) f: one multiplication, since a division costs as much as
 // the rest of the loop. The loops take plain pointers so that they vectorise (the
 // compiler cannot otherwise rule out that the field vectors overlap).
@@ -22,8 +24,7 @@ double seconds_since(Clock::time_point t0) {
 // Returns false when a velocity became NaN or Inf: checked here, where the values are in
 // registers anyway, so a failing run stops at the step it fails. v * 0 is 0 for a finite
 // v and NaN otherwise, so the check is a sum that vectorises.
-bool half_kick(Fields& f, double dt, double rho) {
-  const std::int64_t n = static_cast<std::int64_t>(f.size());
+bool half_kick(Fields& f, double dt, double rho, std::int64_t begin, std::int64_t n) {
   const double kick = 0.5 * dt / rho;
   double* __restrict vx = f.vx.data();
   double* __restrict vy = f.vy.data();
@@ -31,7 +32,7 @@ bool half_kick(Fields& f, double dt, double rho) {
   const double* __restrict fy = f.fy.data();
   double not_finite = 0.0;
 #pragma omp parallel for simd schedule(static) reduction(+ : not_finite)
-  for (std::int64_t i = 0; i < n; ++i) {
+  for (std::int64_t i = begin; i < n; ++i) {
     vx[i] += kick * fx[i];
     vy[i] += kick * fy[i];
     not_finite += vx[i] * 0.0 + vy[i] * 0.0;
@@ -39,8 +40,7 @@ bool half_kick(Fields& f, double dt, double rho) {
   return not_finite == 0.0;
 }
 
-void half_kick_and_drift(Fields& f, double dt, double rho) {
-  const std::int64_t n = static_cast<std::int64_t>(f.size());
+void half_kick_and_drift(Fields& f, double dt, double rho, std::int64_t begin, std::int64_t n) {
   const double kick = 0.5 * dt / rho;
   double* __restrict vx = f.vx.data();
   double* __restrict vy = f.vy.data();
@@ -49,7 +49,7 @@ void half_kick_and_drift(Fields& f, double dt, double rho) {
   const double* __restrict fx = f.fx.data();
   const double* __restrict fy = f.fy.data();
 #pragma omp parallel for simd schedule(static)
-  for (std::int64_t i = 0; i < n; ++i) {
+  for (std::int64_t i = begin; i < n; ++i) {
     vx[i] += kick * fx[i];
     vy[i] += kick * fy[i];
     ux[i] += dt * vx[i];
@@ -62,8 +62,7 @@ void half_kick_and_drift(Fields& f, double dt, double rho) {
 // grips set again after the drift. Returns false when the closed step's velocities are not
 // finite, as half_kick does; such points are not moved, so the displacements still show
 // where the failure started, as they do when half_kick finds it.
-bool kick_kick_drift(Fields& f, double dt, double rho) {
-  const std::int64_t n = static_cast<std::int64_t>(f.size());
+bool kick_kick_drift(Fields& f, double dt, double rho, std::int64_t begin, std::int64_t n) {
   const double kick = 0.5 * dt / rho;
   double* __restrict vx = f.vx.data();
   double* __restrict vy = f.vy.data();
@@ -73,7 +72,7 @@ bool kick_kick_drift(Fields& f, double dt, double rho) {
   const double* __restrict fy = f.fy.data();
   double not_finite = 0.0;
 #pragma omp parallel for simd schedule(static) reduction(+ : not_finite)
-  for (std::int64_t i = 0; i < n; ++i) {
+  for (std::int64_t i = begin; i < n; ++i) {
     const double closed_x = vx[i] + kick * fx[i], closed_y = vy[i] + kick * fy[i];
     const double zero_if_finite = closed_x * 0.0 + closed_y * 0.0;
     not_finite += zero_if_finite;
@@ -98,36 +97,67 @@ VelocityVerlet::VelocityVerlet(Model& model, Fields& fields, bool track_energy) 
 
 std::int64_t VelocityVerlet::forces(bool with_energy) {
   double* energy = with_energy && !point_energy_.empty() ? point_energy_.data() : nullptr;
-  const std::int64_t broke = compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy);
+  const Decomposition& d = model_.domain;
+  std::int64_t broke =
+      compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy, d.tiles);
+  if (d.distributed()) {
+    // Each pair broke on the rank of its forward end; the grip force sums every grip point.
+    const auto t0 = Clock::now();
+    const Communicator& world = Communicator::world();
+    world.sum(&broke, 1);
+    world.gather_shared(d, f_.fx.data());
+    world.gather_shared(d, f_.fy.data());
+    if (energy) world.gather_points(d, energy);
+    communication_seconds += seconds_since(t0);
+  }
   if (energy) strain_energy_ = canonical_sum(model_.lattice, point_energy_);
   return broke;
+}
+
+bool VelocityVerlet::all_finite(bool finite_here) {
+  if (!model_.domain.distributed()) return finite_here;
+  const auto t0 = Clock::now();
+  const bool all = !Communicator::world().any(!finite_here);
+  communication_seconds += seconds_since(t0);
+  return all;
 }
 
 std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
   const double dt = model_.dt, rho = model_.scene.material.rho;
   auto t0 = Clock::now();
+  const Decomposition& d = model_.domain;
+  const std::int64_t begin = std::int64_t(d.point_begin), end = std::int64_t(d.point_end);
   if (kick_pending_) {
     kick_pending_ = false;
-    finite_ = kick_kick_drift(f_, dt, rho);
+    finite_ = all_finite(kick_kick_drift(f_, dt, rho, begin, end));
     if (!finite_) {
       integration_seconds += seconds_since(t0);
       return 0;
     }
   } else {
-    half_kick_and_drift(f_, dt, rho);
+    half_kick_and_drift(f_, dt, rho, begin, end);
   }
   ++step_;
   const double t = time();
   model_.grips.apply(t, f_);
   integration_seconds += seconds_since(t0);
+  if (d.distributed()) {
+    // The ghosts' displacements, for this rank's bonds that reach other ranks' points.
+    t0 = Clock::now();
+    Communicator::world().exchange(d, {f_.ux.data(), f_.uy.data()});
+    const double s = seconds_since(t0);
+    communication_seconds += s;
+    halo_seconds += s;
+  }
 
   t0 = Clock::now();
+  const double communication_before = communication_seconds;
   const std::int64_t broke = forces(with_energy);
-  force_seconds += seconds_since(t0);
+  force_seconds += seconds_since(t0) - (communication_seconds - communication_before);
 
   t0 = Clock::now();
   if (observed) {
-    finite_ = half_kick(f_, dt, rho);
+    finite_ = all_finite(half_kick(f_, dt, rho, begin, end));
     model_.grips.apply(t, f_);
   } else {
     kick_pending_ = true;
@@ -143,7 +173,9 @@ bool VelocityVerlet::complete_step() {
   if (kick_pending_) {
     const auto t0 = Clock::now();
     kick_pending_ = false;
-    finite_ = half_kick(f_, model_.dt, model_.scene.material.rho);
+    const Decomposition& d = model_.domain;
+    finite_ = all_finite(half_kick(f_, model_.dt, model_.scene.material.rho, std::int64_t(d.point_begin),
+                                   std::int64_t(d.point_end)));
     model_.grips.apply(time(), f_);
     integration_seconds += seconds_since(t0);
   }

@@ -8,6 +8,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include "orthopd/communicator.hpp"
 #include "orthopd/crack_cut.hpp"
 #include "orthopd/errors.hpp"
 
@@ -90,6 +91,7 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
     // No grips, no time step, no metrics: the quasi-static solver (quasi_static.hpp)
     // builds its clamp and its load from the lattice.
     m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);
+    m.domain = decompose(m.bonds, 1, 0, {});  // quasi-static runs are one process
     return m;
   }
   m.grips = build_grips(scene, m.lattice);
@@ -146,6 +148,10 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
     m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) { sum += m.law.damage_weight[k]; });
     m.damage_norm[i] = sum;
   }
+  const Communicator& world = Communicator::world();
+  std::vector<std::int32_t> grip_points = m.grips.negative;
+  grip_points.insert(grip_points.end(), m.grips.positive.begin(), m.grips.positive.end());
+  m.domain = decompose(m.bonds, world.size(), world.rank(), grip_points);
   return m;
 }
 

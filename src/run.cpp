@@ -15,6 +15,7 @@
 
 #include "orthopd/atomic_file.hpp"
 #include "orthopd/checkpoint.hpp"
+#include "orthopd/communicator.hpp"
 #include "orthopd/damage.hpp"
 #include "orthopd/energy.hpp"
 #include "orthopd/errors.hpp"
@@ -138,6 +139,45 @@ std::string derived_json(const Model& m) {
   return d.dump(2);
 }
 
+std::string decomposition_json(const Model& m, int ranks) {
+  std::vector<std::int32_t> grip_points = m.grips.negative;
+  grip_points.insert(grip_points.end(), m.grips.positive.begin(), m.grips.positive.end());
+  nlohmann::ordered_json j;
+  j["ranks"] = ranks;
+  j["points"] = m.lattice.size();
+  std::size_t max_ghosts = 0, max_points = 0;
+  nlohmann::ordered_json per_rank = nlohmann::ordered_json::array();
+  for (int r = 0; r < ranks; ++r) {
+    const Decomposition d = decompose(m.bonds, ranks, r, grip_points);
+    std::size_t bonds = 0, sent = 0;
+    for (std::size_t i = d.point_begin; i < d.point_end; ++i)
+      m.bonds.for_each_bond(i, [&](std::size_t, std::int32_t) { ++bonds; });
+    for (const Decomposition::Peer& p : d.peers) sent += p.send.size();
+    const std::size_t points = d.point_end - d.point_begin;
+    max_ghosts = std::max(max_ghosts, d.ghosts());
+    max_points = std::max(max_points, points);
+    per_rank.push_back({{"points", points},
+                        {"bond_slots", bonds},
+                        {"peers", d.peers.size()},
+                        {"ghost_points", d.ghosts()},
+                        {"sent_points", sent}});
+  }
+  // Every step: each ghost's displacement (2 doubles) in, the grip points' forces (2
+  // doubles each) from every rank, and two or three 8-byte reductions.
+  j["bytes_per_step_max"] = 16 * max_ghosts + 16 * grip_points.size();
+  j["ghosts_per_point_max"] = max_points ? double(max_ghosts) / double(max_points) : 0.0;
+  // Every sampling step, to every rank: each point's kinetic and strain energy (a run that
+  // writes its series tracks both) and the bond bits; at an output step also u and v.
+  const std::size_t per_sample = m.lattice.size() * 2 * sizeof(double) + m.bonds.intact.size();
+  j["bytes_per_sample"] = per_sample;
+  j["sample_every_steps"] = m.sample_every;
+  j["bytes_per_step_with_samples_max"] =
+      double(16 * max_ghosts + 16 * grip_points.size()) + double(per_sample) / double(std::max<std::int64_t>(m.sample_every, 1));
+  j["bytes_per_output_step"] = m.lattice.size() * 4 * sizeof(double);
+  j["per_rank"] = per_rank;
+  return j.dump(2);
+}
+
 std::string metrics_json(const Model& m, const RunResult& r, bool complete, const std::string& error) {
   nlohmann::ordered_json j;
   j["complete"] = complete;
@@ -174,6 +214,7 @@ std::string metrics_json(const Model& m, const RunResult& r, bool complete, cons
   j["steps"] = r.steps;
   j["t_end"] = r.t_end;
   j["threads"] = omp_get_max_threads();
+  if (m.domain.distributed()) j["ranks"] = m.domain.ranks;
   j["kernel"] = to_string(m.kernel.isa);
   j["max_energy_ratio"] = r.max_energy_ratio;
   j["wall_s"] = r.wall_s;
@@ -183,6 +224,10 @@ std::string metrics_json(const Model& m, const RunResult& r, bool complete, cons
                    {"integration", r.phases.integration},
                    {"damage", r.phases.damage},
                    {"output", r.phases.output}};
+  if (m.domain.distributed()) {
+    j["phases_s"]["communication"] = r.phases.communication;
+    j["phases_s"]["halo_exchange"] = r.phases.halo;  // part of communication
+  }
   return j.dump(2);
 }
 
@@ -191,6 +236,12 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   const std::size_t n = m.lattice.size();
   const double dt = m.dt;
   const bool writes = !opt.out_dir.empty();
+  // A run spread over MPI ranks: every rank steps its own points and keeps the run's
+  // bookkeeping from values gathered at the steps that record; only the root writes.
+  const Communicator& world = Communicator::world();
+  const Decomposition& domain = m.domain;
+  const bool distributed = domain.distributed();
+  const bool files = writes && world.root();
   const std::string checkpoint_path = opt.out_dir + "/" + RunCheckpoint::file_name;
 
   // Checkpoints: every checkpoint_every steps (0: none but the one a stop writes).
@@ -210,7 +261,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
 
   std::unique_ptr<StreamingFile> series;
   std::vector<SeriesRow> rows;  // the series so far, for checkpoints
-  if (writes) {
+  if (files) {
     prepare_output_dir(opt.out_dir);
     // A metrics.json from an earlier run (or from the stopped one being resumed) in this
     // folder must not outlive this one.
@@ -231,7 +282,8 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
 
   RunResult r;
   std::unique_ptr<RunOutput> output;  // only what the scene's [output] asks for
-  if (writes) {
+  const OutputSchedule schedule(m);   // on every rank: the steps at which the root writes
+  if (files) {
     const auto t0 = Clock::now();
     output = RunOutput::create(m, opt.out_dir,
                                resumed ? std::optional<std::size_t>(resumed->snapshots) : std::nullopt);
@@ -252,10 +304,35 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
 
   const bool track_energy = writes || opt.track_energy;
   VelocityVerlet verlet(m, f, track_energy);
+  // What a rank takes from the others, only when a step needs it: the bits of their bonds
+  // at every recording step (damage, metrics), their displacements and velocities at the
+  // output steps and for failure messages, and their forces too for checkpoints and the
+  // final state. The kinetic energy gathers one term per point.
+  enum Gather : unsigned { bits = 1, motion = 2, forces = 4 };
+  auto gather = [&](unsigned what) {
+    if (!distributed) return;
+    const auto t0 = Clock::now();
+    if (what & motion)
+      for (FieldArray* a : {&f.ux, &f.uy, &f.vx, &f.vy}) world.gather_points(domain, a->data());
+    if (what & forces)
+      for (FieldArray* a : {&f.fx, &f.fy}) world.gather_points(domain, a->data());
+    if (what & bits) world.gather_tiles(domain, m.bonds.intact.data(), m.bonds.family);
+    r.phases.communication += seconds_since(t0);
+  };
+  FieldArray kinetic_terms(distributed ? n : 0);
+  auto plate_kinetic_energy = [&]() {
+    if (!distributed) return kinetic_energy(m, f);
+    kinetic_energy_terms(m, f, domain.point_begin, domain.point_end, kinetic_terms);
+    const auto t0 = Clock::now();
+    world.gather_points(domain, kinetic_terms.data());
+    r.phases.communication += seconds_since(t0);
+    return canonical_sum(m.lattice, kinetic_terms);  // kinetic_energy's bits
+  };
   std::size_t broken_now = broken_pairs(m.bonds);
   std::string error;
 
   auto stop_non_finite = [&](std::int64_t at_step, double t) {
+    gather(motion);
     const std::int32_t bad = first_non_finite(m, f);
     throw NumericalError("non-finite displacement or velocity at step " + std::to_string(at_step) +
                          " (t = " + format_g(t) + " s), point " + std::to_string(bad) + " at (" +
@@ -271,6 +348,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     const double energy = kinetic + verlet.strain_energy(), budget = energy0 + verlet.grip_work();
     if (budget > 0) r.max_energy_ratio = std::max(r.max_energy_ratio, energy / budget);
     if (!energy_blew_up(energy, budget)) return;
+    gather(motion);  // every rank finds the blow-up, from the same energies
     const std::int32_t fast = fastest_point(m, f);
     const std::int64_t at_step = std::llround(t / dt);
     throw NumericalError("blow-up at step " + std::to_string(at_step) + " (t = " + format_g(t) +
@@ -282,6 +360,8 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   };
   bool path_taken = false;  // the crack path is taken at failure, or at the end
   auto record = [&](double t, bool sampling) {
+    const std::int64_t step_now = std::llround(t / dt);
+    gather(writes && schedule.due(step_now) ? bits | motion : bits);
     const auto t0 = Clock::now();
     compute_damage(m, phi);
     const std::int64_t count = observer.damage_points(phi);
@@ -298,7 +378,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
       }
     }
     r.phases.damage += seconds_since(t0);
-    const double kinetic = sampling ? kinetic_energy(m, f) : 0.0;
+    const double kinetic = sampling ? plate_kinetic_energy() : 0.0;
     if (sampling && series) {
       const auto t1 = Clock::now();
       const SeriesRow s{t, static_cast<std::int64_t>(broken_now), count, verlet.grip_force(),
@@ -310,7 +390,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     }
     if (output) {
       const auto t2 = Clock::now();
-      output->write(std::llround(t / dt), t, f, phi);
+      output->write(step_now, t, f, phi);
       r.phases.output += seconds_since(t2);
     }
     if (sampling) check_blow_up(t, kinetic);
@@ -336,6 +416,8 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     r.damage_at = std::move(c.damage_at);
     verlet.force_seconds = c.phases.forces;
     verlet.integration_seconds = c.phases.integration;
+    verlet.communication_seconds = c.phases.communication;
+    verlet.halo_seconds = c.phases.halo;
     r.phases.damage += c.phases.damage;
     r.phases.output += c.phases.output;
     r.max_energy_ratio = c.max_energy_ratio;
@@ -345,11 +427,13 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     resumed.reset();
   }
   const std::string warning = unstable_dt_warning(m);
-  if (opt.log && !warning.empty()) std::fprintf(stderr, "orthopd: warning: %s\n", warning.c_str());
+  if (opt.log && world.root() && !warning.empty()) std::fprintf(stderr, "orthopd: warning: %s\n", warning.c_str());
   const auto loop_start = Clock::now();
   auto save_checkpoint = [&](std::int64_t at_step) {
     // A checkpoint holds whole steps: a closing half kick left pending is done first.
     if (!verlet.complete_step()) stop_non_finite(at_step, verlet.time());
+    gather(bits | motion | forces);
+    if (!files) return;
     const auto t0 = Clock::now();
     RunCheckpoint c;
     c.version = ORTHOPD_VERSION;
@@ -373,6 +457,8 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     c.phases = r.phases;
     c.phases.forces = verlet.force_seconds;
     c.phases.integration = verlet.integration_seconds;
+    c.phases.communication = verlet.communication_seconds + r.phases.communication;
+    c.phases.halo = verlet.halo_seconds;
     c.loop_s = earlier_loop_s + seconds_since(loop_start);
     c.wall_s = earlier_wall_s + seconds_since(run_start);
     series->flush();
@@ -380,7 +466,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     r.phases.output += seconds_since(t0);
   };
 
-  Progress progress(opt.progress, m.steps, dt, first_step - 1);
+  Progress progress(opt.progress && world.root(), m.steps, dt, first_step - 1);
   std::int64_t step = 0;
   int stopped_by = 0;
   try {
@@ -394,7 +480,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
       const bool damage_time = next_damage_time < damage_times.size() &&
                                damage_times[next_damage_time] <= t + 0.5 * dt;
       // Only the steps that record look at the velocities (kinetic energy, fields).
-      const bool records = sampling || damage_time || (output && output->due(step));
+      const bool records = sampling || damage_time || (writes && schedule.due(step));
       const std::int64_t broke = verlet.step(/*with_energy=*/sampling && track_energy, /*observed=*/records);
       if (!verlet.finite()) {
         step = verlet.steps_done();  // a pending kick fails in the next step's pass
@@ -402,13 +488,17 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
       }
       if (broke > 0) {
         broken_now += static_cast<std::size_t>(broke);
+        // The first break is found among all bonds (the other ranks' bits too, once a run).
+        if (!observer.times().t_break) gather(bits);
         observer.bonds_broke(t, m.bonds);
       }
       if (records) record(t, sampling);
       progress.update(step, broken_now);
       if (step == m.steps) break;
-      if (opt.stop && *opt.stop) {
-        stopped_by = *opt.stop;
+      const int signal_here = opt.stop ? int(*opt.stop) : 0;
+      const int signal = distributed ? world.max(signal_here) : signal_here;  // every rank stops at this step
+      if (signal) {
+        stopped_by = signal;
         break;
       }
       if (checkpoint_every && step % checkpoint_every == 0) save_checkpoint(step);
@@ -427,9 +517,12 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     error = e.what();
   }
 
+  gather(bits | motion | forces);  // the final state of every point, on every rank
   r.loop_s = earlier_loop_s + seconds_since(loop_start);
   r.phases.forces = verlet.force_seconds;
   r.phases.integration = verlet.integration_seconds;
+  r.phases.communication += verlet.communication_seconds;
+  r.phases.halo = verlet.halo_seconds;
   r.steps = error.empty() ? m.steps : step;
   r.t_end = double(r.steps) * dt;
   r.times = observer.times();
@@ -442,7 +535,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   r.bond_updates_per_s = r.loop_s > 0 ? double(m.bonds.pairs()) * double(r.steps) / r.loop_s : 0.0;
   r.wall_s = earlier_wall_s + seconds_since(run_start);
 
-  if (writes) {
+  if (files) {
     // A failed run keeps its series and says in metrics.json that it is partial.
     series->commit();
     const std::string metrics = metrics_json(m, r, error.empty(), error);
@@ -450,19 +543,26 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     write_file_atomic(opt.out_dir + "/metrics.json", metrics + "\n");
     if (error.empty()) std::remove(checkpoint_path.c_str());  // complete: nothing to resume
   }
-  if (opt.log) {
-    const double total = r.phases.forces + r.phases.integration + r.phases.damage + r.phases.output;
-    std::printf("%s: %lld steps, %zu points, %zu bonds, %d threads, %s kernel\n", m.scene.name.c_str(),
+  if (opt.log && world.root()) {
+    const double total =
+        r.phases.forces + r.phases.integration + r.phases.damage + r.phases.output + r.phases.communication;
+    std::printf("%s: %lld steps, %zu points, %zu bonds, %d threads, %s kernel", m.scene.name.c_str(),
                 static_cast<long long>(r.steps), n, m.bonds.pairs(), omp_get_max_threads(),
                 to_string(m.kernel.isa));
-    std::printf("  phase        time [s]   share\n");
+    if (distributed) std::printf(", %d MPI ranks (%zu ghost points on rank 0)", domain.ranks, domain.ghosts());
+    std::printf("\n");
+    std::printf("  phase          time [s]   share\n");
     auto line = [&](const char* name, double s) {
-      std::printf("  %-11s %9.3f  %5.1f %%\n", name, s, total > 0 ? 100.0 * s / total : 0.0);
+      std::printf("  %-13s %9.3f  %5.1f %%\n", name, s, total > 0 ? 100.0 * s / total : 0.0);
     };
     line("forces", r.phases.forces);
     line("integration", r.phases.integration);
     line("damage", r.phases.damage);
     line("output", r.phases.output);
+    if (distributed) {
+      line("communication", r.phases.communication);
+      std::printf("    halo exchange %7.3f  (part of communication)\n", r.phases.halo);
+    }
     std::printf("  memory %.1f MB (%.1f B per bond), bond layout: %s, ", double(m.bytes()) / 1e6,
                 double(m.bytes()) / double(std::max<std::size_t>(m.bonds.pairs(), 1)),
                 bond_layout_name(m.kernel));

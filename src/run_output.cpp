@@ -35,8 +35,7 @@ std::unique_ptr<RunOutput> RunOutput::create(const Model& model, const std::stri
   return std::make_unique<RunOutput>(model, dir, resumed_snapshots);
 }
 
-RunOutput::RunOutput(const Model& m, const std::string& dir, std::optional<std::size_t> resumed_snapshots)
-    : model_(m), dir_(dir) {
+OutputSchedule::OutputSchedule(const Model& m) {
   const OutputSpec& out = m.scene.output;
   if (out.wants_fields()) {
     std::vector<double> times = out.snapshot_at;
@@ -45,7 +44,19 @@ RunOutput::RunOutput(const Model& m, const std::string& dir, std::optional<std::
       const double end = double(m.steps) * m.dt;
       for (std::int64_t k = 0; double(k) * interval <= end * (1 + 1e-12); ++k) times.push_back(double(k) * interval);
     }
-    snapshot_steps_ = steps_of(times, m.dt, m.steps);
+    snapshot_steps = steps_of(times, m.dt, m.steps);
+  }
+  if (out.wants_images()) image_steps = steps_of(out.image_at, m.dt, m.steps);
+}
+
+bool OutputSchedule::due(std::int64_t step) const {
+  return contains(snapshot_steps, step) || contains(image_steps, step);
+}
+
+RunOutput::RunOutput(const Model& m, const std::string& dir, std::optional<std::size_t> resumed_snapshots)
+    : model_(m), dir_(dir), schedule_(m) {
+  const OutputSpec& out = m.scene.output;
+  if (out.wants_fields()) {
     if (!resumed_snapshots) {
       fields_ = std::make_unique<FieldFile>(m, dir);
     } else {
@@ -71,7 +82,6 @@ RunOutput::RunOutput(const Model& m, const std::string& dir, std::optional<std::
     }
   }
   if (out.wants_images()) {
-    image_steps_ = steps_of(out.image_at, m.dt, m.steps);
     std::error_code ec;
     fs::create_directories(fs::path(dir) / image_dir, ec);
     if (ec) throw IoError("cannot create image folder '" + (fs::path(dir) / image_dir).string() + "': " + ec.message());
@@ -92,11 +102,9 @@ void RunOutput::remove_stale(const std::string& dir) {
   fs::remove(images, ec);  // only when empty
 }
 
-bool RunOutput::due(std::int64_t step) const { return contains(snapshot_steps_, step) || contains(image_steps_, step); }
-
 void RunOutput::write(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi) {
-  if (fields_ && contains(snapshot_steps_, step)) fields_->snapshot(step, t, fields, phi);
-  if (contains(image_steps_, step)) {
+  if (fields_ && contains(schedule_.snapshot_steps, step)) fields_->snapshot(step, t, fields, phi);
+  if (contains(schedule_.image_steps, step)) {
     const IndexedImage img = damage_image(model_, phi, t, model_.scene.output.image_scale);
     write_png((fs::path(dir_) / image_dir / damage_image_name(t)).string(), img);
   }

@@ -152,6 +152,7 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
   static_assert(T % N == 0);
   Bonds& bonds = a.bonds;
   const std::int64_t full_tiles = std::int64_t(bonds.points / T);
+  const std::int64_t begin = std::int64_t(a.tile_begin), end = std::min(std::int64_t(a.tile_end), full_tiles);
   std::int64_t broke = 0;
 
 #pragma omp parallel reduction(+ : broke)
@@ -168,9 +169,9 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
   const std::int32_t* const runs = bonds.run_start.data();
   std::uint8_t* const flags_of = bonds.intact.data();
   const double volume = a.law.volume;
-  const std::int64_t tiles = full_tiles;
+  const std::int64_t first = begin, last = end;
 #pragma omp for schedule(static)
-  for (std::int64_t t = 0; t < tiles; ++t) {
+  for (std::int64_t t = first; t < last; ++t) {
     for (std::size_t g = 0; g < T; g += N) {
       const std::size_t i0 = std::size_t(t) * T + g;
       const B uxi = B::load_unaligned(ux + i0), uyi = B::load_unaligned(uy + i0);
@@ -194,7 +195,7 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
   }
   }
   // The last, partial tile.
-  return broke + forces_scalar(a, std::size_t(full_tiles) * T, bonds.points);
+  return broke + forces_scalar(a, std::max(std::size_t(full_tiles) * T, a.point_begin()), a.point_end());
 }
 
 // Pair layout, for points stored by rows in column strips (Bonds::backward_reach >= 0).
@@ -202,13 +203,14 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
 // terms (W > backward_reach, so it stays in L2); a point then sums its slots in stencil
 // order: its forward pairs from its own ring entries, its backward ones as minus its
 // neighbours' (the pair seen from j is -e, the same bits negated), or, for a neighbour
-// outside the ring (in another strip), computed from this end as the per-point layout
-// does. The backward slots' intact bits are copied from the pair's, so every slot keeps
+// outside the ring (in another strip, or before the tiles asked for), computed from this
+// end as the per-point layout does. The backward slots' intact bits are copied from the pair's, so every slot keeps
 // its state as in the per-point layout. A pair's energy belongs to its forward end, so
 // pass 1 sums it and the ring holds forces and bits only.
 //
-// Threads take contiguous ranges of tiles; each first recomputes, read-only, the pairs of
-// the backward_reach points before its range (its halo) into its own ring.
+// Threads take contiguous ranges of the tiles asked for (all, or a rank's); each first
+// recomputes, read-only, the pairs of the backward_reach points before its range (its
+// halo) into its own ring.
 struct PairRing {
   std::size_t width = 0, mask = 0, planes = 0;
   AlignedVector<double> fx, fy;      // [plane][width + tile]
@@ -239,6 +241,7 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
   Bonds& bonds = a.bonds;
   const Stencil& st = a.stencil;
   const std::int64_t full_tiles = std::int64_t(bonds.points / T);
+  const std::int64_t begin = std::int64_t(a.tile_begin), end = std::min(std::int64_t(a.tile_end), full_tiles);
   std::int64_t broke = 0;
 
 #pragma omp parallel reduction(+ : broke)
@@ -250,8 +253,12 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
     const std::uint16_t* const forward_list = st.forward_offsets.data();
     double* const point_energy = a.point_energy;
     const std::int64_t threads = omp_get_num_threads(), id = omp_get_thread_num();
-    const std::int64_t first = full_tiles * id / threads, last = full_tiles * (id + 1) / threads;
+    const std::int64_t tiles = std::max<std::int64_t>(end - begin, 0);
+    const std::int64_t first = begin + tiles * id / threads, last = begin + tiles * (id + 1) / threads;
     const std::int64_t reach = bonds.backward_reach;
+    // The ring holds pairs of this range's points only: a backward neighbour before it
+    // (another rank's) is computed from this end, like one in another strip.
+    const std::int64_t range_start = begin * std::int64_t(T);
     const std::int64_t halo_tiles = (reach + std::int64_t(T) - 1) / std::int64_t(T);
     // Plain pointers: the compiler must not reload them after every byte store.
     const std::size_t stride = ring.stride(), bit_stride = ring.bit_stride(), width = ring.width,
@@ -311,7 +318,7 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
       }
     };
 
-    for (std::int64_t t = std::max<std::int64_t>(0, first - halo_tiles); t < first; ++t) {
+    for (std::int64_t t = std::max<std::int64_t>(begin, first - halo_tiles); t < first; ++t) {
       compute_pairs(t, std::false_type{});
     }
     for (std::int64_t t = first; t < last; ++t) {
@@ -336,11 +343,11 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
           bool in_ring = true;
           if (run_start >= 0) {
             const std::int64_t back = std::int64_t(i0) - (std::int64_t(run_start) + std::int64_t(g));
-            in_ring = back > 0 && back <= reach;
+            in_ring = back > 0 && back <= reach && std::int64_t(run_start) + std::int64_t(g) >= range_start;
           } else {
             for (std::size_t lane = 0; lane < N; ++lane) {
               const std::int64_t i = std::int64_t(i0 + lane), back = i - neighbor[lane];
-              in_ring = in_ring && (back == 0 || (back > 0 && back <= reach));  // 0: no bond
+              in_ring = in_ring && (back == 0 || (back > 0 && back <= reach && neighbor[lane] >= range_start));  // 0: no bond
             }
           }
           if (!in_ring) {
@@ -388,7 +395,7 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
   }
   // The last, partial tile: its points' backward pairs are recomputed there, with the
   // same result, and its forward pairs have no neighbour after it in the full tiles.
-  return broke + forces_scalar(a, std::size_t(full_tiles) * T, bonds.points);
+  return broke + forces_scalar(a, std::max(std::size_t(full_tiles) * T, a.point_begin()), a.point_end());
 }
 
 template <class A>

@@ -52,3 +52,32 @@ else()
            COMMAND sh -c "echo 'no python3 with h5py, matplotlib and PIL: bash tools/setup.sh'; exit 1")
   set_tests_properties(tools.python PROPERTIES LABELS tools)
 endif()
+
+# MPI tier (a build with ORTHOPD_MPI): every paper scene on one process and on 1, 2 and 4
+# ranks, compared to the last bit by tools/compare_runs.py.
+if(ORTHOPD_MPI)
+  if(NOT orthopd_python)
+    message(FATAL_ERROR "the MPI tier needs python3 with h5py: bash tools/setup.sh --mpi")
+  endif()
+  file(GLOB mpi_scenes ${CMAKE_SOURCE_DIR}/scenes/*.toml)
+  foreach(scene ${mpi_scenes})
+    get_filename_component(name ${scene} NAME_WE)
+    add_test(NAME mpi.Identity/${name}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_identity.sh $<TARGET_FILE:orthopd> ${MPIEXEC_EXECUTABLE}
+                     ${orthopd_python} ${CMAKE_SOURCE_DIR}/tools/compare_runs.py ${scene}
+                     ${CMAKE_CURRENT_BINARY_DIR}/mpi-runs/${name})
+    set_tests_properties(mpi.Identity/${name} PROPERTIES LABELS mpi TIMEOUT 600)
+  endforeach()
+  set(mpi_args $<TARGET_FILE:orthopd> ${MPIEXEC_EXECUTABLE} ${orthopd_python} ${CMAKE_SOURCE_DIR}/tools/compare_runs.py)
+  # A run that blows up (2 dt_crit) fails at the same step with the same partial results.
+  add_test(NAME mpi.Identity/plate-hole-0-unstable
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_identity.sh ${mpi_args}
+                   ${CMAKE_SOURCE_DIR}/scenes/plate-hole-0.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi-runs/unstable
+                   --set time.dt=2e-7 --set metrics.interval=2e-7 --set time.allow_unstable_dt=true)
+  # Stopped on 2 ranks by a signal to one of them, resumed on 4.
+  add_test(NAME mpi.StopOnOneRankAndResumeOnFour
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_resume.sh ${mpi_args}
+                   ${CMAKE_SOURCE_DIR}/scenes/concrete-iso.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi-runs/resume)
+  set_tests_properties(mpi.Identity/plate-hole-0-unstable mpi.StopOnOneRankAndResumeOnFour
+                       PROPERTIES LABELS mpi TIMEOUT 600)
+endif()

@@ -18,6 +18,14 @@ packages=(
   python3-matplotlib                     # tools/plot_runs.py, montage.py, make_gallery.py (brings Pillow: GIFs)
   python3-h5py                           # reading fields.h5 in tools and the tools test tier
 )
+# With --mpi, also Open MPI for the build with MPI (tools/build.sh --mpi); the default
+# build needs no MPI.
+if [ "${1:-}" = "--mpi" ]; then
+  packages+=(libopenmpi-dev openmpi-bin)
+elif [ -n "${1:-}" ]; then
+  echo "usage: bash tools/setup.sh [--mpi]" >&2
+  exit 2
+fi
 # Not installed here, used when present: ffmpeg (MP4s of the damage images; large) and
 # ParaView's pvpython (packages paraview, python3-paraview: the XDMF test; very large).
 missing=()

@@ -2,7 +2,7 @@
 //   orthopd run SCENE [--out DIR] [--threads N] [--set key=value ...] [--no-images] [--no-fields]
 //               [--checkpoint-interval SECONDS]
 //   orthopd run --resume DIR [--threads N]
-//   orthopd info SCENE [--set key=value ...]
+//   orthopd info SCENE [--set key=value ...] [--ranks N]
 //   orthopd stability [--out FILE] [--steps N]   the stability matrix (docs/stability.md)
 
 #include <csignal>
@@ -17,6 +17,7 @@
 #include <omp.h>
 
 #include "orthopd/checkpoint.hpp"
+#include "orthopd/communicator.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/model.hpp"
 #include "orthopd/quasi_static.hpp"
@@ -73,7 +74,24 @@ std::vector<orthopd::Override> parse_overrides(const std::vector<std::string>& s
 
 }  // namespace
 
+// What a command does after an error: alone, it returns the exit code. On several MPI
+// ranks, an input error (the same scene on every rank, so every rank finds it before any
+// exchange) is printed by the root and every rank returns; any other error may be one
+// rank's alone, so it ends every rank (MPI_Abort) rather than leave the others waiting.
+int fail(int code, const char* what, const std::string& message, bool same_on_every_rank) {
+  const orthopd::Communicator& world = orthopd::Communicator::world();
+  if (world.size() == 1 || same_on_every_rank) {
+    if (world.root()) std::fprintf(stderr, "orthopd: %s%s\n", what, message.c_str());
+    return code;
+  }
+  std::fprintf(stderr, "orthopd: rank %d of %d: %s%s\n", world.rank(), world.size(), what, message.c_str());
+  std::fflush(stderr);
+  orthopd::MpiSession::abort(code);
+}
+
 int main(int argc, char** argv) {
+  orthopd::MpiSession mpi(argc, argv);
+  const orthopd::Communicator& world = orthopd::Communicator::world();
   CLI::App app{"OrthoPD: orthotropic bond-based peridynamic fracture solver"};
   app.require_subcommand(1);
 
@@ -107,6 +125,13 @@ int main(int argc, char** argv) {
   CLI::App* info = app.add_subcommand("info", "print the derived values of a scene without running it");
   info->add_option("scene", scene_path, "scene file (TOML)")->required();
   info->add_option("--set", sets, "override a scene key (repeatable)");
+  info->add_option("--point-order", order, "storage order of the points (as for run)")
+      ->default_str("strips")
+      ->check(CLI::IsMember({"strips", "row-major", "morton"}));
+  int info_ranks = 0;
+  info->add_option("--ranks", info_ranks,
+                   "instead: how the plate splits over N MPI ranks (points, ghosts, bytes exchanged per step)")
+      ->check(CLI::Range(1, 1 << 20));
 
   std::string matrix_out;
   orthopd::StabilityOptions matrix;
@@ -131,6 +156,8 @@ int main(int argc, char** argv) {
 
   try {
     if (threads > 0) omp_set_num_threads(threads);
+    if (world.size() > 1 && stability->parsed())
+      throw orthopd::InputError("orthopd stability runs on one process: start it without mpirun");
     if (stability->parsed()) {
       const std::string json =
           orthopd::stability_json(
@@ -157,6 +184,12 @@ int main(int argc, char** argv) {
                                                     : orthopd::PointOrder::morton;
     orthopd::Model model = orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel));
     if (info->parsed()) {
+      if (!world.root()) return orthopd::exit_ok;
+      if (info_ranks > 0) {
+        if (scene.quasi_static) throw orthopd::InputError(scene_path + ": quasi-static scenes run on one process");
+        std::cout << orthopd::decomposition_json(model, info_ranks) << "\n";
+        return orthopd::exit_ok;
+      }
       std::cout << (scene.quasi_static
                         ? orthopd::static_derived_json(model, orthopd::build_static_setup(model))
                         : orthopd::derived_json(model))
@@ -170,24 +203,23 @@ int main(int argc, char** argv) {
     options.resume = !resume_dir.empty();
     options.stop = &stop_signal;
     install_stop_handlers();
+    if (scene.quasi_static && world.size() > 1)
+      throw orthopd::InputError(scene_path + ": quasi-static scenes run on one process: start it without mpirun");
     if (scene.quasi_static) orthopd::run_quasi_static(model, options);
     else orthopd::run_model(model, options);
-    std::printf("  results in %s\n", out_dir.c_str());
+    if (world.root()) std::printf("  results in %s\n", out_dir.c_str());
     return orthopd::exit_ok;
   } catch (const orthopd::InputError& e) {
-    std::fprintf(stderr, "orthopd: error: %s\n", e.what());
-    return orthopd::exit_bad_input;
+    return fail(orthopd::exit_bad_input, "error: ", e.what(), true);
   } catch (const orthopd::NumericalError& e) {
-    std::fprintf(stderr, "orthopd: numerical failure: %s\n", e.what());
-    return orthopd::exit_numerical;
+    // Found from values every rank holds (run.cpp), so on every rank at once.
+    return fail(orthopd::exit_numerical, "numerical failure: ", e.what(), true);
   } catch (const orthopd::Stopped& e) {
-    std::fprintf(stderr, "\northopd: %s\n", e.what());
+    if (world.root()) std::fprintf(stderr, "\northopd: %s\n", e.what());  // every rank stops at the same step
     return orthopd::exit_stopped;
   } catch (const orthopd::IoError& e) {
-    std::fprintf(stderr, "orthopd: I/O error: %s\n", e.what());
-    return orthopd::exit_io;
+    return fail(orthopd::exit_io, "I/O error: ", e.what(), false);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "orthopd: internal error: %s\n", e.what());
-    return orthopd::exit_internal;
+    return fail(orthopd::exit_internal, "internal error: ", e.what(), false);
   }
 }

@@ -11,6 +11,10 @@
 namespace orthopd {
 
 double kinetic_energy(const Model& model, const Fields& fields);
+// The kinetic energy of each of the points [begin, end) into terms: their canonical_sum
+// over all points is kinetic_energy, to the last bit.
+void kinetic_energy_terms(const Model& model, const Fields& fields, std::size_t begin, std::size_t end,
+                          std::span<double> terms);
 double strain_energy(const Model& model, const Fields& fields);
 
 // Sum of values[i] over the points in canonical order.

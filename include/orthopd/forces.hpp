@@ -7,8 +7,10 @@
 // that take the k-th bonds of 8 points at once. All of them give the same bits.
 
 #include <cstdint>
+#include <optional>
 
 #include "orthopd/bonds.hpp"
+#include "orthopd/decomposition.hpp"
 #include "orthopd/fields.hpp"
 #include "orthopd/law.hpp"
 #include "orthopd/simd_isa.hpp"
@@ -40,9 +42,12 @@ const char* bond_layout_name(const KernelOptions& options);
 // With point_energy (one value per point), also writes the strain energy, J, of the pairs
 // whose forward end the point is (half of c w V L s^2 V per intact pair, and the contact
 // potential): each pair counted once, from the same stretches the forces use.
+// With tiles, only those tiles' points (a rank's, decomposition.hpp): their forces, the
+// bits of their slots, and the pairs whose forward end they are; every other point's
+// values are left as they are, and only the displacements of their neighbours are read.
 std::int64_t compute_forces(const KernelOptions& options, const Stencil& stencil,
                             const BondLaw& law, Bonds& bonds, Fields& fields,
-                            double* point_energy = nullptr);
+                            double* point_energy = nullptr, std::optional<TileRange> tiles = {});
 
 // Scratch memory the kernel holds per thread (the pair layout's ring of pair terms).
 std::size_t kernel_scratch_bytes(const KernelOptions& options, const Bonds& bonds);

@@ -2,6 +2,10 @@
 // Explicit velocity Verlet (paper Eq. 26, 28): half kick, drift, new forces, half kick,
 // with the grips prescribed after each move. It also integrates the work of the grips,
 // so that kinetic + strain - grip work can be checked for conservation.
+//
+// A run spread over MPI ranks (the model's domain) moves and computes each rank's own
+// points only, and every rank keeps what the step reports (broken bonds, finiteness,
+// grip force and work, strain energy) the same as one process would.
 
 #include <cstdint>
 #include <vector>
@@ -42,6 +46,8 @@ class VelocityVerlet {
   bool finite() const { return finite_; }            // every velocity finite after the last step
 
   double force_seconds = 0, integration_seconds = 0;  // phase times
+  double communication_seconds = 0;                   // MPI ranks' exchanges, in neither
+  double halo_seconds = 0;                            // of which the ghosts' displacements
 
   // What the integrator keeps between steps besides the fields (forces included) and the
   // bonds: a checkpoint (checkpoint.hpp) saves it, and restore() after the fields and bonds
@@ -65,6 +71,7 @@ class VelocityVerlet {
   void update_grip_power();
 
   std::int64_t forces(bool with_energy);
+  bool all_finite(bool finite_here);  // on every rank
 
   Model& model_;
   Fields& f_;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "orthopd/bonds.hpp"
+#include "orthopd/decomposition.hpp"
 #include "orthopd/forces.hpp"
 #include "orthopd/lattice.hpp"
 #include "orthopd/law.hpp"
@@ -31,6 +32,9 @@ struct Model {
   std::vector<std::uint8_t> near_flaw;  // within delta of a hole or crack
   std::vector<std::uint8_t> near_edge;  // within delta of an outer edge
   std::vector<double> damage_norm;      // sum_j w_ij V_j over the full family, per point
+  // Which points this process computes: all of them, unless the run is spread over MPI
+  // ranks (communicator.hpp), which share the grip points' forces every step.
+  Decomposition domain;
 
   std::size_t bytes() const;  // memory held by points and bonds
 };
@@ -47,7 +51,8 @@ double estimated_bytes_per_point(const Scene& scene, std::size_t family);
 // The force kernel build is the widest this CPU runs unless one is named (all builds
 // give the same bits), and so do all storage orders and strip widths (lattice.hpp): the
 // strips are at most max_strip_width columns wide, or, with 0, as wide as the pair
-// kernel's cache budget allows (pair_strip_columns, forces.hpp).
+// kernel's cache budget allows (pair_strip_columns, forces.hpp). The domain is this
+// process's share of the run's ranks (Communicator::world()).
 Model build_model(const Scene& scene, PointOrder order = default_point_order, Isa isa = best_isa(),
                   std::int32_t max_strip_width = 0);
 

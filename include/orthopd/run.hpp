@@ -38,6 +38,8 @@ struct RunOptions {
 
 struct PhaseTimes {
   double forces = 0, integration = 0, damage = 0, output = 0;  // s
+  double communication = 0;  // s, MPI exchanges and gathers (runs on several ranks only)
+  double halo = 0;           // s, of which the ghosts' displacements every step
 };
 
 struct RunResult {
@@ -67,6 +69,11 @@ RunResult run_model(Model& model, const RunOptions& options, const SampleHook& h
 
 // Derived values of a model as JSON text (what `orthopd info` prints).
 std::string derived_json(const Model& model);
+
+// How the model would split over `ranks` MPI ranks (decomposition.hpp) as JSON text: per
+// rank its points, bond slots, peers and ghosts, and the bytes a rank receives every step
+// and every sampling step (what `orthopd info --ranks N` prints, to size a cluster run).
+std::string decomposition_json(const Model& model, int ranks);
 
 // Metrics of a finished (or failed) run as JSON text.
 std::string metrics_json(const Model& model, const RunResult& result, bool complete,

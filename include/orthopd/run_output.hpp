@@ -1,8 +1,8 @@
 #pragma once
 // What a run writes because its scene's [output] table asks for it: the field file
 // (field_output.hpp) at the snapshot times and the damage images (damage_image.hpp) at the
-// image times, in the run folder. The run loop asks due(step) and hands over the state at
-// those steps; nothing here runs, and nothing is allocated, for a scene that asks for no
+// image times, in the run folder. The run loop asks OutputSchedule::due(step) and hands over the state
+// at those steps; nothing here runs, and nothing is allocated, for a scene that asks for no
 // output.
 
 #include <cstdint>
@@ -16,6 +16,14 @@
 #include "orthopd/model.hpp"
 
 namespace orthopd {
+
+// The steps at which the scene's [output] writes a snapshot or an image: every rank of a
+// run knows them (they record at those steps), one writes.
+struct OutputSchedule {
+  explicit OutputSchedule(const Model& model);
+  bool due(std::int64_t step) const;
+  std::vector<std::int64_t> snapshot_steps, image_steps;  // sorted, unique
+};
 
 class RunOutput {
  public:
@@ -31,8 +39,6 @@ class RunOutput {
   // so that nothing in a run folder comes from another run.
   static void remove_stale(const std::string& dir);
 
-  // A snapshot or an image is due at this step.
-  bool due(std::int64_t step) const;
   // Writes what is due at step (time t); nothing when nothing is.
   void write(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi);
   // Every sample of the time series (kept for the field file).
@@ -46,7 +52,7 @@ class RunOutput {
   const Model& model_;
   std::string dir_;
   std::unique_ptr<FieldFile> fields_;
-  std::vector<std::int64_t> snapshot_steps_, image_steps_;  // sorted, unique
+  OutputSchedule schedule_;
 };
 
 }  // namespace orthopd
