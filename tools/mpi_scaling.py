@@ -112,6 +112,33 @@ def markdown(strong, weak, comm, comm_morton, cmd):
         lines.append(f"| {r['dx_mm']:.2f} | {r['points']:,} | {r['ranks']} | {r['points_per_rank']:,} | "
                      f"{r['ghosts_per_point']:.3f} | {r['bytes_per_step']:,} | {r['bytes_per_sample']:,} | "
                      f"{r['bytes_per_step_with_samples']:,.0f} |")
+    by = {r["label"]: r for r in strong}
+    two, threads = by["2x1"], by["1x2"]
+    big = [r for r in comm if r["points"] == max(x["points"] for x in comm)]
+    widest = max(big, key=lambda r: r["ranks"])
+    lines += ["", "What the tables say:", "",
+              f"- On this machine 2 ranks of 1 thread are {strong[0]['loop_s'] / two['loop_s']:.2f}x one rank, and 2 threads "
+              f"in one process {strong[0]['loop_s'] / threads['loop_s']:.2f}x: within a machine, threads; across machines, ranks.",
+              f"- Of the 2 ranks' {two['communication_s']:.2f} s of communication, the halo exchange is "
+              f"{two['halo_s']:.3f} s; the rest is the step's reductions and grip forces and the sampling "
+              "steps' gathers, each rank waiting there for the slower one included. Overlapping the halo "
+              "exchange with the interior bonds could save at most the halo's share.",
+              "- 4 ranks share 2 cores, so their time is not a scaling result (the MPI tier runs 4 ranks for "
+              "their bits, not their speed).",
+              f"- Ranges of the Morton order: 2 ranks took {by['2x1 Morton']['loop_s']:.2f} s against "
+              f"{two['loop_s']:.2f} s in the default column strips (the Morton order's kernel is the slower "
+              "per-point layout), and the table below gives them more ghosts up to 16 ranks: the ranks keep "
+              "the default order.",
+              f"- Gathered writes: with fields.h5 written every 1 us, 2 ranks spent {by['2x1 fields']['output_s']:.2f} s "
+              f"writing against {by['1x1 fields']['output_s']:.2f} s for one process, and their communication "
+              f"{by['2x1 fields']['communication_s']:.2f} s against {two['communication_s']:.2f} s without fields.",
+              f"- For a cluster: at {widest['points']:,} points on {widest['ranks']} ranks a rank computes "
+              f"{widest['points_per_rank']:,} points a step and receives {widest['bytes_per_step']:,} bytes of halo, "
+              f"but the sampling steps' gathers add {widest['bytes_per_sample']:,} bytes every "
+              f"{widest['sample_every']} steps ({widest['bytes_per_step_with_samples'] - widest['bytes_per_step']:,.0f} "
+              "a step): they, not the halo, limit how far a run spreads. The halo per rank stays nearly "
+              "constant as ranks are added (a range is a band of rows of one column strip, so its halo is "
+              "set by the strip's width, not by the number of ranks)."]
     lines += ["", "The same ranges of the Morton order (`--point-order morton`) against the default column strips,",
               "1.1M points:", "",
               "| ranks | ghosts per point, strips | ghosts per point, Morton | bytes per step, strips | bytes per step, Morton |",
