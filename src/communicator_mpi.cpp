@@ -86,16 +86,31 @@ void Communicator::gather_tiles(const Decomposition& d, std::uint8_t* bytes, std
                  MPI_COMM_WORLD);
 }
 
-void Communicator::gather_shared(const Decomposition& d, double* values) const {
+void Communicator::gather_shared(const Decomposition& d, std::initializer_list<double*> arrays) const {
   if (!d.distributed() || d.shared.empty()) return;
-  std::vector<int> counts(d.shared_count.begin(), d.shared_count.end()), displs(counts.size(), 0);
-  for (std::size_t r = 1; r < counts.size(); ++r) displs[r] = displs[r - 1] + counts[r - 1];
-  shared_.resize(d.shared.size());
-  const std::size_t mine = std::size_t(displs[std::size_t(d.rank)]);
-  for (int j = 0; j < counts[std::size_t(d.rank)]; ++j) shared_[mine + std::size_t(j)] = values[d.shared[mine + std::size_t(j)]];
+  // One collective for all arrays: rank r's block holds its shared points' values of the
+  // first array, then of the second, ...
+  const int n_arrays = int(arrays.size());
+  std::vector<int> counts(d.shared_count.size()), displs(counts.size(), 0), first(counts.size(), 0);
+  for (std::size_t r = 0; r < counts.size(); ++r) {
+    counts[r] = d.shared_count[r] * n_arrays;
+    if (r > 0) {
+      displs[r] = displs[r - 1] + counts[r - 1];
+      first[r] = first[r - 1] + d.shared_count[r - 1];
+    }
+  }
+  shared_.resize(d.shared.size() * arrays.size());
+  const std::size_t me = std::size_t(d.rank);
+  std::size_t at = std::size_t(displs[me]);
+  for (const double* a : arrays)
+    for (int j = 0; j < d.shared_count[me]; ++j) shared_[at++] = a[d.shared[std::size_t(first[me] + j)]];
   MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, shared_.data(), counts.data(), displs.data(), MPI_DOUBLE,
                  MPI_COMM_WORLD);
-  for (std::size_t j = 0; j < d.shared.size(); ++j) values[d.shared[j]] = shared_[j];
+  for (std::size_t r = 0; r < counts.size(); ++r) {
+    at = std::size_t(displs[r]);
+    for (double* a : arrays)
+      for (int j = 0; j < d.shared_count[r]; ++j) a[d.shared[std::size_t(first[r] + j)]] = shared_[at++];
+  }
 }
 
 MpiSession::MpiSession(int& argc, char**& argv) {

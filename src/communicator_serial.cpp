@@ -16,7 +16,7 @@ int Communicator::max(int value) const { return value; }
 void Communicator::exchange(const Decomposition&, std::initializer_list<double*>) const {}
 void Communicator::gather_points(const Decomposition&, double*) const {}
 void Communicator::gather_tiles(const Decomposition&, std::uint8_t*, std::size_t) const {}
-void Communicator::gather_shared(const Decomposition&, double*) const {}
+void Communicator::gather_shared(const Decomposition&, std::initializer_list<double*>) const {}
 
 MpiSession::MpiSession(int&, char**&) {}
 MpiSession::~MpiSession() = default;

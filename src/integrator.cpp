@@ -105,8 +105,7 @@ std::int64_t VelocityVerlet::forces(bool with_energy) {
     const auto t0 = Clock::now();
     const Communicator& world = Communicator::world();
     world.sum(&broke, 1);
-    world.gather_shared(d, f_.fx.data());
-    world.gather_shared(d, f_.fy.data());
+    world.gather_shared(d, {f_.fx.data(), f_.fy.data()});
     if (energy) world.gather_points(d, energy);
     communication_seconds += seconds_since(t0);
   }

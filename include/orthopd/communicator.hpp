@@ -35,8 +35,8 @@ class Communicator {
   void gather_points(const Decomposition& d, double* values) const;
   // Each rank's own tiles of a per-(tile, k) byte array (Bonds::intact) to every rank.
   void gather_tiles(const Decomposition& d, std::uint8_t* bytes, std::size_t per_tile) const;
-  // The shared points' values (Decomposition::shared) to every rank.
-  void gather_shared(const Decomposition& d, double* values) const;
+  // The shared points' values (Decomposition::shared) of each array to every rank.
+  void gather_shared(const Decomposition& d, std::initializer_list<double*> arrays) const;
 
  private:
   friend class MpiSession;
