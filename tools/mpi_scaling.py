@@ -154,7 +154,7 @@ def figure(strong, weak, comm, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(1, 3, figsize=(14, 4.2))
+    fig, ax = plt.subplots(1, 3, figsize=(17, 4.2))
     strong = [r for r in strong if r["label"] in ("1x1", "1x2", "2x1", "4x1")]
     labels = [f"{r['ranks']}x{r['threads']}" for r in strong]
     ax[0].bar(labels, [r["loop_s"] - r["communication_s"] for r in strong], label="compute")
@@ -164,10 +164,14 @@ def figure(strong, weak, comm, path):
     ax[0].set_xlabel("ranks x threads")
     ax[0].set_ylabel("time loop [s]")
     ax[0].legend()
-    ax[1].plot([r["ranks"] for r in weak], [r["ns_per_point_step"] for r in weak], "o-")
+    cores = os.cpu_count() or 1
+    ax[1].plot([r["ranks"] for r in weak], [r["ns_per_point_step"] for r in weak], "o-", label="measured")
+    ax[1].plot([r["ranks"] for r in weak], [weak[0]["ns_per_point_step"] / min(r["ranks"], cores) for r in weak], "k--",
+               label=f"ideal on {cores} cores")
+    ax[1].legend()
     ax[1].set_title("weak: ~34k points per rank, 1 thread")
     ax[1].set_xlabel("ranks (2 cores: 4 oversubscribe)")
-    ax[1].set_ylabel("ns per point-step")
+    ax[1].set_ylabel("ns per point-step (lower is better)")
     ax[1].set_ylim(bottom=0)
     for color, dx in zip(("C0", "C1", "C2"), sorted({r["dx_mm"] for r in comm})):
         rows = [r for r in comm if r["dx_mm"] == dx]
@@ -178,7 +182,7 @@ def figure(strong, weak, comm, path):
     ax[2].set_title("model: received per step by the busiest rank")
     ax[2].set_xlabel("points per rank")
     ax[2].set_ylabel("bytes per step")
-    ax[2].legend(fontsize=8)
+    ax[2].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))  # beside the plot, off the data
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
