@@ -2,6 +2,7 @@
 """Scaling of OrthoPD over MPI ranks on this machine, and the communication model.
 
     python3 tools/mpi_scaling.py [--orthopd build-mpi/orthopd] [--repeats 3] [--out docs/mpi-scaling]
+    python3 tools/mpi_scaling.py --redraw     # OUT.md and OUT.png again from OUT.json
 
 Runs the paper's concrete plate (scenes/concrete-iso.toml, 2,200 steps, no images):
   strong scaling  the 68k-point plate on 1 rank x 1 and 2 threads, 2 ranks x 1 thread and
@@ -192,7 +193,16 @@ def main():
     ap.add_argument("--orthopd", default="build-mpi/orthopd")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--out", default="docs/mpi-scaling")
+    ap.add_argument("--redraw", action="store_true", help="only rewrite OUT.md and OUT.png from OUT.json")
     a = ap.parse_args()
+    if a.redraw:
+        with open(a.out + ".json") as f:
+            d = json.load(f)
+        with open(a.out + ".md", "w") as f:
+            f.write(markdown(d["strong"], d["weak"], d["communication"], d["communication_morton"], d["command"]))
+        figure(d["strong"], d["weak"], d["communication"], a.out + ".png")
+        print(f"redrew {a.out}.md and {a.out}.png from {a.out}.json")
+        return 0
     cmd = "python3 tools/mpi_scaling.py" + (f" --repeats {a.repeats}" if a.repeats != 3 else "")
     with tempfile.TemporaryDirectory() as work:
         morton = ["--point-order", "morton"]
