@@ -79,7 +79,7 @@ def model(orthopd, dxs, ranks_list, order="strips"):
     return rows
 
 
-def markdown(strong, weak, comm, comm_morton, cmd):
+def markdown(strong, weak, comm, comm_morton, cmd, cores):
     lines = ["# Scaling over MPI ranks", "",
              f"Made by `{cmd}` on this project's 2-core machine; medians of the repeated runs.", "",
              "## Strong scaling: the 68k-point plate, 2,200 steps", "",
@@ -96,8 +96,7 @@ def markdown(strong, weak, comm, comm_morton, cmd):
               "| ranks | points | time loop [s] | ns per point-step | communication [s] | of which halo [s] | efficiency |",
               "|---|---|---|---|---|---|---|"]
     # Efficiency: the 1-rank time per point-step over the time per point-step on the
-    # cores the ranks run on (at most the machine's: 4 ranks on 2 cores share them).
-    cores = os.cpu_count() or 1
+    # cores the ranks run on (at most the measuring machine's: 4 ranks on 2 cores share them).
     base = weak[0]["ns_per_point_step"]
     for r in weak:
         eff = base / (min(r["ranks"], cores) * r["ns_per_point_step"])
@@ -151,7 +150,7 @@ def markdown(strong, weak, comm, comm_morton, cmd):
     return "\n".join(lines) + "\n"
 
 
-def figure(strong, weak, comm, path):
+def figure(strong, weak, comm, path, cores):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -165,7 +164,6 @@ def figure(strong, weak, comm, path):
     ax[0].set_xlabel("ranks x threads")
     ax[0].set_ylabel("time loop [s]")
     ax[0].legend()
-    cores = os.cpu_count() or 1
     ax[1].plot([r["ranks"] for r in weak], [r["ns_per_point_step"] for r in weak], "o-", label="measured")
     ax[1].plot([r["ranks"] for r in weak], [weak[0]["ns_per_point_step"] / min(r["ranks"], cores) for r in weak], "k--",
                label=f"ideal on {cores} cores")
@@ -199,11 +197,13 @@ def main():
         with open(a.out + ".json") as f:
             d = json.load(f)
         with open(a.out + ".md", "w") as f:
-            f.write(markdown(d["strong"], d["weak"], d["communication"], d["communication_morton"], d["command"]))
-        figure(d["strong"], d["weak"], d["communication"], a.out + ".png")
+            f.write(markdown(d["strong"], d["weak"], d["communication"], d["communication_morton"], d["command"],
+                             d["cores"]))
+        figure(d["strong"], d["weak"], d["communication"], a.out + ".png", d["cores"])
         print(f"redrew {a.out}.md and {a.out}.png from {a.out}.json")
         return 0
     cmd = "python3 tools/mpi_scaling.py" + (f" --repeats {a.repeats}" if a.repeats != 3 else "")
+    cores = os.cpu_count() or 1  # of the machine that measures
     with tempfile.TemporaryDirectory() as work:
         morton = ["--point-order", "morton"]
         # Displacement, velocity and damage every 1 us (23 snapshots): the gathered writes.
@@ -216,11 +216,11 @@ def main():
     comm = model(a.orthopd, [0.2e-3, 0.1e-3, 0.05e-3], [2, 4, 16, 64])
     comm_morton = model(a.orthopd, [0.05e-3], [4, 16, 64], "morton")
     with open(a.out + ".json", "w") as f:
-        json.dump({"command": cmd, "strong": strong, "weak": weak, "communication": comm,
+        json.dump({"command": cmd, "cores": cores, "strong": strong, "weak": weak, "communication": comm,
                    "communication_morton": comm_morton}, f, indent=2)
     with open(a.out + ".md", "w") as f:
-        f.write(markdown(strong, weak, comm, comm_morton, cmd))
-    figure(strong, weak, comm, a.out + ".png")
+        f.write(markdown(strong, weak, comm, comm_morton, cmd, cores))
+    figure(strong, weak, comm, a.out + ".png", cores)
     print(f"wrote {a.out}.md, {a.out}.json, {a.out}.png")
 
 
