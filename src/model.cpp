@@ -149,9 +149,7 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
     m.damage_norm[i] = sum;
   }
   const Communicator& world = Communicator::world();
-  std::vector<std::int32_t> grip_points = m.grips.negative;
-  grip_points.insert(grip_points.end(), m.grips.positive.begin(), m.grips.positive.end());
-  m.domain = decompose(m.bonds, world.size(), world.rank(), grip_points);
+  m.domain = decompose(m.bonds, world.size(), world.rank(), m.grips.points());
   return m;
 }
 

@@ -140,8 +140,7 @@ std::string derived_json(const Model& m) {
 }
 
 std::string decomposition_json(const Model& m, int ranks) {
-  std::vector<std::int32_t> grip_points = m.grips.negative;
-  grip_points.insert(grip_points.end(), m.grips.positive.begin(), m.grips.positive.end());
+  const std::vector<std::int32_t> grip_points = m.grips.points();
   nlohmann::ordered_json j;
   j["ranks"] = ranks;
   j["points"] = m.lattice.size();

@@ -25,6 +25,13 @@ struct GripLoading {
   // Acceleration of the grip (nonzero only during the ramp), for the work of the grips.
   double acceleration(double t) const;
 
+  // Both grips' points: the negative grip's, then the positive one's.
+  std::vector<std::int32_t> points() const {
+    std::vector<std::int32_t> all = negative;
+    all.insert(all.end(), positive.begin(), positive.end());
+    return all;
+  }
+
   // Prescribes the grip points' displacement and velocity at time t.
   void apply(double t, Fields& fields) const;
 };

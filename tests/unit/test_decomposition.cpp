@@ -40,8 +40,7 @@ TEST(Decomposition, OneRankOwnsEverythingAndSendsNothing) {
 TEST(Decomposition, OwnsEveryTileOnceAndKnowsBothEndsOfEveryBond) {
   for (const PointOrder order : {PointOrder::column_strips, PointOrder::morton}) {
     const Model m = plate(order);
-    std::vector<std::int32_t> grips = m.grips.negative;
-    grips.insert(grips.end(), m.grips.positive.begin(), m.grips.positive.end());
+    const std::vector<std::int32_t> grips = m.grips.points();
     for (const int ranks : {2, 3, 4, 7}) {
       SCOPED_TRACE(std::to_string(ranks) + " ranks, " + (order == PointOrder::morton ? "Morton" : "strips"));
       std::vector<Decomposition> all;
