@@ -45,8 +45,7 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
       const std::size_t b = bonds.slot(i, k);
       const std::int32_t j = bonds.neighbor[b];
       if (j == std::int32_t(i)) continue;  // no bond at this offset
-      const auto [ex, ey, l, s, inv_l] =
-          deform(st.xi_x[k], st.xi_y[k], st.length[k], st.inv_length[k], ux[j] - uxi, uy[j] - uyi);
+      const auto [ex, ey, l, s, inv_l, near] = deform(st.reference(k), ux[j] - uxi, uy[j] - uyi);
       const double s0 = kPerBondStretch ? bonds.crit_stretch[b] : law.crit_stretch[k];
       bool intact = bonds.is_intact(i, k);
       if (intact && s > s0) {

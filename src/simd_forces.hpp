@@ -40,6 +40,17 @@ struct InverseSqrtGuess<xsimd::batch<double, A>> {
     return xsimd::bitwise_cast<B>(U(inverse_sqrt_magic) - (bits >> 1));
   }
 };
+
+// deform's choice of path, lane by lane: a batch takes the short path alone when every
+// lane is in the band, else both paths and a select.
+template <class A>
+struct LaneSelect<xsimd::batch<double, A>> {
+  using B = xsimd::batch<double, A>;
+  using M = xsimd::batch_bool<double, A>;
+  static M between(const B& x, const B& low, const B& high) { return (x >= low) && (x <= high); }
+  static bool all(const M& near) { return xsimd::all(near); }
+  static B select(const M& near, const B& a, const B& b) { return xsimd::select(near, a, b); }
+};
 }  // namespace orthopd
 
 namespace orthopd::kernels {
@@ -49,7 +60,8 @@ namespace orthopd::kernels {
 // every bond), and the kernels store intact bytes, which may alias anything, so nothing
 // here may be reached through the shared tables.
 struct OffsetConstants {
-  double xi_x, xi_y, length, inv_length, crit_stretch, force_coef, contact_dist, contact_coef;
+  double xi_x, xi_y, length, inv_length, newton_start, newton_start_sq;
+  double crit_stretch, force_coef, contact_dist, contact_coef;
   double energy_coef, contact_energy_coef;  // 0.5 k L and 0.5 k / delta, as the reference forms them
 };
 
@@ -60,9 +72,18 @@ struct OffsetTables {
   const std::uint8_t* forward;
   explicit OffsetTables(const ForceArgs& a) : rows(a.stencil.xi_x.size()) {
     for (std::size_t k = 0; k < rows.size(); ++k) {
-      rows[k] = {a.stencil.xi_x[k],        a.stencil.xi_y[k],      a.stencil.length[k],
-                 a.stencil.inv_length[k],  a.law.crit_stretch[k],  a.law.force_coef[k],
-                 a.law.contact_dist[k],    a.law.contact_coef[k],  0.5 * a.law.force_coef[k] * a.stencil.length[k],
+      const Stencil& st = a.stencil;
+      rows[k] = {st.xi_x[k],
+                 st.xi_y[k],
+                 st.length[k],
+                 st.inv_length[k],
+                 st.newton_start[k],
+                 st.newton_start_sq[k],
+                 a.law.crit_stretch[k],
+                 a.law.force_coef[k],
+                 a.law.contact_dist[k],
+                 a.law.contact_coef[k],
+                 0.5 * a.law.force_coef[k] * st.length[k],
                  0.5 * a.law.contact_coef[k]};
     }
     c = rows.data();
@@ -93,8 +114,9 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
   using B = xsimd::batch<double, A>;
   constexpr unsigned all_lanes = (1u << B::size) - 1;
   const OffsetConstants& row = o.c[k];
-  const auto [ex, ey, l, s, inv_l] =
-      deform(B(row.xi_x), B(row.xi_y), B(row.length), B(row.inv_length), uxj - uxi, uyj - uyi);
+  const ReferenceBond<B> reference{B(row.xi_x),   B(row.xi_y),         B(row.length),
+                                   B(row.inv_length), B(row.newton_start), B(row.newton_start_sq)};
+  const auto [ex, ey, l, s, inv_l, near] = deform(reference, uxj - uxi, uyj - uyi);
   const B s0 = kPerBondStretch ? B::load_unaligned(o.bond_s0 + slot) : B(row.crit_stretch);
   std::atomic_ref<std::uint8_t> shared_flags(flags);  // a pair kernel's halo reads it from the other thread
   const unsigned bits = shared_flags.load(std::memory_order_relaxed);
@@ -113,12 +135,15 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
   if constexpr (kEnergy) {
     out.energy_bond = xsimd::select(is_intact, B(row.energy_coef) * s * s, B(0.0));
   }
+  // A batch with every lane in deform's band is farther apart than d <= 0.9 L everywhere.
   if constexpr (kContact) {
-    const B d(row.contact_dist);
-    const auto close = l < d;
-    magnitude = xsimd::select(close, magnitude - B(row.contact_coef) * (d - l), magnitude);
-    if constexpr (kEnergy) {
-      out.energy_contact = xsimd::select(close, B(row.contact_energy_coef) * (d - l) * (d - l), B(0.0));
+    if (!near) {
+      const B d(row.contact_dist);
+      const auto close = l < d;
+      magnitude = xsimd::select(close, magnitude - B(row.contact_coef) * (d - l), magnitude);
+      if constexpr (kEnergy) {
+        out.energy_contact = xsimd::select(close, B(row.contact_energy_coef) * (d - l) * (d - l), B(0.0));
+      }
     }
   }
   const B per_length = magnitude * inv_l;

@@ -38,8 +38,15 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       // reference state has s = 0 exactly; the weight takes the correctly rounded
       // distance, so a horizon ending exactly on an offset keeps weight 1/2.
       const double l2 = st.xi_x.back() * st.xi_x.back() + st.xi_y.back() * st.xi_y.back();
-      st.length.push_back(l2 * inverse_sqrt(l2));
-      st.inv_length.push_back(1.0 / st.length.back());
+      const double start = inverse_sqrt(l2);
+      st.newton_start.push_back(start);
+      st.newton_start_sq.push_back(start * start);
+      const double length = deform(ReferenceBond<double>{st.xi_x.back(), st.xi_y.back(), 0.0, 0.0, start,
+                                                         start * start},
+                                   0.0, 0.0)
+                                .l;
+      st.length.push_back(length);
+      st.inv_length.push_back(1.0 / length);
       const double L = std::sqrt(l2);
       st.weight.push_back(partial_volume_weight(std::min(L, st.delta), st.delta, dx));
     }

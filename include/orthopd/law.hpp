@@ -66,23 +66,55 @@ inline T inverse_sqrt(T x) {
   return y;
 }
 
+// Lane operations deform needs: double here, xsimd batches in the vector kernels.
+template <class T>
+struct LaneSelect;
+
+template <>
+struct LaneSelect<double> {
+  static bool between(double x, double low, double high) { return x >= low && x <= high; }
+  static bool all(bool near) { return near; }
+  static double select(bool near, double a, double b) { return near ? a : b; }
+};
+
+// (l / L)^2 within which a bond takes the short path to 1/l: l within 2.5 % of L.
+// Contact needs l < d <= 0.9 L (law.cpp), so no bond in the band is in contact.
+inline constexpr double near_band_low = 0.975 * 0.975, near_band_high = 1.025 * 1.025;
+
 // The deformed bond xi + eta from i to j, its length l, 1/l and its stretch
 // s = (|xi + eta| - |xi|) / |xi| (paper Eq. 5). A template over the value type, so the
 // scalar reference, the energy sum and vector kernels share this one definition.
+// `near`: l is within 2.5 % of L (in every lane, for a batch), so it is not in contact.
 template <class T>
 struct DeformedBond {
   T ex, ey, l, s, inv_l;
+  bool near;
 };
 
-// Always inlined: GCC called it out of line from the AVX-512 kernels, passing and
+// 1/l. Most bonds of a run are within 2.5 % of their length, so 1/l starts from 1/L: with u = 1 - (l/L)^2,
+// 1/l = (1/L) (1 - u)^(-1/2) = (1/L) (1 + u/2 + 3u^2/8 + ...). The quadratic's error
+// (5/16 |u|^3, 4e-5 at the band's edge) takes two Newton steps to fall below 1e-16: a
+// chain of 13 dependent operations instead of inverse_sqrt's 18 from the bit guess, which
+// bound the kernel's speed. A bond outside the band (broken and gone, or in contact) takes
+// inverse_sqrt. The path depends on the bond's own l only, so every build gives the same
+// bits. Always inlined: GCC called it out of line from the AVX-512 kernels, passing and
 // returning its vectors through the stack, which took a fifth of the kernel's time.
 template <class T>
-[[gnu::always_inline]] inline DeformedBond<T> deform(T xi_x, T xi_y, T L, T inv_L, T du_x, T du_y) {
-  const T ex = xi_x + du_x, ey = xi_y + du_y;
+[[gnu::always_inline]] inline DeformedBond<T> deform(const ReferenceBond<T>& r, T du_x, T du_y) {
+  using Lanes = LaneSelect<T>;
+  const T ex = r.xi_x + du_x, ey = r.xi_y + du_y;
   const T l2 = ex * ex + ey * ey;
-  const T inv_l = inverse_sqrt(l2);
+  const T q = l2 * r.newton_start_sq;  // (l / L)^2
+  const T u = T(1.0) - q;
+  const T y0 = r.newton_start;
+  T inv_l = (y0 + (T(0.5) * y0) * u) + (T(0.375) * y0) * (u * u);
+  const T half_l2 = T(0.5) * l2;
+  for (int step = 0; step < 2; ++step) inv_l = inv_l * (T(1.5) - half_l2 * inv_l * inv_l);
+  const auto in_band = Lanes::between(q, T(near_band_low), T(near_band_high));
+  const bool near = Lanes::all(in_band);
+  if (!near) inv_l = Lanes::select(in_band, inv_l, inverse_sqrt(l2));
   const T l = l2 * inv_l;
-  return {ex, ey, l, (l - L) * inv_L, inv_l};  // l - L is exact while l is within 2x of L
+  return {ex, ey, l, (l - r.length) * r.inv_length, inv_l, near};  // l - L is exact while l is within 2x of L
 }
 
 // The micromodulus without kernel of the material's model (MODEL.md section 2 table):

@@ -9,12 +9,23 @@
 
 namespace orthopd {
 
+// What deform (law.hpp) needs of an offset's reference bond: xi, L, 1/L, and where its
+// Newton steps for 1/l start. A template so that the vector kernels hold it in batches.
+template <class T>
+struct ReferenceBond {
+  T xi_x, xi_y, length, inv_length;
+  T newton_start, newton_start_sq;
+};
+
 struct Stencil {
   double dx = 0, delta = 0;
   std::vector<std::int32_t> a, b;   // lattice offset of j from i
   std::vector<double> xi_x, xi_y;   // m, reference bond vector
   std::vector<double> length;       // m, |xi|
   std::vector<double> inv_length;   // 1/m, 1/|xi|
+  // 1/m, 1/|xi| to a few ulp (inverse_sqrt of |xi|^2), and its square: a deformed bond's
+  // 1/l starts from it while l is within 2.5 % of |xi| (law.hpp: deform).
+  std::vector<double> newton_start, newton_start_sq;
   std::vector<double> weight;       // partial-volume weight w in (0, 1]
   std::vector<std::uint16_t> reverse;  // index of the offset (-a, -b)
   // 1 for the half of the offsets with b > 0, or b = 0 and a > 0: a pair belongs to the
@@ -27,6 +38,9 @@ struct Stencil {
   std::vector<std::uint16_t> pair_plane;
 
   std::size_t size() const { return a.size(); }
+  ReferenceBond<double> reference(std::size_t k) const {
+    return {xi_x[k], xi_y[k], length[k], inv_length[k], newton_start[k], newton_start_sq[k]};
+  }
 };
 
 // Offsets ordered by (b, a); included when a^2 + b^2 <= ratio^2 (+1e-9, so that an

@@ -56,8 +56,7 @@ int close_pairs(const Model& m, const Fields& f) {
   int close = 0;
   for (std::size_t i = 0; i < m.bonds.points; ++i) {
     m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
-      const auto b = deform(m.stencil.xi_x[k], m.stencil.xi_y[k], m.stencil.length[k], m.stencil.inv_length[k],
-                            f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
+      const auto b = deform(m.stencil.reference(k), f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
       close += m.stencil.forward[k] && b.l < m.law.contact_dist[k];
     });
   }

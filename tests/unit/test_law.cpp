@@ -112,9 +112,50 @@ TEST(BondDeformation, ReferenceStateHasExactlyZeroStretch) {
   for (double ratio : {2.015, 3.015, 4.015, 5.015}) {
     const Stencil st = build_stencil(0.2e-3, ratio);
     for (std::size_t k = 0; k < st.size(); ++k) {
-      const auto b = deform(st.xi_x[k], st.xi_y[k], st.length[k], st.inv_length[k], 0.0, 0.0);
+      const auto b = deform(st.reference(k), 0.0, 0.0);
       EXPECT_EQ(b.s, 0.0) << "offset " << st.a[k] << "," << st.b[k];
       EXPECT_NEAR(st.length[k], std::hypot(st.xi_x[k], st.xi_y[k]), 1e-15 * st.length[k]);
+    }
+  }
+}
+
+TEST(BondDeformation, InverseLengthIsWithinTwoUlpInsideAndOutsideTheBand) {
+  // deform's 1/l: a quadratic in (l/L)^2 and two Newton steps in the band (l within 2.5 %
+  // of L), else inverse_sqrt. Half the samples within 2.55 % of L, half within 60 %, each
+  // turned a little.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const Stencil st = build_stencil(0.2e-3, 3.015);
+  double worst[2] = {0, 0};  // far, near
+  int count[2] = {0, 0};
+  for (int n = 0; n < 200000; ++n) {
+    const std::size_t k = rng() % st.size();
+    const double stretch = n % 2 ? 0.0255 * unit(rng) : 0.6 * unit(rng), angle = 0.01 * unit(rng);
+    const double c = (1 + stretch) * std::cos(angle) - 1, s = (1 + stretch) * std::sin(angle);
+    const auto b = deform(st.reference(k), c * st.xi_x[k] - s * st.xi_y[k], s * st.xi_x[k] + c * st.xi_y[k]);
+    const long double l = std::sqrt(static_cast<long double>(b.ex) * b.ex + static_cast<long double>(b.ey) * b.ey);
+    worst[b.near] = std::max(worst[b.near], double(std::abs(b.inv_l * l - 1.0L)));
+    ++count[b.near];
+    const double ratio = double(l / st.length[k]);
+    if (std::abs(ratio - 1) < 0.0249) { EXPECT_TRUE(b.near) << ratio; }
+    if (std::abs(ratio - 1) > 0.0251) { EXPECT_FALSE(b.near) << ratio; }
+  }
+  EXPECT_GT(count[1], 50000);
+  EXPECT_GT(count[0], 50000);
+  EXPECT_LE(worst[1], 2 * 0x1.0p-52);
+  EXPECT_LE(worst[0], 2 * 0x1.0p-52);
+}
+
+TEST(BondDeformation, NoBondInTheBandIsInContact) {
+  // The vector kernels skip the contact force of a batch whose lanes are all in deform's
+  // band: that needs d < 0.975 L for every offset (d = min(0.9 L, 1.35 dx)).
+  for (double ratio : {1.0, 2.015, 3.015, 4.015, 6.015}) {
+    Scene scene = scenes::elastic_plate();
+    scene.lattice.horizon_ratio = ratio;
+    const Stencil st = build_stencil(scene.lattice.dx, ratio);
+    const BondLaw law = build_law(scene, st);
+    for (std::size_t k = 0; k < st.size(); ++k) {
+      EXPECT_LT(law.contact_dist[k], 0.999 * std::sqrt(near_band_low) * st.length[k]);
     }
   }
 }
