@@ -21,6 +21,7 @@ struct ForceArgs {
   double* point_energy;  // null: no energy
   bool contact, per_bond_stretch;
   bool pairs;            // pair layout (Bonds::backward_reach >= 0), else per point
+  bool backward_bits;    // the pair layout copies each pair's bit to its backward slot (SlotBits)
   std::size_t tile_begin, tile_end;  // the tiles whose points get forces
   std::size_t point_begin() const { return std::min(tile_begin * Bonds::tile, bonds.points); }
   std::size_t point_end() const { return std::min(tile_end * Bonds::tile, bonds.points); }

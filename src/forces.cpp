@@ -139,7 +139,8 @@ std::int32_t pair_strip_columns(const Stencil& st) {
 }
 
 std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const BondLaw& law,
-                            Bonds& bonds, Fields& fld, double* point_energy, std::optional<TileRange> tiles) {
+                            Bonds& bonds, Fields& fld, double* point_energy, std::optional<TileRange> tiles,
+                            SlotBits bits) {
   const TileRange range = tiles.value_or(TileRange{0, bonds.tiles});
   const kernels::ForceArgs a{st,
                              law,
@@ -149,6 +150,7 @@ std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const B
                              opt.contact,
                              opt.per_bond_stretch,
                              opt.pairs && bonds.backward_reach >= 0,
+                             bits == SlotBits::both_ends,
                              range.begin,
                              range.end};
   switch (opt.isa) {
@@ -158,6 +160,25 @@ std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const B
     case Isa::scalar: break;
   }
   return kernels::forces_scalar(a, a.point_begin(), a.point_end());
+}
+
+void sync_backward_bits(const Stencil& st, Bonds& bonds, std::optional<TileRange> tiles) {
+  const TileRange range = tiles.value_or(TileRange{0, bonds.tiles});
+  const std::int64_t begin = std::int64_t(std::min(range.begin * Bonds::tile, bonds.points)),
+                     end = std::int64_t(std::min(range.end * Bonds::tile, bonds.points));
+  // Whole tiles per thread: the 8 points of a tile share their bytes.
+#pragma omp parallel for schedule(static)
+  for (std::int64_t t = std::int64_t(range.begin); t < std::int64_t(range.end); ++t) {
+    for (std::int64_t i = std::max(begin, t * std::int64_t(Bonds::tile));
+         i < std::min(end, (t + 1) * std::int64_t(Bonds::tile)); ++i) {
+      for (std::size_t k = 0; k < bonds.family; ++k) {
+        if (st.forward[k]) continue;
+        const std::int32_t j = bonds.neighbor[bonds.slot(std::size_t(i), k)];
+        if (j == i || j < begin) continue;  // no bond, or the pair is another rank's
+        bonds.set_intact(std::size_t(i), k, bonds.is_intact(std::size_t(j), st.reverse[k]));
+      }
+    }
+  }
 }
 
 void compute_damage(Isa isa, const Bonds& bonds, const BondLaw& law, const std::vector<double>& damage_norm,

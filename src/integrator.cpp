@@ -95,11 +95,12 @@ VelocityVerlet::VelocityVerlet(Model& model, Fields& fields, bool track_energy) 
   update_grip_power();
 }
 
-std::int64_t VelocityVerlet::forces(bool with_energy) {
+std::int64_t VelocityVerlet::forces(bool with_energy, SlotBits bits) {
   double* energy = with_energy && !point_energy_.empty() ? point_energy_.data() : nullptr;
   const Decomposition& d = model_.domain;
   std::int64_t broke =
-      compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy, d.tiles);
+      compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy, d.tiles, bits);
+  backward_bits_stale_ = bits == SlotBits::forward_ends;
   if (d.distributed()) {
     // Each pair broke on the rank of its forward end; the grip force sums every grip point.
     const auto t0 = Clock::now();
@@ -151,7 +152,7 @@ std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
 
   t0 = Clock::now();
   const double communication_before = communication_seconds;
-  const std::int64_t broke = forces(with_energy);
+  const std::int64_t broke = forces(with_energy, observed ? SlotBits::both_ends : SlotBits::forward_ends);
   force_seconds += seconds_since(t0) - (communication_seconds - communication_before);
 
   t0 = Clock::now();
@@ -179,6 +180,14 @@ bool VelocityVerlet::complete_step() {
     integration_seconds += seconds_since(t0);
   }
   return finite_;
+}
+
+void VelocityVerlet::sync_bond_bits() {
+  if (!backward_bits_stale_) return;
+  const auto t0 = Clock::now();
+  sync_backward_bits(model_.stencil, model_.bonds, model_.domain.tiles);
+  backward_bits_stale_ = false;
+  force_seconds += seconds_since(t0);
 }
 
 void VelocityVerlet::update_grip_power() {

@@ -431,6 +431,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   auto save_checkpoint = [&](std::int64_t at_step) {
     // A checkpoint holds whole steps: a closing half kick left pending is done first.
     if (!verlet.complete_step()) stop_non_finite(at_step, verlet.time());
+    verlet.sync_bond_bits();
     gather(bits | motion | forces);
     if (!files) return;
     const auto t0 = Clock::now();
@@ -488,7 +489,10 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
       if (broke > 0) {
         broken_now += static_cast<std::size_t>(broke);
         // The first break is found among all bonds (the other ranks' bits too, once a run).
-        if (!observer.times().t_break) gather(bits);
+        if (!observer.times().t_break) {
+          verlet.sync_bond_bits();
+          gather(bits);
+        }
         observer.bonds_broke(t, m.bonds);
       }
       if (records) record(t, sampling);
@@ -516,6 +520,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     error = e.what();
   }
 
+  verlet.sync_bond_bits();
   gather(bits | motion | forces);  // the final state of every point, on every rank
   r.loop_s = earlier_loop_s + seconds_since(loop_start);
   r.phases.forces = verlet.force_seconds;

@@ -229,8 +229,10 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
 // order: its forward pairs from its own ring entries, its backward ones as minus its
 // neighbours' (the pair seen from j is -e, the same bits negated), or, for a neighbour
 // outside the ring (in another strip, or before the tiles asked for), computed from this
-// end as the per-point layout does. The backward slots' intact bits are copied from the pair's, so every slot keeps
-// its state as in the per-point layout. A pair's energy belongs to its forward end, so
+// end as the per-point layout does. The backward slots' intact bits are copied from the
+// pair's, so every slot keeps its state as in the per-point layout; with SlotBits
+// forward_ends (steps nobody reads the bits on) the copy is skipped, and
+// sync_backward_bits does it later. A pair's energy belongs to its forward end, so
 // pass 1 sums it and the ring holds forces and bits only.
 //
 // Threads take contiguous ranges of the tiles asked for (all, or a rank's); each first
@@ -301,6 +303,7 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
     const std::uint16_t* const plane_of = st.pair_plane.data();
     const std::uint8_t* const forward = st.forward.data();
     const double volume = a.law.volume;
+    const bool copy_bits = a.backward_bits;
     const OffsetTables o(a);
     // Each forward offset's bits after this step. A local buffer: kept in the thread_local
     // ring, the compiler must assume its stores may alias the ring's other members, and the
@@ -392,8 +395,10 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
             const std::size_t r = std::size_t(run_start + std::int32_t(g)) & ring_mask;
             fx_j = B::load_unaligned(ring_fx + p + r);
             fy_j = B::load_unaligned(ring_fy + p + r);
-            const unsigned two_bytes = unsigned(ring_bits[r / 8]) | (unsigned(ring_bits[r / 8 + 1]) << 8);
-            mu = (two_bytes >> (r % 8)) & all_lanes;
+            if (copy_bits) {
+              const unsigned two_bytes = unsigned(ring_bits[r / 8]) | (unsigned(ring_bits[r / 8 + 1]) << 8);
+              mu = (two_bytes >> (r % 8)) & all_lanes;
+            }
           } else {
             alignas(64) double lx[N], ly[N];
             for (std::size_t lane = 0; lane < N; ++lane) {
@@ -409,9 +414,12 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
           }
           sum_x -= fx_j;
           sum_y -= fy_j;
-          // This end's half of the pair takes the pair's state.
-          std::uint8_t& flags = flags_of[std::size_t(t) * K + k];
-          flags = std::uint8_t((flags & ~(all_lanes << g)) | (mu << g));
+          // This end's half of the pair takes the pair's state (or, with forward_ends
+          // bits, keeps its old one until sync_backward_bits).
+          if (copy_bits) {
+            std::uint8_t& flags = flags_of[std::size_t(t) * K + k];
+            flags = std::uint8_t((flags & ~(all_lanes << g)) | (mu << g));
+          }
         }
         sum_x.store_unaligned(fx + i0);
         sum_y.store_unaligned(fy + i0);

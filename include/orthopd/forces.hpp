@@ -38,6 +38,13 @@ KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa i
 // "reference" (the scalar build), "pairs" or "per-point": what derived.json and the run log say.
 const char* bond_layout_name(const KernelOptions& options);
 
+// Which slots' intact bits a force computation keeps current. The pair layout decides a
+// pair at its forward end and copies the result into the backward slot (its second pass);
+// with forward_ends it skips that copy, and the backward slots whose pair it computed keep
+// their bits from before until sync_backward_bits (every other layout, and a backward
+// slot computed from its own end, keeps both). For the steps nothing reads the bits on.
+enum class SlotBits { both_ends, forward_ends };
+
 // Writes f from u; returns the number of bonds (pairs) that broke in this call.
 // With point_energy (one value per point), also writes the strain energy, J, of the pairs
 // whose forward end the point is (half of c w V L s^2 V per intact pair, and the contact
@@ -47,7 +54,14 @@ const char* bond_layout_name(const KernelOptions& options);
 // values are left as they are, and only the displacements of their neighbours are read.
 std::int64_t compute_forces(const KernelOptions& options, const Stencil& stencil,
                             const BondLaw& law, Bonds& bonds, Fields& fields,
-                            double* point_energy = nullptr, std::optional<TileRange> tiles = {});
+                            double* point_energy = nullptr, std::optional<TileRange> tiles = {},
+                            SlotBits bits = SlotBits::both_ends);
+
+// Sets the bit of every backward slot of the tiles' points whose neighbour is one of
+// those points to its pair's, as the pair kernel's second pass does: after compute_forces
+// with forward_ends, the bits both_ends would have given. A pair's ends agree wherever both
+// are computed, so this changes nothing after both_ends.
+void sync_backward_bits(const Stencil& stencil, Bonds& bonds, std::optional<TileRange> tiles = {});
 
 // Scratch memory the kernel holds per thread (the pair layout's ring of pair terms).
 std::size_t kernel_scratch_bytes(const KernelOptions& options, const Bonds& bonds);

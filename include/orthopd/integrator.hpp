@@ -29,8 +29,14 @@ class VelocityVerlet {
   // step: the step's closing half kick is then left pending and done in the next step's
   // pass over the points (kick, kick, drift), one pass instead of two, the same bits.
   // A non-finite velocity is then found in that pass, and the failure is the pending
-  // step's: finite() turns false and steps_done() stays at that step.
+  // step's: finite() turns false and steps_done() stays at that step. Nor does the caller
+  // read the bonds' intact bits before sync_bond_bits(): the pair kernel then skips
+  // copying each pair's bit to its backward slot (forces.hpp: SlotBits).
   std::int64_t step(bool with_energy = false, bool observed = true);
+
+  // Brings every slot's intact bit up to date after unobserved steps (for the first
+  // break's place, a checkpoint, the end of a run); does nothing after an observed one.
+  void sync_bond_bits();
 
   // Does the last step's pending closing half kick, if any, so that the velocities are
   // those of the step (for a checkpoint); returns finite(). The next step is unchanged.
@@ -70,7 +76,7 @@ class VelocityVerlet {
  private:
   void update_grip_power();
 
-  std::int64_t forces(bool with_energy);
+  std::int64_t forces(bool with_energy, SlotBits bits = SlotBits::both_ends);
   bool all_finite(bool finite_here);  // on every rank
 
   Model& model_;
@@ -80,6 +86,7 @@ class VelocityVerlet {
   std::int64_t step_ = 0;
   bool finite_ = true;
   bool kick_pending_ = false;  // the last step's closing half kick is not done yet
+  bool backward_bits_stale_ = false;  // a step since the last sync left backward slots' bits
   double grip_force_ = 0, grip_power_ = 0, grip_work_ = 0;
 };
 

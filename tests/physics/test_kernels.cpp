@@ -168,6 +168,53 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
   }
 }
 
+TEST_P(KernelBuilds, LeaveBackwardBitsUntilSyncedAndTheSameForces) {
+  // SlotBits::forward_ends (the integrator's unobserved steps): the same forces and breaks
+  // as both_ends; only backward slots' bits may lag, and sync_backward_bits restores them.
+  // Two calls, the second on a field that breaks more bonds; on all tiles and on a rank's.
+  const Isa isa = GetParam();
+  if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
+  for (const Layout& layout : layouts)
+  for (const bool contact : {false, true})
+  for (const bool rank : {false, true}) {
+    SCOPED_TRACE(std::string(layout.name) + ", contact " + (contact ? "on" : "off") + (rank ? ", a rank's tiles" : ""));
+    const ThreadCount threads(layout.threads);
+    Model both = build_model(kernel_scene(Variant{contact, false}), layout.order, isa, layout.strip_width);
+    both.kernel.pairs = layout.pairs;
+    Model forward_only = both;
+    const std::optional<TileRange> tiles =
+        rank ? std::optional<TileRange>(TileRange{both.bonds.tiles / 3, both.bonds.tiles}) : std::nullopt;
+    Fields f_both = deformed_field(both, 3), f_forward = f_both;
+    std::int64_t broke = 0;
+    for (const unsigned seed : {3u, 5u}) {
+      Fields next = deformed_field(both, seed);
+      for (std::size_t i = 0; i < next.size(); ++i) {
+        f_both.ux[i] = f_forward.ux[i] = 1.5 * next.ux[i];
+        f_both.uy[i] = f_forward.uy[i] = 1.5 * next.uy[i];
+      }
+      const std::int64_t b = compute_forces(both.kernel, both.stencil, both.law, both.bonds, f_both, nullptr, tiles);
+      EXPECT_EQ(compute_forces(forward_only.kernel, forward_only.stencil, forward_only.law, forward_only.bonds,
+                               f_forward, nullptr, tiles, SlotBits::forward_ends),
+                b);
+      broke += b;
+      EXPECT_TRUE(same_bits(f_forward.fx, f_both.fx));
+      EXPECT_TRUE(same_bits(f_forward.fy, f_both.fy));
+    }
+    EXPECT_GT(broke, 50);
+    for (std::size_t i = 0; i < both.bonds.points; ++i) {
+      for (std::size_t k = 0; k < both.bonds.family; ++k) {
+        if (both.stencil.forward[k]) ASSERT_EQ(forward_only.bonds.is_intact(i, k), both.bonds.is_intact(i, k));
+      }
+    }
+    // Only the pair layout leaves bits behind (and it does here: bonds broke).
+    EXPECT_EQ(forward_only.bonds.intact != both.bonds.intact, layout.pairs && isa != Isa::scalar);
+    sync_backward_bits(forward_only.stencil, forward_only.bonds, tiles);
+    EXPECT_EQ(forward_only.bonds.intact, both.bonds.intact);
+    sync_backward_bits(both.stencil, both.bonds, tiles);  // changes nothing after both_ends
+    EXPECT_EQ(forward_only.bonds.intact, both.bonds.intact);
+  }
+}
+
 TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
   // A run on several MPI ranks (decomposition.hpp) computes each rank's tiles with only
   // its own bond bits and its own and its ghosts' displacements: here every other point's
