@@ -407,7 +407,7 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
               const std::size_t r = std::size_t(j) & ring_mask;
               lx[lane] = bond ? ring_fx[p + r] : 0.0;
               ly[lane] = bond ? ring_fy[p + r] : 0.0;
-              if (bond && ((ring_bits[r / 8] >> (r % 8)) & 1u)) mu |= 1u << lane;
+              if (copy_bits && bond && ((ring_bits[r / 8] >> (r % 8)) & 1u)) mu |= 1u << lane;
             }
             fx_j = B::load_aligned(lx);
             fy_j = B::load_aligned(ly);

@@ -41,10 +41,9 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       const double start = inverse_sqrt(l2);
       st.newton_start.push_back(start);
       st.newton_start_sq.push_back(start * start);
-      const double length = deform(ReferenceBond<double>{st.xi_x.back(), st.xi_y.back(), 0.0, 0.0, start,
-                                                         start * start},
-                                   0.0, 0.0)
-                                .l;
+      const ReferenceBond<double> at_rest{st.xi_x.back(), st.xi_y.back(), 0.0, 0.0, st.newton_start.back(),
+                                          st.newton_start_sq.back()};  // deform's l needs no L
+      const double length = deform(at_rest, 0.0, 0.0).l;
       st.length.push_back(length);
       st.inv_length.push_back(1.0 / length);
       const double L = std::sqrt(l2);

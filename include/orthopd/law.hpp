@@ -91,14 +91,15 @@ struct DeformedBond {
   bool near;
 };
 
-// 1/l. Most bonds of a run are within 2.5 % of their length, so 1/l starts from 1/L: with u = 1 - (l/L)^2,
-// 1/l = (1/L) (1 - u)^(-1/2) = (1/L) (1 + u/2 + 3u^2/8 + ...). The quadratic's error
-// (5/16 |u|^3, 4e-5 at the band's edge) takes two Newton steps to fall below 1e-16: a
-// chain of 13 dependent operations instead of inverse_sqrt's 18 from the bit guess, which
-// bound the kernel's speed. A bond outside the band (broken and gone, or in contact) takes
-// inverse_sqrt. The path depends on the bond's own l only, so every build gives the same
-// bits. Always inlined: GCC called it out of line from the AVX-512 kernels, passing and
-// returning its vectors through the stack, which took a fifth of the kernel's time.
+// 1/l. Most bonds of a run are within 2.5 % of their length, so 1/l starts from 1/L:
+// with u = 1 - (l/L)^2, 1/l = (1/L) (1 - u)^(-1/2) = (1/L) (1 + u/2 + 3u^2/8 + ...). The
+// quadratic's error (5/16 |u|^3, 4e-5 at the band's edge) takes two Newton steps to fall
+// below 1e-16: a chain of 13 dependent operations instead of inverse_sqrt's 18 from the
+// bit guess (the whole run measured faster: README, "Speed"). A bond outside the band
+// (broken and gone, or in contact) takes inverse_sqrt. The path depends on the bond's
+// own l only, so every build gives the same bits. Always inlined: GCC called it out of
+// line from the AVX-512 kernels, passing and returning its vectors through the stack,
+// which took a fifth of the kernel's time.
 template <class T>
 [[gnu::always_inline]] inline DeformedBond<T> deform(const ReferenceBond<T>& r, T du_x, T du_y) {
   using Lanes = LaneSelect<T>;

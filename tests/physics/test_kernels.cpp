@@ -203,7 +203,9 @@ TEST_P(KernelBuilds, LeaveBackwardBitsUntilSyncedAndTheSameForces) {
     EXPECT_GT(broke, 50);
     for (std::size_t i = 0; i < both.bonds.points; ++i) {
       for (std::size_t k = 0; k < both.bonds.family; ++k) {
-        if (both.stencil.forward[k]) ASSERT_EQ(forward_only.bonds.is_intact(i, k), both.bonds.is_intact(i, k));
+        if (both.stencil.forward[k]) {
+          ASSERT_EQ(forward_only.bonds.is_intact(i, k), both.bonds.is_intact(i, k));
+        }
       }
     }
     // Only the pair layout leaves bits behind (and it does here: bonds broke).
