@@ -39,10 +39,12 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       // distance, so a horizon ending exactly on an offset keeps weight 1/2.
       const double l2 = st.xi_x.back() * st.xi_x.back() + st.xi_y.back() * st.xi_y.back();
       const double start = inverse_sqrt(l2);
-      st.newton_start.push_back(start);
+      std::array<double, 5> near{};
+      for (std::size_t i = 0; i < near.size(); ++i) near[i] = near_inverse_quartic[i] * start;
       st.newton_start_sq.push_back(start * start);
-      const ReferenceBond<double> at_rest{st.xi_x.back(), st.xi_y.back(), 0.0, 0.0, st.newton_start.back(),
-                                          st.newton_start_sq.back()};  // deform's l needs no L
+      st.near_inverse.push_back(near);
+      const ReferenceBond<double> at_rest{st.xi_x.back(), st.xi_y.back(), 0.0, 0.0, start * start,
+                                          {near[0], near[1], near[2], near[3], near[4]}};  // deform's l needs no L
       const double length = deform(at_rest, 0.0, 0.0).l;
       st.length.push_back(length);
       st.inv_length.push_back(1.0 / length);

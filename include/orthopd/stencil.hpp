@@ -4,17 +4,20 @@
 // Every bond of the scene is one of these offsets, so per-offset constants live here
 // once instead of once per bond.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 namespace orthopd {
 
-// What deform (law.hpp) needs of an offset's reference bond: xi, L, 1/L, and where its
-// Newton steps for 1/l start. A template so that the vector kernels hold it in batches.
+// What deform (law.hpp) needs of an offset's reference bond: xi, L, 1/L, 1/L^2 and the
+// coefficients of its quartic start for 1/l over 1/L. A template so that the vector
+// kernels hold it in batches.
 template <class T>
 struct ReferenceBond {
   T xi_x, xi_y, length, inv_length;
-  T newton_start, newton_start_sq;
+  T newton_start_sq;
+  T near_inverse[5];
 };
 
 struct Stencil {
@@ -23,9 +26,11 @@ struct Stencil {
   std::vector<double> xi_x, xi_y;   // m, reference bond vector
   std::vector<double> length;       // m, |xi|
   std::vector<double> inv_length;   // 1/m, 1/|xi|
-  // 1/m, 1/|xi| to a few ulp (inverse_sqrt of |xi|^2), and its square: a deformed bond's
-  // 1/l starts from it while l is within 2.5 % of |xi| (law.hpp: deform).
-  std::vector<double> newton_start, newton_start_sq;
+  // With y0 = 1/|xi| to a few ulp (inverse_sqrt of |xi|^2): y0^2, and the coefficients of
+  // law.hpp's near_inverse_quartic times y0. A deformed bond's 1/l starts from them while l
+  // is within 2.5 % of |xi| (law.hpp: deform).
+  std::vector<double> newton_start_sq;
+  std::vector<std::array<double, 5>> near_inverse;
   std::vector<double> weight;       // partial-volume weight w in (0, 1]
   std::vector<std::uint16_t> reverse;  // index of the offset (-a, -b)
   // 1 for the half of the offsets with b > 0, or b = 0 and a > 0: a pair belongs to the
@@ -39,7 +44,8 @@ struct Stencil {
 
   std::size_t size() const { return a.size(); }
   ReferenceBond<double> reference(std::size_t k) const {
-    return {xi_x[k], xi_y[k], length[k], inv_length[k], newton_start[k], newton_start_sq[k]};
+    const auto& c = near_inverse[k];
+    return {xi_x[k], xi_y[k], length[k], inv_length[k], newton_start_sq[k], {c[0], c[1], c[2], c[3], c[4]}};
   }
 };
 

@@ -1,0 +1,45 @@
+#!/usr/bin/env python3
+"""The quartic that starts deform's 1/l near a bond's length (include/orthopd/law.hpp).
+
+With u = 1 - (l/L)^2, 1/l = (1/L) (1 - u)^(-1/2). This fits p(u) = c0 + c1 u + ... + c4 u^4
+to (1 - u)^(-1/2) with the smallest largest relative error over the band l/L in
+[0.975, 1.025] (Lawson's iteration of weighted least squares on Chebyshev points), and
+prints the coefficients as law.hpp writes them, the largest relative error of the quartic
+and that error after one Newton step (3/2 e^2): it has to stay below 1e-16.
+
+    python3 tools/fit_near_inverse.py
+"""
+import numpy as np
+
+LOW, HIGH, DEGREE = 0.975, 1.025, 4
+u_min, u_max = 1 - HIGH**2, 1 - LOW**2
+
+
+def target(u):
+    return (1 - u) ** -0.5
+
+
+def fit(degree, points=4001, iterations=400):
+    u = np.cos(np.linspace(0, np.pi, points)) * (u_max - u_min) / 2 + (u_max + u_min) / 2
+    basis = np.vander(u, degree + 1, increasing=True)
+    scale = 1 / target(u)  # relative error
+    weight = np.full(points, 1 / points)
+    for _ in range(iterations):
+        root = np.sqrt(weight) * scale
+        coef = np.linalg.lstsq(basis * root[:, None], target(u) * root, rcond=None)[0]
+        error = np.abs(basis @ coef * scale - 1)
+        weight = weight * error
+        weight /= weight.sum()
+    return coef
+
+
+def main():
+    coef = fit(DEGREE)
+    u = np.linspace(u_min, u_max, 1_000_001)
+    error = np.max(np.abs(np.vander(u, DEGREE + 1, increasing=True) @ coef / target(u) - 1))
+    print("near_inverse_quartic = {" + ", ".join(repr(float(c)) for c in coef) + "}")
+    print(f"largest relative error {error:.3g}; after one Newton step {1.5 * error**2:.3g}")
+
+
+if __name__ == "__main__":
+    main()
