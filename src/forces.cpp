@@ -48,12 +48,12 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
       const auto [ex, ey, l, s, inv_l, near] = deform(st.reference(k), ux[j] - uxi, uy[j] - uyi);
       const double s0 = kPerBondStretch ? bonds.crit_stretch[b] : law.crit_stretch[k];
       bool intact = bonds.is_intact(i, k);
-      if (intact && s > s0) {
+      if (intact && breaks(1.0 + s0, inv_l, st.inv_length[k])) {
         bonds.set_intact(i, k, false);  // each end breaks its own half, from the same stretch
         intact = false;
         broke += st.forward[k];
       }
-      double magnitude = intact ? law.force_coef[k] * s : 0.0;
+      double per_length = intact ? force_per_length(law.force_coef[k], st.inv_length[k], inv_l) : 0.0;
       // A pair's energy is counted once, at its forward end.
       if constexpr (kEnergy) {
         if (intact && st.forward[k]) energy += 0.5 * law.force_coef[k] * st.length[k] * s * s;
@@ -61,13 +61,12 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
       if constexpr (kContact) {
         const double d = law.contact_dist[k];
         if (l < d) {
-          magnitude -= law.contact_coef[k] * (d - l);
+          per_length -= contact_per_length(law.contact_coef[k], d, l, inv_l);
           if constexpr (kEnergy) {
             if (st.forward[k]) energy += 0.5 * law.contact_coef[k] * (d - l) * (d - l);
           }
         }
       }
-      const double per_length = magnitude * inv_l;
       sum_x += per_length * ex;
       sum_y += per_length * ey;
     }

@@ -61,7 +61,7 @@ namespace orthopd::kernels {
 // here may be reached through the shared tables.
 struct OffsetConstants {
   double xi_x, xi_y, length, inv_length, newton_start_sq, near_inverse[5];
-  double crit_stretch, force_coef, contact_dist, contact_coef;
+  double break_factor, force_coef, contact_dist, contact_coef;  // break_factor: 1 + s0
   double energy_coef, contact_energy_coef;  // 0.5 k L and 0.5 k / delta, as the reference forms them
 };
 
@@ -80,7 +80,7 @@ struct OffsetTables {
                  st.inv_length[k],
                  st.newton_start_sq[k],
                  {near[0], near[1], near[2], near[3], near[4]},
-                 a.law.crit_stretch[k],
+                 1.0 + a.law.crit_stretch[k],
                  a.law.force_coef[k],
                  a.law.contact_dist[k],
                  a.law.contact_coef[k],
@@ -119,11 +119,12 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
   const ReferenceBond<B> reference{B(row.xi_x),   B(row.xi_y),  B(row.length),
                                    B(row.inv_length), B(row.newton_start_sq), {B(c[0]), B(c[1]), B(c[2]), B(c[3]), B(c[4])}};
   const auto [ex, ey, l, s, inv_l, near] = deform(reference, uxj - uxi, uyj - uyi);
-  const B s0 = kPerBondStretch ? B::load_unaligned(o.bond_s0 + slot) : B(row.crit_stretch);
+  const B break_factor = kPerBondStretch ? B(1.0) + B::load_unaligned(o.bond_s0 + slot) : B(row.break_factor);
   std::atomic_ref<std::uint8_t> shared_flags(flags);  // a pair kernel's halo reads it from the other thread
   const unsigned bits = shared_flags.load(std::memory_order_relaxed);
   const auto was_intact = Lanes<A>::mask((bits >> g) & all_lanes);
-  const auto over = s > s0;
+  const B inv_L(row.inv_length);
+  const auto over = breaks(break_factor, inv_l, inv_L);
   if constexpr (kWriteBits) {
     if (xsimd::any(was_intact && over)) {
       const unsigned breaking = Lanes<A>::bits(was_intact && over);
@@ -132,7 +133,7 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
     }
   }
   const auto is_intact = was_intact && !over;
-  B magnitude = xsimd::select(is_intact, B(row.force_coef) * s, B(0.0));
+  B per_length = xsimd::select(is_intact, force_per_length(B(row.force_coef), inv_L, inv_l), B(0.0));
   BondTerms<B> out{B(0.0), B(0.0), B(0.0), B(0.0), Lanes<A>::bits(is_intact)};
   if constexpr (kEnergy) {
     out.energy_bond = xsimd::select(is_intact, B(row.energy_coef) * s * s, B(0.0));
@@ -142,13 +143,12 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
     if (!near) {
       const B d(row.contact_dist);
       const auto close = l < d;
-      magnitude = xsimd::select(close, magnitude - B(row.contact_coef) * (d - l), magnitude);
+      per_length = xsimd::select(close, per_length - contact_per_length(B(row.contact_coef), d, l, inv_l), per_length);
       if constexpr (kEnergy) {
         out.energy_contact = xsimd::select(close, B(row.contact_energy_coef) * (d - l) * (d - l), B(0.0));
       }
     }
   }
-  const B per_length = magnitude * inv_l;
   out.fx = per_length * ex;
   out.fy = per_length * ey;
   return out;

@@ -34,8 +34,8 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       st.forward.push_back(b > 0 || (b == 0 && a > 0));
       st.xi_x.push_back(a * dx);
       st.xi_y.push_back(b * dx);
-      // The length as the kernel computes a deformed length (law.hpp: deform), so the
-      // reference state has s = 0 exactly; the weight takes the correctly rounded
+      // The length and its inverse as the kernel computes a deformed bond's (law.hpp:
+      // deform), so the reference state has s = 0 and no force exactly; the weight takes the correctly rounded
       // distance, so a horizon ending exactly on an offset keeps weight 1/2.
       const double l2 = st.xi_x.back() * st.xi_x.back() + st.xi_y.back() * st.xi_y.back();
       const double start = inverse_sqrt(l2);
@@ -45,9 +45,9 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       st.near_inverse.push_back(near);
       const ReferenceBond<double> at_rest{st.xi_x.back(), st.xi_y.back(), 0.0, 0.0, start * start,
                                           {near[0], near[1], near[2], near[3], near[4]}};  // deform's l needs no L
-      const double length = deform(at_rest, 0.0, 0.0).l;
-      st.length.push_back(length);
-      st.inv_length.push_back(1.0 / length);
+      const DeformedBond<double> rest = deform(at_rest, 0.0, 0.0);
+      st.length.push_back(rest.l);
+      st.inv_length.push_back(rest.inv_l);  // so that k (1/L - 1/l) is 0 at rest
       const double L = std::sqrt(l2);
       st.weight.push_back(partial_volume_weight(std::min(L, st.delta), st.delta, dx));
     }

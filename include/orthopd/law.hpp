@@ -123,6 +123,25 @@ template <class T>
   return {ex, ey, l, (l - r.length) * r.inv_length, inv_l, near};  // l - L is exact while l is within 2x of L
 }
 
+// The bond law on a deformed bond, written once for the scalar reference and the vector
+// kernels (T: double or a batch), in the form that needs neither l nor s: both come later
+// in deform's chain than 1/l.
+// Breaking: s > s0, that is l > (1 + s0) L, that is (1 + s0) / l < 1/L.
+template <class T>
+inline auto breaks(const T& one_plus_s0, const T& inv_l, const T& inv_L) {
+  return one_plus_s0 * inv_l < inv_L;
+}
+// The force density per unit of deformed bond vector: k s / l = k (l - L) / (L l) = k (1/L - 1/l).
+template <class T>
+inline T force_per_length(const T& k, const T& inv_L, const T& inv_l) {
+  return k * (inv_L - inv_l);
+}
+// Contact's, for l < d: (k / delta) (d - l) / l, subtracted.
+template <class T>
+inline T contact_per_length(const T& coef, const T& d, const T& l, const T& inv_l) {
+  return coef * (d - l) * inv_l;
+}
+
 // The micromodulus without kernel of the material's model (MODEL.md section 2 table):
 // c_ij = c0 g(xi) for the improved models, c0 for the classical one.
 double micromodulus_c0(const Material& material, double h, double delta);

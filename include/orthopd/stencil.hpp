@@ -25,7 +25,7 @@ struct Stencil {
   std::vector<std::int32_t> a, b;   // lattice offset of j from i
   std::vector<double> xi_x, xi_y;   // m, reference bond vector
   std::vector<double> length;       // m, |xi|
-  std::vector<double> inv_length;   // 1/m, 1/|xi|
+  std::vector<double> inv_length;   // 1/m, 1/|xi| (deform's 1/l at rest)
   // With y0 = 1/|xi| to a few ulp (inverse_sqrt of |xi|^2): y0^2, and the coefficients of
   // law.hpp's near_inverse_quartic times y0. A deformed bond's 1/l starts from them while l
   // is within 2.5 % of |xi| (law.hpp: deform).
