@@ -120,7 +120,7 @@ TEST(BondDeformation, ReferenceStateHasExactlyZeroStretch) {
 }
 
 TEST(BondDeformation, InverseLengthIsWithinTwoUlpInsideAndOutsideTheBand) {
-  // deform's 1/l: a quadratic in (l/L)^2 and two Newton steps in the band (l within 2.5 %
+  // deform's 1/l: a quartic in (l/L)^2 and one Newton step in the band (l within 2.5 %
   // of L), else inverse_sqrt. Half the samples within 2.55 % of L, half within 60 %, each
   // turned a little.
   std::mt19937_64 rng(11);
