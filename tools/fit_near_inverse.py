@@ -1,14 +1,19 @@
 #!/usr/bin/env python3
 """The quartic that starts deform's 1/l near a bond's length (include/orthopd/law.hpp).
 
-With u = 1 - (l/L)^2, 1/l = (1/L) (1 - u)^(-1/2). This fits p(u) = c0 + c1 u + ... + c4 u^4
-to (1 - u)^(-1/2) with the smallest largest relative error over the band l/L in
-[0.975, 1.025] (Lawson's iteration of weighted least squares on Chebyshev points), and
-prints the coefficients as law.hpp writes them, the largest relative error of the quartic
-and that error after one Newton step (3/2 e^2): it has to stay below 1e-16.
+With q = (l/L)^2, 1/l = (1/L) q^(-1/2). This fits a quartic p(u) in u = 1 - q to
+(1 - u)^(-1/2) with the smallest largest relative error over the band l/L in
+[0.975, 1.025] (Lawson's iteration of weighted least squares on Chebyshev points, where u
+keeps the fit well conditioned), writes it as a quartic in q (exactly, then rounded: law.hpp
+evaluates it from q, one operation sooner), and prints those coefficients as law.hpp writes
+them, the largest relative error of the rounded quartic and that error after one Newton
+step (3/2 e^2): it has to stay below 1e-16.
 
     python3 tools/fit_near_inverse.py
 """
+from fractions import Fraction
+from math import comb
+
 import numpy as np
 
 LOW, HIGH, DEGREE = 0.975, 1.025, 4
@@ -33,11 +38,17 @@ def fit(degree, points=4001, iterations=400):
     return coef
 
 
+def in_q(coef_u):
+    """p(1 - q) as coefficients of q^j, exactly from the doubles, then rounded."""
+    exact = [Fraction(float(c)) for c in coef_u]
+    return [float(sum(exact[i] * comb(i, j) * (-1) ** j for i in range(j, len(exact)))) for j in range(len(exact))]
+
+
 def main():
-    coef = fit(DEGREE)
-    u = np.linspace(u_min, u_max, 1_000_001)
-    error = np.max(np.abs(np.vander(u, DEGREE + 1, increasing=True) @ coef / target(u) - 1))
-    print("near_inverse_quartic = {" + ", ".join(repr(float(c)) for c in coef) + "}")
+    coef = in_q(fit(DEGREE))
+    q = np.linspace(LOW**2, HIGH**2, 1_000_001)
+    error = np.max(np.abs(np.vander(q, DEGREE + 1, increasing=True) @ np.array(coef) * np.sqrt(q) - 1))
+    print("near_inverse_quartic = {" + ", ".join(repr(c) for c in coef) + "}")
     print(f"largest relative error {error:.3g}; after one Newton step {1.5 * error**2:.3g}")
 
 

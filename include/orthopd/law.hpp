@@ -81,10 +81,10 @@ struct LaneSelect<double> {
 // Contact needs l < d <= 0.9 L (law.cpp), so no bond in the band is in contact.
 inline constexpr double near_band_low = 0.975 * 0.975, near_band_high = 1.025 * 1.025;
 
-// (1 - u)^(-1/2) = sum c_i u^i to 4.8e-9 relative for u = 1 - (l/L)^2 in the band: the
-// smallest largest error of a quartic there (made by tools/fit_near_inverse.py).
-inline constexpr double near_inverse_quartic[5] = {0.9999999997997323, 0.4999995195285307, 0.3750006810880462,
-                                                   0.31326923468591344, 0.2735016112777378};
+// q^(-1/2) = sum c_i q^i to 4.8e-9 relative for q = (l/L)^2 in the band: the quartic with
+// the smallest largest error there (made by tools/fit_near_inverse.py).
+inline constexpr double near_inverse_quartic[5] = {2.4617710463799605, -3.2838150308733147, 2.9558180528122135,
+                                                   -1.4072756797968646, 0.2735016112777378};
 
 // The deformed bond xi + eta from i to j, its length l, 1/l and its stretch
 // s = (|xi + eta| - |xi|) / |xi| (paper Eq. 5). A template over the value type, so the
@@ -97,11 +97,11 @@ struct DeformedBond {
 };
 
 // 1/l. Most bonds of a run are within 2.5 % of their length, so 1/l starts from 1/L:
-// with u = 1 - (l/L)^2, 1/l = (1/L) (1 - u)^(-1/2), which a quartic in u approximates to
-// 4.8e-9 relative over that band (near_inverse_quartic); one Newton step takes that below
-// 1e-16 (3/2 of its square). The quartic, written as (c0 + c1 u) + (c2 + c3 u) u^2 +
-// c4 u^4 with the c_i / L stored per offset, and the step make a chain of 10 dependent
-// operations instead of inverse_sqrt's 18 from the bit guess (the whole run measured
+// with q = (l/L)^2, 1/l = (1/L) q^(-1/2), which a quartic in q approximates to 4.8e-9
+// relative over that band (near_inverse_quartic); one Newton step takes that below 1e-16
+// (3/2 of its square). The quartic, written as (c0 + c1 q) + (c2 + c3 q) q^2 + c4 q^4 with
+// the c_i / L stored per offset, and the step make a chain of 10 dependent operations
+// from l^2 instead of inverse_sqrt's 18 from the bit guess (the whole run measured
 // faster: README, "Speed"). A bond outside the band (broken and gone, or in contact) takes
 // inverse_sqrt. The path depends on the bond's own l only, so every build gives the same
 // bits. Always inlined: GCC called it out of line from the AVX-512 kernels, passing and
@@ -111,10 +111,9 @@ template <class T>
   using Lanes = LaneSelect<T>;
   const T ex = r.xi_x + du_x, ey = r.xi_y + du_y;
   const T l2 = ex * ex + ey * ey;
-  const T q = l2 * r.newton_start_sq;  // (l / L)^2
-  const T u = T(1.0) - q, u2 = u * u;
+  const T q = l2 * r.newton_start_sq, q2 = q * q;  // (l / L)^2
   const T* c = r.near_inverse;
-  T inv_l = ((c[0] + c[1] * u) + (c[2] + c[3] * u) * u2) + c[4] * (u2 * u2);
+  T inv_l = ((c[0] + c[1] * q) + (c[2] + c[3] * q) * q2) + c[4] * (q2 * q2);
   inv_l = inv_l * (T(1.5) - (T(0.5) * l2) * inv_l * inv_l);
   const auto in_band = Lanes::between(q, T(near_band_low), T(near_band_high));
   const bool near = Lanes::all(in_band);
