@@ -1,20 +1,20 @@
 #!/usr/bin/env bash
 # Interleaved A/B of two revisions on this machine, for a VM whose speed drifts within
 # minutes (README, "Speed"): builds the benchmarks of each revision in a temporary git
-# worktree, then runs them alternately, ROUNDS times, so that both see the same drift, and
-# prints every round's medians and, per benchmark, the median of the rounds' NEW/OLD ratios.
+# worktree, then runs them alternately, ROUNDS times, each run one repetition and each
+# round in the opposite order to the last, so that the two runs of a round are seconds
+# apart and see the same speed; prints every round's times and, per benchmark, the
+# median and quartiles of the rounds' NEW/OLD ratios.
 #
 #   bash tools/bench_ab.sh OLD_REV NEW_REV [ROUNDS] [BENCH] [FILTER]
-#     ROUNDS  default 5
+#     ROUNDS  default 12
 #     BENCH   bench_kernels (default) or bench_scene
 #     FILTER  a --benchmark_filter, default '^Forces/iso/avx512/pairs/strips/[12]'
-#
-# Each run is Google Benchmark's --benchmark_repetitions=3; a round's value is its median.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ $# -ge 2 ] || { sed -n 2,12p "$0" >&2; exit 2; }
 old=$(git rev-parse --short=12 "$1") new=$(git rev-parse --short=12 "$2")
-rounds=${3:-5} bench=${4:-bench_kernels} filter=${5:-'^Forces/iso/avx512/pairs/strips/[12]'}
+rounds=${3:-12} bench=${4:-bench_kernels} filter=${5:-'^Forces/iso/avx512/pairs/strips/[12]'}
 work=$(mktemp -d)
 cleanup() {
   for rev in "$old" "$new"; do git worktree remove --force "$work/$rev" 2>/dev/null || true; done
@@ -31,9 +31,10 @@ for rev in "$old" "$new"; do
 done
 
 for round in $(seq 1 "$rounds"); do
-  for rev in "$old" "$new"; do
-    "$work/$rev/build/bench/$bench" --benchmark_filter="$filter" --benchmark_repetitions=3 \
-      --benchmark_report_aggregates_only=true --benchmark_format=json > "$work/$rev.$round.json"
+  order="$old $new"
+  [ $((round % 2)) -eq 0 ] && order="$new $old"
+  for rev in $order; do
+    "$work/$rev/build/bench/$bench" --benchmark_filter="$filter" --benchmark_format=json > "$work/$rev.$round.json"
   done
 done
 
@@ -41,14 +42,10 @@ python3 - "$work" "$old" "$new" "$rounds" <<'EOF'
 import json, statistics, sys
 work, old, new, rounds = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
 
-def medians(path):
-    out = {}
-    for b in json.load(open(path))["benchmarks"]:
-        if b.get("aggregate_name") == "median":
-            out[b["run_name"]] = (b["real_time"], b["time_unit"])
-    return out
+def times(path):
+    return {b["run_name"]: (b["real_time"], b["time_unit"]) for b in json.load(open(path))["benchmarks"]}
 
-runs = {rev: [medians(f"{work}/{rev}.{r}.json") for r in range(1, rounds + 1)] for rev in (old, new)}
+runs = {rev: [times(f"{work}/{rev}.{r}.json") for r in range(1, rounds + 1)] for rev in (old, new)}
 for name in runs[old][0]:
     unit = runs[old][0][name][1]
     print(f"{name} [{unit}]")
@@ -57,6 +54,7 @@ for name in runs[old][0]:
         a, b = runs[old][r][name][0], runs[new][r].get(name, (float("nan"),))[0]
         ratios.append(b / a)
         print(f"  round {r + 1}: {old} {a:.4g}  {new} {b:.4g}  ratio {b / a:.3f}")
+    q = statistics.quantiles(ratios, n=4) if rounds > 1 else [ratios[0]] * 3
     print(f"  median ratio {new}/{old}: {statistics.median(ratios):.3f} "
-          f"(rounds from {min(ratios):.3f} to {max(ratios):.3f})")
+          f"(quartiles {q[0]:.3f} and {q[2]:.3f}; rounds from {min(ratios):.3f} to {max(ratios):.3f})")
 EOF
