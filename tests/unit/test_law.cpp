@@ -107,15 +107,44 @@ TEST(BondDeformation, InverseSqrtIsWithinTwoUlpOverTheWholeRange) {
   EXPECT_LE(worst, 2 * 0x1.0p-52);  // measured: 4.4e-16 over 1e7 samples
 }
 
-TEST(BondDeformation, ReferenceStateHasExactlyZeroStretch) {
-  // The stencil's lengths are computed as the kernel computes a deformed length.
+TEST(BondDeformation, ReferenceStateHasExactlyZeroStretchAndForce) {
+  // The stencil's lengths and their inverses are computed as the kernel computes a
+  // deformed bond's, so the law's force k (1/L - 1/l) is exactly 0 at rest.
   for (double ratio : {2.015, 3.015, 4.015, 5.015}) {
     const Stencil st = build_stencil(0.2e-3, ratio);
     for (std::size_t k = 0; k < st.size(); ++k) {
       const auto b = deform(st.reference(k), 0.0, 0.0);
       EXPECT_EQ(b.s, 0.0) << "offset " << st.a[k] << "," << st.b[k];
+      EXPECT_EQ(force_per_length(1e18, st.inv_length[k], b.inv_l), 0.0) << "offset " << st.a[k] << "," << st.b[k];
+      EXPECT_FALSE(breaks(1.0 + 1e-12, b.inv_l, st.inv_length[k]));
       EXPECT_NEAR(st.length[k], std::hypot(st.xi_x[k], st.xi_y[k]), 1e-15 * st.length[k]);
+      EXPECT_NEAR(st.inv_length[k] * st.length[k], 1.0, 4e-16);
     }
+  }
+}
+
+TEST(BondLaw, BreaksWhenTheStretchExceedsItsCriticalValueAndPullsWithKs) {
+  // The law is written in 1/l (law.hpp): (1 + s0)/l < 1/L is s > s0, and k (1/L - 1/l)
+  // (xi + eta) is k s e. Bonds stretched 1e-6 relative on either side of s0 (far beyond
+  // rounding), turned by any angle, for critical stretches from 1e-4 to 10.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Stencil st = build_stencil(0.2e-3, 3.015);
+  const double k_coef = 3e17;
+  for (int n = 0; n < 20000; ++n) {
+    const std::size_t k = rng() % st.size();
+    const double s0 = std::pow(10.0, -4.0 + 5.0 * unit(rng));
+    const bool over = n % 2 == 0;
+    const double stretch = s0 * (over ? 1 + 1e-6 : 1 - 1e-6), angle = 2 * std::numbers::pi * unit(rng);
+    const double c = (1 + stretch) * std::cos(angle), sn = (1 + stretch) * std::sin(angle);
+    const auto b = deform(st.reference(k), c * st.xi_x[k] - sn * st.xi_y[k] - st.xi_x[k],
+                          sn * st.xi_x[k] + c * st.xi_y[k] - st.xi_y[k]);
+    ASSERT_EQ(b.s > s0, over) << "stretch " << b.s << " s0 " << s0;
+    EXPECT_EQ(breaks(1.0 + s0, b.inv_l, st.inv_length[k]), over) << "stretch " << b.s << " s0 " << s0;
+    // |F| = k s: the two forms differ by rounding only, a few ulp of 1 + s in the stretch
+    // (both take a difference of numbers near 1/L or L).
+    const double magnitude = force_per_length(k_coef, st.inv_length[k], b.inv_l) * std::hypot(b.ex, b.ey);
+    EXPECT_NEAR(magnitude, k_coef * b.s, k_coef * 2e-15 * (1 + b.s)) << "stretch " << b.s;
   }
 }
 
