@@ -17,7 +17,7 @@ template <class T>
 struct ReferenceBond {
   T xi_x, xi_y, length, inv_length;
   T newton_start_sq;
-  T near_inverse[5];
+  std::array<T, 5> near_inverse;
 };
 
 struct Stencil {
@@ -44,8 +44,7 @@ struct Stencil {
 
   std::size_t size() const { return a.size(); }
   ReferenceBond<double> reference(std::size_t k) const {
-    const auto& c = near_inverse[k];
-    return {xi_x[k], xi_y[k], length[k], inv_length[k], newton_start_sq[k], {c[0], c[1], c[2], c[3], c[4]}};
+    return {xi_x[k], xi_y[k], length[k], inv_length[k], newton_start_sq[k], near_inverse[k]};
   }
 };
 
