@@ -9,7 +9,6 @@
 // the results are the same bits; lanes without a bond (the slot points at its own point)
 // see zero stretch and add exactly zero.
 
-#include <array>
 #include <atomic>
 #include <bit>
 #include <cstdint>
@@ -61,8 +60,7 @@ namespace orthopd::kernels {
 // every bond), and the kernels store intact bytes, which may alias anything, so nothing
 // here may be reached through the shared tables.
 struct OffsetConstants {
-  double xi_x, xi_y, length, inv_length, newton_start_sq;
-  std::array<double, 5> near_inverse;
+  double xi_x, xi_y, length, inv_length, newton_start_sq, near_inverse[5];
   double break_factor, force_coef, contact_dist, contact_coef;  // break_factor: 1 + s0
   double energy_coef, contact_energy_coef;  // 0.5 k L and 0.5 k / delta, as the reference forms them
 };
@@ -75,12 +73,13 @@ struct OffsetTables {
   explicit OffsetTables(const ForceArgs& a) : rows(a.stencil.xi_x.size()) {
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const Stencil& st = a.stencil;
+      const auto& near = st.near_inverse[k];
       rows[k] = {st.xi_x[k],
                  st.xi_y[k],
                  st.length[k],
                  st.inv_length[k],
                  st.newton_start_sq[k],
-                 st.near_inverse[k],
+                 {near[0], near[1], near[2], near[3], near[4]},
                  1.0 + a.law.crit_stretch[k],
                  a.law.force_coef[k],
                  a.law.contact_dist[k],
@@ -116,7 +115,7 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
   using B = xsimd::batch<double, A>;
   constexpr unsigned all_lanes = (1u << B::size) - 1;
   const OffsetConstants& row = o.c[k];
-  const auto& c = row.near_inverse;
+  const double* c = row.near_inverse;
   const ReferenceBond<B> reference{B(row.xi_x),   B(row.xi_y),  B(row.length),
                                    B(row.inv_length), B(row.newton_start_sq), {B(c[0]), B(c[1]), B(c[2]), B(c[3]), B(c[4])}};
   const auto [ex, ey, l, s, inv_l, near] = deform(reference, uxj - uxi, uyj - uyi);
@@ -124,7 +123,7 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
   std::atomic_ref<std::uint8_t> shared_flags(flags);  // a pair kernel's halo reads it from the other thread
   const unsigned bits = shared_flags.load(std::memory_order_relaxed);
   const auto was_intact = Lanes<A>::mask((bits >> g) & all_lanes);
-  const B& inv_L = reference.inv_length;
+  const B inv_L(row.inv_length);
   const auto over = breaks(break_factor, inv_l, inv_L);
   if constexpr (kWriteBits) {
     if (xsimd::any(was_intact && over)) {

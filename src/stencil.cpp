@@ -35,9 +35,8 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       st.xi_x.push_back(a * dx);
       st.xi_y.push_back(b * dx);
       // The length and its inverse as the kernel computes a deformed bond's (law.hpp:
-      // deform), so the reference state has s = 0 and no force exactly; the weight takes
-      // the correctly rounded distance, so a horizon ending exactly on an offset keeps
-      // weight 1/2.
+      // deform), so the reference state has s = 0 and no force exactly; the weight takes the correctly rounded
+      // distance, so a horizon ending exactly on an offset keeps weight 1/2.
       const double l2 = st.xi_x.back() * st.xi_x.back() + st.xi_y.back() * st.xi_y.back();
       const double start = inverse_sqrt(l2);
       std::array<double, 5> near{};
@@ -45,7 +44,7 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       st.newton_start_sq.push_back(start * start);
       st.near_inverse.push_back(near);
       const ReferenceBond<double> at_rest{st.xi_x.back(), st.xi_y.back(), 0.0, 0.0, start * start,
-                                          near};  // deform's l needs no L
+                                          {near[0], near[1], near[2], near[3], near[4]}};  // deform's l needs no L
       const DeformedBond<double> rest = deform(at_rest, 0.0, 0.0);
       st.length.push_back(rest.l);
       st.inv_length.push_back(rest.inv_l);  // so that k (1/L - 1/l) is 0 at rest

@@ -17,7 +17,7 @@ template <class T>
 struct ReferenceBond {
   T xi_x, xi_y, length, inv_length;
   T newton_start_sq;
-  std::array<T, 5> near_inverse;
+  T near_inverse[5];
 };
 
 struct Stencil {
@@ -44,7 +44,8 @@ struct Stencil {
 
   std::size_t size() const { return a.size(); }
   ReferenceBond<double> reference(std::size_t k) const {
-    return {xi_x[k], xi_y[k], length[k], inv_length[k], newton_start_sq[k], near_inverse[k]};
+    const auto& c = near_inverse[k];
+    return {xi_x[k], xi_y[k], length[k], inv_length[k], newton_start_sq[k], {c[0], c[1], c[2], c[3], c[4]}};
   }
 };
 
