@@ -130,9 +130,12 @@ CrackPath CrackObserver::path(const std::vector<double>& phi) const {
   const Bonds& bonds = model_.bonds;
   const Stencil& st = model_.stencil;
   // Orientation tensor of the broken bond directions (each pair seen from both ends).
+  // Both sums run in canonical point order: the same bits in any storage order.
+  const std::vector<std::int32_t>& canonical = model_.lattice.canonical;
   double txx = 0, tyy = 0, txy = 0;
   std::size_t directed = 0;
-  for (std::size_t i = 0; i < bonds.points; ++i) {
+  for (const std::int32_t point : canonical) {
+    const std::size_t i = std::size_t(point);
     for (std::size_t k = 0; k < bonds.family; ++k) {
       if (!broke_since_start(bonds, i, k)) continue;
       const double nx = st.xi_x[k] / st.length[k], ny = st.xi_y[k] / st.length[k];
@@ -152,7 +155,8 @@ CrackPath CrackObserver::path(const std::vector<double>& phi) const {
   }
   double sx = 0, sy = 0;
   std::size_t n = 0;
-  for (std::size_t i = 0; i < phi.size(); ++i) {
+  for (const std::int32_t point : canonical) {
+    const std::size_t i = std::size_t(point);
     if (phi[i] > damage_point_threshold && !(i < initially_damaged_.size() && initially_damaged_[i])) {
       sx += model_.lattice.x[i] * model_.lattice.x[i];
       sy += model_.lattice.y[i] * model_.lattice.y[i];

@@ -176,6 +176,14 @@ void expect_same(const RunResult& a, const RunResult& b, const Model& ma, const 
   EXPECT_EQ(a.broken_bonds_final, b.broken_bonds_final);
   EXPECT_EQ(a.damage_points_final, b.damage_points_final);
   ASSERT_EQ(a.damage_at.size(), b.damage_at.size());
+  for (std::size_t k = 0; k < a.damage_at.size(); ++k) EXPECT_EQ(a.damage_at[k].count, b.damage_at[k].count);
+  // The crack path's sums, bit for bit (they once ran in storage order).
+  EXPECT_EQ(a.path.broken_by_stretch, b.path.broken_by_stretch);
+  EXPECT_EQ(a.path.direction_deg, b.path.direction_deg);
+  EXPECT_EQ(a.path.alignment, b.path.alignment);
+  EXPECT_EQ(a.path.damage_x_rms, b.path.damage_x_rms);
+  EXPECT_EQ(a.path.damage_y_rms, b.path.damage_y_rms);
+  EXPECT_EQ(a.max_energy_ratio, b.max_energy_ratio);
   // Fields compared point by point through the lattice site, bit for bit.
   for (std::size_t c = 0; c < ma.lattice.size(); ++c) {
     const std::int32_t i = ma.lattice.canonical[c], j = mb.lattice.canonical[c];
@@ -213,9 +221,9 @@ TEST(Reproducibility, BitwiseIdenticalForMortonRowMajorAndColumnStripStorage) {
   const Scene s = breaking_weibull_scene();
   Model morton = build_model(s, PointOrder::morton);
   Model rows = build_model(s, PointOrder::row_major);
-  // Strips of 16 columns: the pair kernel computes the bonds across strip edges from
-  // both ends.
-  Model strips = build_model(s, PointOrder::column_strips, best_isa(), 16);
+  // Strips of 16 columns, in the pair layout: it computes the bonds across strip edges
+  // from both ends.
+  Model strips = build_model(s, PointOrder::column_strips, best_isa(), BondLayout::pairs, 16);
   ASSERT_LT(strips.lattice.strip_width, strips.lattice.nx);
   const RunResult a = run_quietly(morton), b = run_quietly(rows), c = run_quietly(strips);
   ASSERT_GT(a.broken_bonds_final, 100u);
