@@ -22,6 +22,7 @@ std::vector<Config> configs() {
     const std::string n = to_string(isa);
     out.push_back({isa, false, PointOrder::morton, n + "/per-point/morton"});
     out.push_back({isa, false, PointOrder::row_major, n + "/per-point/row-major"});
+    out.push_back({isa, false, PointOrder::column_strips, n + "/per-point/strips"});
     out.push_back({isa, true, PointOrder::row_major, n + "/pairs/row-major"});
     out.push_back({isa, true, PointOrder::column_strips, n + "/pairs/strips"});
   }
@@ -29,9 +30,8 @@ std::vector<Config> configs() {
 }
 
 Model build(const Scene& scene, const Config& config) {
-  Model m = build_model(scene, config.order, config.isa, config.max_strip_width);
-  m.kernel.pairs = config.pairs && m.bonds.backward_reach >= 0;
-  return m;
+  return build_model(scene, config.order, config.isa, config.pairs ? BondLayout::pairs : BondLayout::per_point,
+                     config.max_strip_width);
 }
 
 void add_context() {

@@ -4,6 +4,7 @@
 //   Scene/concrete-iso/<config>/<threads>   2,000 steps of the paper's 70k plate
 //   Scaling/dx=<mm>/<config>/<threads>      200 steps at dx = 0.5, 0.2, 0.1, 0.05 mm
 //                                           (11,200 to 1.1 million lattice sites)
+//   WidePlate/10000x100/<config>/<threads>  200 steps of a 2 m x 20 mm plate, per point
 //
 // Counters: ms per step, bond updates per second (pairs x steps / loop time), point
 // steps per second, ns per point-step, and bytes per bond of the whole model.
@@ -47,8 +48,9 @@ void run_scene(benchmark::State& state, Scene scene, bench::Config c) {
 int main(int argc, char** argv) {
   bench::add_context();
   const Scene plate = bench::paper_scene("concrete-iso", {"time.end=2e-5"});
-  // The reference, every layout of the widest build, and the default layout (pairs in
-  // column strips) of the others (bench_kernels compares every configuration kernel by kernel).
+  // The reference, every layout of the widest build, and both layouts in column strips
+  // (per point the default) of the others (bench_kernels compares every configuration
+  // kernel by kernel).
   const std::vector<bench::Config> all = bench::configs();
   const Isa widest = all.back().isa;
   for (const bench::Config& c : all) {
@@ -67,6 +69,16 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark(("Scaling/dx=" + std::string(dx) + "/" + c.name).c_str(), run_scene, s, c)
           ->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
     }
+  }
+  // A plate 10,000 columns wide (2 m x 20 mm at dx = 0.2 mm, 1 million points): wider
+  // than the per-point layout's strip budget (forces.hpp: per_point_strip_columns), so the
+  // default strips are narrower than row-major order's one strip.
+  const Scene wide = bench::paper_scene("concrete-iso", {"plate.width=2.0", "plate.height=20e-3", "time.end=2e-6",
+                                                        "metrics.damage_at=[1e-6]", "output.image_at=[]"});
+  for (const bench::Config& c : all) {
+    if (c.isa != widest || c.pairs || c.order == PointOrder::morton) continue;
+    benchmark::RegisterBenchmark(("WidePlate/10000x100/" + c.name).c_str(), run_scene, wide, c)
+        ->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

@@ -7,10 +7,11 @@
 
 namespace orthopd {
 
-KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa) {
-  KernelOptions opt{contact_enabled, !bonds.crit_stretch.empty(), isa, bonds.backward_reach >= 0};
-  opt.pairs = opt.pairs && kernel_scratch_bytes(opt, bonds) <= l2_cache_bytes();
-  return opt;
+const char* to_string(BondLayout layout) { return layout == BondLayout::pairs ? "pairs" : "per-point"; }
+
+KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa, BondLayout layout) {
+  return KernelOptions{contact_enabled, !bonds.crit_stretch.empty(), isa,
+                       layout == BondLayout::pairs && bonds.backward_reach >= 0};
 }
 
 namespace kernels {
@@ -126,15 +127,33 @@ std::size_t kernel_scratch_bytes(const KernelOptions& opt, const Bonds& bonds) {
   return ring_bytes(bonds.backward_reach, bonds.family / 2);
 }
 
+namespace {
+std::int32_t horizon_rows(const Stencil& st) {
+  std::int32_t rows = 1;
+  for (std::int32_t b : st.b) rows = std::max(rows, b < 0 ? -b : b);
+  return rows;
+}
+}  // namespace
+
 std::int32_t pair_strip_columns(const Stencil& st) {
   // A backward neighbour within the strip is at most `rows` strip rows and `rows` columns
   // back: i - j <= rows * (width + 1).
-  std::int32_t rows = 1;
-  for (std::int32_t b : st.b) rows = std::max(rows, b < 0 ? -b : b);
+  const std::int32_t rows = horizon_rows(st);
   const std::size_t budget = l2_cache_bytes() / 2;
   std::int32_t width = 8;
   while (ring_bytes(rows * (width + 8 + 1), st.forward_offsets.size()) <= budget) width += 8;
   return width;
+}
+
+std::int32_t per_point_strip_columns(const Stencil& st) {
+  const std::size_t rows = 2 * std::size_t(horizon_rows(st)) + 1;
+  const std::size_t column_bytes = rows * 2 * sizeof(double);  // ux and uy
+  const std::size_t width = (l2_cache_bytes() / 2) / column_bytes;
+  return std::int32_t(std::max<std::size_t>(8, width / 8 * 8));
+}
+
+std::int32_t strip_columns_for(BondLayout layout, const Stencil& st) {
+  return layout == BondLayout::pairs ? pair_strip_columns(st) : per_point_strip_columns(st);
 }
 
 std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const BondLaw& law,

@@ -100,7 +100,7 @@ std::int64_t VelocityVerlet::forces(bool with_energy, SlotBits bits) {
   const Decomposition& d = model_.domain;
   std::int64_t broke =
       compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy, d.tiles, bits);
-  backward_bits_stale_ = bits == SlotBits::forward_ends;
+  backward_bits_stale_ = bits == SlotBits::forward_ends && defers_backward_bits(model_.kernel);
   if (d.distributed()) {
     // Each pair broke on the rank of its forward end; the grip force sums every grip point.
     const auto t0 = Clock::now();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include <omp.h>
 #include <unistd.h>
@@ -79,18 +80,22 @@ double estimated_bytes_per_point(const Scene& scene, std::size_t family) {
   return point + double(family) * slot;
 }
 
-Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t max_strip_width) {
+Model build_model(const Scene& scene, PointOrder order, Isa isa, BondLayout layout, std::int32_t max_strip_width) {
+  if (layout == BondLayout::pairs && order == PointOrder::morton) {
+    throw std::invalid_argument("build_model: the pair bond layout needs every backward neighbour stored "
+                                "before its point (column strips or row-major order), not Morton order");
+  }
   Model m;
   m.scene = scene;
   m.stencil = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio);
   check_size(scene, m.stencil.size());
-  m.lattice = build_lattice(scene, order, max_strip_width > 0 ? max_strip_width : pair_strip_columns(m.stencil));
+  m.lattice = build_lattice(scene, order, max_strip_width > 0 ? max_strip_width : strip_columns_for(layout, m.stencil));
   m.law = build_law(scene, m.stencil);
   m.bonds = build_bonds(scene, m.lattice, m.stencil, m.law);
   if (scene.quasi_static) {
     // No grips, no time step, no metrics: the quasi-static solver (quasi_static.hpp)
     // builds its clamp and its load from the lattice.
-    m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);
+    m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa, layout);
     m.domain = decompose(m.bonds, 1, 0, {});  // quasi-static runs are one process
     return m;
   }
@@ -102,7 +107,7 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
                        "small along the load axis for loading.grips = '" + to_string(scene.loading.grips) + "'");
     }
   }
-  m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);
+  m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa, layout);
   m.dt_crit = min_dt_crit(m);
   const std::string& file = scene.source_path;
 

@@ -95,7 +95,8 @@ int main(int argc, char** argv) {
   CLI::App app{"OrthoPD: orthotropic bond-based peridynamic fracture solver"};
   app.require_subcommand(1);
 
-  std::string scene_path, out_dir, order = "strips", kernel = "auto", resume_dir, checkpoint_interval;
+  std::string scene_path, out_dir, order = "strips", kernel = "auto", layout = "per-point", resume_dir,
+      checkpoint_interval;
   std::vector<std::string> sets;
   int threads = 0;
   bool no_images = false, no_fields = false;
@@ -117,6 +118,11 @@ int main(int argc, char** argv) {
                   "results do not depend on it")
       ->default_str("strips")
       ->check(CLI::IsMember({"strips", "row-major", "morton"}));
+  run->add_option("--bond-layout", layout,
+                  "how the vector kernels visit bonds: per-point (each bond from both ends: fastest) or pairs "
+                  "(each pair once; needs strips or row-major order); results do not depend on it")
+      ->default_str("per-point")
+      ->check(CLI::IsMember({"per-point", "pairs"}));
   CLI::Option* no_images_opt = run->add_flag("--no-images", no_images, "write no damage images, whatever the scene's [output] asks");
   CLI::Option* no_fields_opt =
       run->add_flag("--no-fields", no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
@@ -128,6 +134,9 @@ int main(int argc, char** argv) {
   info->add_option("--point-order", order, "storage order of the points (as for run)")
       ->default_str("strips")
       ->check(CLI::IsMember({"strips", "row-major", "morton"}));
+  info->add_option("--bond-layout", layout, "bond layout of the vector kernels (as for run)")
+      ->default_str("per-point")
+      ->check(CLI::IsMember({"per-point", "pairs"}));
   int info_ranks = 0;
   info->add_option("--ranks", info_ranks,
                    "instead: how the plate splits over N MPI ranks (points, ghosts, bytes exchanged per step)")
@@ -182,7 +191,12 @@ int main(int argc, char** argv) {
     const auto point_order = order == "strips"      ? orthopd::PointOrder::column_strips
                              : order == "row-major" ? orthopd::PointOrder::row_major
                                                     : orthopd::PointOrder::morton;
-    orthopd::Model model = orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel));
+    const auto bond_layout = layout == "pairs" ? orthopd::BondLayout::pairs : orthopd::BondLayout::per_point;
+    if (bond_layout == orthopd::BondLayout::pairs && point_order == orthopd::PointOrder::morton) {
+      throw orthopd::InputError("--bond-layout pairs needs --point-order strips or row-major (every backward "
+                                "neighbour stored before its point), not morton");
+    }
+    orthopd::Model model = orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel), bond_layout);
     if (info->parsed()) {
       if (!world.root()) return orthopd::exit_ok;
       if (info_ranks > 0) {

@@ -25,15 +25,26 @@ struct KernelOptions {
   bool contact = false;           // short-range repulsive force
   bool per_bond_stretch = false;  // Weibull critical stretch per bond
   Isa isa = Isa::scalar;          // which build of the kernel runs
-  // Vector builds: compute each pair once (needs every backward neighbour stored before
-  // its point, as row-major order does), else each bond from both ends. Same bits.
+  // Vector builds: compute each pair once (BondLayout::pairs), else each bond from both
+  // ends (per point). Same bits.
   bool pairs = false;
 };
 
-// The pair layout when the storage order allows it and its ring of pair terms fits the
-// L2 cache (rows up to about 1,000 points at 3.015 dx); else per point, which measured
-// faster once the ring spills (bench/bench_scene, Scaling).
-KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa);
+// How the vector builds visit the bonds. Per point (the default): each bond from both of
+// its ends, in any storage order; it measured faster than pairs on the paper's plate and
+// at every size up to 1.1 million points (README, "Speed"). Pairs: each pair once, at
+// its forward end, into a ring of the last rows' pair terms; it needs every backward
+// neighbour stored before its point (column strips or row-major order, not Morton).
+enum class BondLayout { per_point, pairs };
+constexpr BondLayout default_bond_layout = BondLayout::per_point;
+
+// "per-point" or "pairs", as the command line spells them.
+const char* to_string(BondLayout layout);
+
+// The options of a run with these bonds. The pair layout needs a storage order with
+// backward neighbours before their point (Bonds::backward_reach >= 0): the caller checks
+// (build_model throws InputError).
+KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa, BondLayout layout);
 
 // "reference" (the scalar build), "pairs" or "per-point": what derived.json and the run log say.
 const char* bond_layout_name(const KernelOptions& options);
@@ -44,6 +55,12 @@ const char* bond_layout_name(const KernelOptions& options);
 // their bits from before until sync_backward_bits (every other layout, and a backward
 // slot computed from its own end, keeps both). For the steps nothing reads the bits on.
 enum class SlotBits { both_ends, forward_ends };
+
+// Whether forward_ends can leave backward slots' bits behind: only in the pair layout of
+// a vector build. Every other kernel decides each slot at its own end.
+inline bool defers_backward_bits(const KernelOptions& options) {
+  return options.pairs && options.isa != Isa::scalar;
+}
 
 // Writes f from u; returns the number of bonds (pairs) that broke in this call.
 // With point_energy (one value per point), also writes the strain energy, J, of the pairs
@@ -70,6 +87,15 @@ std::size_t kernel_scratch_bytes(const KernelOptions& options, const Bonds& bond
 // takes at most half the L2 cache, leaving the other half to the points and bonds the
 // kernel streams through (bench_kernels, StripWidth). A multiple of 8.
 std::int32_t pair_strip_columns(const Stencil& stencil);
+
+// The widest column strip whose displacements over a horizon's rows either side of a
+// point (what the per-point kernel gathers) take at most half the L2 cache: 4,680 columns
+// at 3.015 dx with 1 MiB, so one strip (row-major order) on any plate up to 22 million
+// points. A multiple of 8.
+std::int32_t per_point_strip_columns(const Stencil& stencil);
+
+// The strip width of the layout's cache budget: one of the two above.
+std::int32_t strip_columns_for(BondLayout layout, const Stencil& stencil);
 
 // Local damage (damage.hpp) with the given kernel build.
 void compute_damage(Isa isa, const Bonds& bonds, const BondLaw& law,

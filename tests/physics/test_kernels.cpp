@@ -75,6 +75,7 @@ struct Layout {
   bool pairs;
   int threads;
   const char* name;
+  BondLayout bond_layout() const { return pairs ? BondLayout::pairs : BondLayout::per_point; }
 };
 
 // Per-point slots in Morton, row-major and strip order, and the pair layout on 1, 2 and
@@ -91,7 +92,8 @@ const Layout layouts[] = {{PointOrder::morton, 0, false, 2, "per-point, Morton"}
                           {PointOrder::column_strips, 16, true, 1, "pairs, strips of 16, 1 thread"},
                           {PointOrder::column_strips, 16, true, 2, "pairs, strips of 16, 2 threads"},
                           {PointOrder::column_strips, 12, true, 3, "pairs, strips of 12, 3 threads"},
-                          {PointOrder::column_strips, 0, true, 2, "pairs, default strips, 2 threads"}};
+                          {PointOrder::column_strips, 0, true, 2, "pairs, default strips, 2 threads"},
+                          {PointOrder::column_strips, 0, false, 2, "per-point, default strips, 2 threads"}};
 
 // Backward bonds whose neighbour is not among the backward_reach points before their
 // point: the pair kernel computes them from this end.
@@ -124,7 +126,7 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
       SCOPED_TRACE(std::string(layout.name) + ", contact " + (v.contact ? "on" : "off") + ", weibull " +
                    (v.weibull ? "on" : "off") + ", energy " + (energy ? "on" : "off"));
       const ThreadCount threads(layout.threads);
-      const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.strip_width);
+      const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.bond_layout(), layout.strip_width);
       ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
       ASSERT_EQ(base.bonds.backward_reach >= 0, layout.order != PointOrder::morton);
       if (layout.order == PointOrder::morton) {
@@ -179,7 +181,7 @@ TEST_P(KernelBuilds, LeaveBackwardBitsUntilSyncedAndTheSameForces) {
   for (const bool rank : {false, true}) {
     SCOPED_TRACE(std::string(layout.name) + ", contact " + (contact ? "on" : "off") + (rank ? ", a rank's tiles" : ""));
     const ThreadCount threads(layout.threads);
-    Model both = build_model(kernel_scene(Variant{contact, false}), layout.order, isa, layout.strip_width);
+    Model both = build_model(kernel_scene(Variant{contact, false}), layout.order, isa, layout.bond_layout(), layout.strip_width);
     both.kernel.pairs = layout.pairs;
     Model forward_only = both;
     const std::optional<TileRange> tiles =
@@ -228,7 +230,7 @@ TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
   for (const int ranks : {2, 3, 5}) {
     SCOPED_TRACE(std::string(layout.name) + ", " + std::to_string(ranks) + " ranks");
     const ThreadCount threads(layout.threads);
-    Model ref = build_model(kernel_scene({true, true}), layout.order, Isa::scalar, layout.strip_width);
+    Model ref = build_model(kernel_scene({true, true}), layout.order, Isa::scalar, layout.bond_layout(), layout.strip_width);
     Model fast = ref;
     fast.kernel.isa = isa;
     fast.kernel.pairs = layout.pairs;

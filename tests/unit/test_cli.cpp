@@ -66,6 +66,43 @@ TEST(Cli, InfoPrintsDerivedValues) {
   EXPECT_GT(d["memory_bytes"].get<double>(), 0.0);
 }
 
+TEST(Cli, BondLayoutsAndPointOrdersGiveTheSameResults) {
+  // Per point is the default; pairs and Morton order are chosen on the command line,
+  // derived.json says which ran, and the metrics do not change.
+  struct Choice {
+    std::string flags, layout, order;
+  };
+  const Choice choices[] = {{"", "per-point", "column strips"},
+                            {"--bond-layout pairs", "pairs", "column strips"},
+                            {"--point-order morton", "per-point", "morton"}};
+  nlohmann::json first;
+  for (const Choice& c : choices) {
+    SCOPED_TRACE(c.flags);
+    const fs::path out = fresh_dir("layout");
+    const Outcome r = run_cli("run " + fixture + " --out " + out.string() + " --no-images " + c.flags);
+    ASSERT_EQ(r.code, 0) << r.output;
+    const nlohmann::json k = read_json(out / "derived.json")["kernel"], m = read_json(out / "metrics.json");
+    if (k["isa"] != "scalar") EXPECT_EQ(k["bond_layout"], c.layout);  // "reference" on a CPU without SSE2
+    EXPECT_EQ(k["point_order"], c.order);
+    if (first.is_null()) first = m;
+    for (const char* key : {"t_break", "t_init", "t_init_flaw", "t_edge", "t_fail", "damage_points_at",
+                            "broken_bonds_final"}) {
+      EXPECT_EQ(m[key], first[key]) << key;
+    }
+    fs::remove_all(out);
+  }
+}
+
+TEST(Cli, PairLayoutInMortonOrderIsBadInput) {
+  const Outcome r = run_cli("info " + fixture + " --bond-layout pairs --point-order morton");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--bond-layout pairs needs --point-order strips or row-major"), std::string::npos)
+      << r.output;
+  const Outcome unknown = run_cli("info " + fixture + " --bond-layout both");
+  EXPECT_NE(unknown.code, 0) << unknown.output;
+  EXPECT_NE(unknown.output.find("--bond-layout"), std::string::npos) << unknown.output;
+}
+
 TEST(Cli, MissingSceneFileIsBadInput) {
   const Outcome r = run_cli("run no-such-scene.toml");
   EXPECT_EQ(r.code, 2) << r.output;
