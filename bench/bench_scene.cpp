@@ -26,6 +26,7 @@ void report(benchmark::State& state, const Model& m, const RunResult& r) {
   state.counters["point_steps_per_s"] = points * steps / r.loop_s;
   state.counters["ns_per_point_step"] = 1e9 * r.loop_s / (points * steps);
   state.counters["points"] = points;
+  state.counters["strip_columns"] = double(m.lattice.strip_width);  // 0 in Morton order
   state.counters["bytes_per_bond"] = double(m.bytes()) / double(m.bonds.pairs());
   state.counters["forces_share"] = r.phases.forces / r.loop_s;
   state.counters["threads"] = double(state.range(0));

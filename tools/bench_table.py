@@ -69,6 +69,18 @@ def main():
             print(f"| {dx:g} | {int(points):,} | {layout} | {b['ns_per_point_step']:.1f} | {rel} | {b['bytes_per_bond']:.1f} |")
         print()
 
+    wide = {n: b for n, b in scene.items() if n.startswith("WidePlate/")}
+    if wide:
+        # WidePlate/10000x100/avx512/per-point/strips/2
+        print("**A plate 10,000 columns wide (2 m x 20 mm, dx = 0.2 mm; 200 steps, 2 threads)**\n")
+        print("| kernel/layout/order | points | strip columns | ms/step | ns per point-step |")
+        print("|---|---:|---:|---:|---:|")
+        for n, b in sorted(wide.items()):
+            config = "/".join(split(n)[2:5])
+            print(f"| {config} | {int(b['points']):,} | {int(b.get('strip_columns', 0)):,} | {b['ms_per_step']:.2f} | "
+                  f"{b['ns_per_point_step']:.1f} |")
+        print()
+
     print("**Force kernel, one evaluation of the 70k plate (ms; bond updates/s)**\n")
     variants = ["Forces/iso", "Forces/iso-no-contact", "Forces/weibull", "Forces/fiber", "ForcesWithEnergy/iso", "Damage/iso"]
     configs = sorted({"/".join(split(n)[2:5]) for n in kernels if split(n)[0] != "StripWidth"})

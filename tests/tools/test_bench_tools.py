@@ -27,7 +27,7 @@ def main(orthopd, fixture, repo):
     rc, out, err = tool(repo, "bench_table.py", baseline)
     c.check(rc == 0, f"bench_table.py exits 0 ({err.strip()})")
     c.check(out == (baseline / "summary.md").read_text(), "bench_table.py reproduces bench/baseline/summary.md")
-    for needed in ("**Whole run", "**Scaling", "**Force kernel", "**Strip width"):
+    for needed in ("**Whole run", "**Scaling", "**A plate 10,000", "**Force kernel", "**Strip width"):
         c.check(needed in out, f"the summary has its {needed[2:]} table")
 
     rc, out, _ = tool(repo, "bench_compare.py", baseline, baseline)
