@@ -60,7 +60,7 @@ namespace orthopd::kernels {
 // every bond), and the kernels store intact bytes, which may alias anything, so nothing
 // here may be reached through the shared tables.
 struct OffsetConstants {
-  double xi_x, xi_y, length, inv_length, newton_start_sq, near_inverse[5];
+  double xi_x, xi_y, length, inv_length, inv_length_sq, near_inverse[5];
   double break_factor, force_coef, contact_dist, contact_coef;  // break_factor: 1 + s0
   double energy_coef, contact_energy_coef;  // 0.5 k L and 0.5 k / delta, as the reference forms them
 };
@@ -78,7 +78,7 @@ struct OffsetTables {
                  st.xi_y[k],
                  st.length[k],
                  st.inv_length[k],
-                 st.newton_start_sq[k],
+                 st.inv_length_sq[k],
                  {near[0], near[1], near[2], near[3], near[4]},
                  1.0 + a.law.crit_stretch[k],
                  a.law.force_coef[k],
@@ -117,7 +117,7 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
   const OffsetConstants& row = o.c[k];
   const double* c = row.near_inverse;
   const ReferenceBond<B> reference{B(row.xi_x),   B(row.xi_y),  B(row.length),
-                                   B(row.inv_length), B(row.newton_start_sq), {B(c[0]), B(c[1]), B(c[2]), B(c[3]), B(c[4])}};
+                                   B(row.inv_length), B(row.inv_length_sq), {B(c[0]), B(c[1]), B(c[2]), B(c[3]), B(c[4])}};
   const auto [ex, ey, l, s, inv_l, near] = deform(reference, uxj - uxi, uyj - uyi);
   const B break_factor = kPerBondStretch ? B(1.0) + B::load_unaligned(o.bond_s0 + slot) : B(row.break_factor);
   std::atomic_ref<std::uint8_t> shared_flags(flags);  // a pair kernel's halo reads it from the other thread

@@ -41,7 +41,7 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       const double start = inverse_sqrt(l2);
       std::array<double, 5> near{};
       for (std::size_t i = 0; i < near.size(); ++i) near[i] = near_inverse_quartic[i] * start;
-      st.newton_start_sq.push_back(start * start);
+      st.inv_length_sq.push_back(start * start);
       st.near_inverse.push_back(near);
       const ReferenceBond<double> at_rest{st.xi_x.back(), st.xi_y.back(), 0.0, 0.0, start * start,
                                           {near[0], near[1], near[2], near[3], near[4]}};  // deform's l needs no L

@@ -111,7 +111,7 @@ template <class T>
   using Lanes = LaneSelect<T>;
   const T ex = r.xi_x + du_x, ey = r.xi_y + du_y;
   const T l2 = ex * ex + ey * ey;
-  const T q = l2 * r.newton_start_sq, q2 = q * q;  // (l / L)^2
+  const T q = l2 * r.inv_length_sq, q2 = q * q;  // (l / L)^2
   const T* c = r.near_inverse;
   T inv_l = ((c[0] + c[1] * q) + (c[2] + c[3] * q) * q2) + c[4] * (q2 * q2);
   inv_l = inv_l * (T(1.5) - (T(0.5) * l2) * inv_l * inv_l);

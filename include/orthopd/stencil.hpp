@@ -16,7 +16,7 @@ namespace orthopd {
 template <class T>
 struct ReferenceBond {
   T xi_x, xi_y, length, inv_length;
-  T newton_start_sq;
+  T inv_length_sq;
   T near_inverse[5];
 };
 
@@ -26,10 +26,10 @@ struct Stencil {
   std::vector<double> xi_x, xi_y;   // m, reference bond vector
   std::vector<double> length;       // m, |xi|
   std::vector<double> inv_length;   // 1/m, 1/|xi| (deform's 1/l at rest)
-  // With y0 = 1/|xi| to a few ulp (inverse_sqrt of |xi|^2): y0^2, and the coefficients of
-  // law.hpp's near_inverse_quartic times y0. A deformed bond's 1/l starts from them while l
-  // is within 2.5 % of |xi| (law.hpp: deform).
-  std::vector<double> newton_start_sq;
+  // With y0 = 1/|xi| to a few ulp (inverse_sqrt of |xi|^2): y0^2 (1/L^2, which turns l^2
+  // into q = (l/L)^2), and the coefficients of law.hpp's near_inverse_quartic times y0. A
+  // deformed bond's 1/l starts from them while l is within 2.5 % of |xi| (law.hpp: deform).
+  std::vector<double> inv_length_sq;
   std::vector<std::array<double, 5>> near_inverse;
   std::vector<double> weight;       // partial-volume weight w in (0, 1]
   std::vector<std::uint16_t> reverse;  // index of the offset (-a, -b)
@@ -45,7 +45,7 @@ struct Stencil {
   std::size_t size() const { return a.size(); }
   ReferenceBond<double> reference(std::size_t k) const {
     const auto& c = near_inverse[k];
-    return {xi_x[k], xi_y[k], length[k], inv_length[k], newton_start_sq[k], {c[0], c[1], c[2], c[3], c[4]}};
+    return {xi_x[k], xi_y[k], length[k], inv_length[k], inv_length_sq[k], {c[0], c[1], c[2], c[3], c[4]}};
   }
 };
 
