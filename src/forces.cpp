@@ -7,8 +7,6 @@
 
 namespace orthopd {
 
-const char* to_string(BondLayout layout) { return layout == BondLayout::pairs ? "pairs" : "per-point"; }
-
 KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa, BondLayout layout) {
   return KernelOptions{contact_enabled, !bonds.crit_stretch.empty(), isa,
                        layout == BondLayout::pairs && bonds.backward_reach >= 0};

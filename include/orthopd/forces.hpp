@@ -38,12 +38,9 @@ struct KernelOptions {
 enum class BondLayout { per_point, pairs };
 constexpr BondLayout default_bond_layout = BondLayout::per_point;
 
-// "per-point" or "pairs", as the command line spells them.
-const char* to_string(BondLayout layout);
-
-// The options of a run with these bonds. The pair layout needs a storage order with
-// backward neighbours before their point (Bonds::backward_reach >= 0): the caller checks
-// (build_model throws InputError).
+// The options of a run with these bonds. The pair layout runs only in a storage order
+// with every backward neighbour before its point (Bonds::backward_reach >= 0; build_model
+// refuses it in Morton order).
 KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa, BondLayout layout);
 
 // "reference" (the scalar build), "pairs" or "per-point": what derived.json and the run log say.

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <random>
 #include <span>
+#include <stdexcept>
 #include <string>
 
 #include <omp.h>
@@ -282,6 +283,13 @@ TEST_P(KernelBuilds, CarryANonFiniteDisplacementIntoTheForce) {
   compute_forces(m.kernel, m.stencil, m.law, m.bonds, f);
   EXPECT_TRUE(std::isnan(f.fx[i]));
   m.bonds.for_each_bond(i, [&](std::size_t, std::int32_t j) { EXPECT_TRUE(std::isnan(f.fx[j])) << j; });
+}
+
+TEST(BondLayouts, PairsNeedEveryBackwardNeighbourBeforeItsPoint) {
+  const Scene s = kernel_scene({false, false});
+  EXPECT_THROW(build_model(s, PointOrder::morton, best_isa(), BondLayout::pairs), std::invalid_argument);
+  EXPECT_TRUE(build_model(s, PointOrder::row_major, best_isa(), BondLayout::pairs).kernel.pairs);
+  EXPECT_FALSE(build_model(s).kernel.pairs);  // per point by default
 }
 
 TEST(KernelArrays, Are64ByteAligned) {
