@@ -142,7 +142,7 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
       }
       Model ref = base, fast = base;
       fast.kernel.isa = isa;
-      fast.kernel.pairs = layout.pairs;
+      ASSERT_EQ(fast.kernel.pairs, layout.pairs);  // build_model took the layout
       Fields f_ref = deformed_field(base, 3), f_fast = f_ref;
       std::vector<double> e_ref(f_ref.size()), e_fast(f_ref.size());
       const std::int64_t broke_ref =
@@ -183,7 +183,6 @@ TEST_P(KernelBuilds, LeaveBackwardBitsUntilSyncedAndTheSameForces) {
     SCOPED_TRACE(std::string(layout.name) + ", contact " + (contact ? "on" : "off") + (rank ? ", a rank's tiles" : ""));
     const ThreadCount threads(layout.threads);
     Model both = build_model(kernel_scene(Variant{contact, false}), layout.order, isa, layout.bond_layout(), layout.strip_width);
-    both.kernel.pairs = layout.pairs;
     Model forward_only = both;
     const std::optional<TileRange> tiles =
         rank ? std::optional<TileRange>(TileRange{both.bonds.tiles / 3, both.bonds.tiles}) : std::nullopt;
@@ -234,7 +233,6 @@ TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
     Model ref = build_model(kernel_scene({true, true}), layout.order, Isa::scalar, layout.bond_layout(), layout.strip_width);
     Model fast = ref;
     fast.kernel.isa = isa;
-    fast.kernel.pairs = layout.pairs;
     Fields f_ref = deformed_field(ref, 5), f_split = f_ref;
     std::vector<double> e_ref(f_ref.size()), e_split(f_ref.size(), -1.0);
     const std::int64_t broke_ref = compute_forces(ref.kernel, ref.stencil, ref.law, ref.bonds, f_ref, e_ref.data());
