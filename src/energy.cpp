@@ -39,10 +39,13 @@ double strain_energy(const Model& m, const Fields& f) {
       // Each pair counted once, at its forward end: half of c w V L s^2 V.
       if (!st.forward[k]) return;
       const double L = st.length[k];
-      const auto [ex, ey, l, s, inv_l, near] = deform(st.reference(k), f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
-      if (bonds.is_intact(i, k)) sum += 0.5 * law.force_coef[k] * L * s * s;
-      if (contact && l < law.contact_dist[k]) {
-        const double gap = law.contact_dist[k] - l;
+      const DeformedBond<double> d = deform(st.reference(k), f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
+      if (bonds.is_intact(i, k)) {
+        const double s = stretch(d, st.rest_root[k]);
+        sum += 0.5 * law.force_coef[k] * L * s * s;
+      }
+      if (contact && in_contact(d.q, law.contact_q[k])) {
+        const double gap = contact_gap(law.contact_dist[k], L, d);
         sum += 0.5 * law.contact_coef[k] * gap * gap;
       }
     });

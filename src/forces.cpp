@@ -44,30 +44,35 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
       const std::size_t b = bonds.slot(i, k);
       const std::int32_t j = bonds.neighbor[b];
       if (j == std::int32_t(i)) continue;  // no bond at this offset
-      const auto [ex, ey, l, s, inv_l, near] = deform(st.reference(k), ux[j] - uxi, uy[j] - uyi);
-      const double s0 = kPerBondStretch ? bonds.crit_stretch[b] : law.crit_stretch[k];
+      const DeformedBond<double> d = deform(st.reference(k), ux[j] - uxi, uy[j] - uyi);
+      const double break_q = kPerBondStretch ? break_q_of(bonds.crit_stretch[b]) : law.break_q[k];
       bool intact = bonds.is_intact(i, k);
-      if (intact && breaks(1.0 + s0, inv_l, st.inv_length[k])) {
+      if (intact && breaks(d.q, break_q)) {
         bonds.set_intact(i, k, false);  // each end breaks its own half, from the same stretch
         intact = false;
         broke += st.forward[k];
       }
-      double per_length = intact ? force_per_length(law.force_coef[k], st.inv_length[k], inv_l) : 0.0;
+      double per_length = intact ? force_per_length(law.force_per_root[k], st.rest_root[k], d.root) : 0.0;
       // A pair's energy is counted once, at its forward end.
       if constexpr (kEnergy) {
-        if (intact && st.forward[k]) energy += 0.5 * law.force_coef[k] * st.length[k] * s * s;
+        if (intact && st.forward[k]) {
+          const double s = stretch(d, st.rest_root[k]);
+          energy += 0.5 * law.force_coef[k] * st.length[k] * s * s;
+        }
       }
       if constexpr (kContact) {
-        const double d = law.contact_dist[k];
-        if (l < d) {
-          per_length -= contact_per_length(law.contact_coef[k], d, l, inv_l);
+        if (in_contact(d.q, law.contact_q[k])) {
+          per_length -= contact_per_length(law.contact_coef[k], law.contact_ratio[k], d.root);
           if constexpr (kEnergy) {
-            if (st.forward[k]) energy += 0.5 * law.contact_coef[k] * (d - l) * (d - l);
+            if (st.forward[k]) {
+              const double gap = contact_gap(law.contact_dist[k], st.length[k], d);
+              energy += 0.5 * law.contact_coef[k] * gap * gap;
+            }
           }
         }
       }
-      sum_x += per_length * ex;
-      sum_y += per_length * ey;
+      sum_x += per_length * d.ex;
+      sum_y += per_length * d.ey;
     }
     fx[i] = sum_x;
     fy[i] = sum_y;

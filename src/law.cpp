@@ -59,6 +59,10 @@ BondLaw build_law(const Scene& scene, const Stencil& st) {
   law.contact_dist.resize(n);
   law.contact_coef.resize(n);
   law.damage_weight.resize(n);
+  law.force_per_root.resize(n);
+  law.break_q.resize(n);
+  law.contact_q.resize(n);
+  law.contact_ratio.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const double L = st.length[k];
     const double g = improved ? kernel_g(L, delta) : 1.0;
@@ -69,6 +73,11 @@ BondLaw build_law(const Scene& scene, const Stencil& st) {
     law.contact_dist[k] = std::min(0.9 * L, 1.35 * st.dx);
     law.contact_coef[k] = law.force_coef[k] / delta;
     law.damage_weight[k] = st.weight[k] * law.volume;
+    const double inv_L = st.inv_length[k];
+    law.force_per_root[k] = law.force_coef[k] * inv_L;
+    law.break_q[k] = break_q_of(law.crit_stretch[k]);
+    law.contact_ratio[k] = law.contact_dist[k] * inv_L;
+    law.contact_q[k] = law.contact_ratio[k] * law.contact_ratio[k];
   }
   return law;
 }

@@ -60,9 +60,9 @@ namespace orthopd::kernels {
 // every bond), and the kernels store intact bytes, which may alias anything, so nothing
 // here may be reached through the shared tables.
 struct OffsetConstants {
-  double xi_x, xi_y, length, inv_length, inv_length_sq, near_inverse[5];
-  double break_factor, force_coef, contact_dist, contact_coef;  // break_factor: 1 + s0
-  double energy_coef, contact_energy_coef;  // 0.5 k L and 0.5 k / delta, as the reference forms them
+  double xi_x, xi_y, inv_length_sq, rest_root;
+  double break_q, force_per_root, contact_q, contact_ratio, contact_coef;  // break_q: (1 + s0)^2
+  double energy_coef, contact_energy_coef, contact_dist, length;  // 0.5 k L and 0.5 k / delta, as the reference forms them
 };
 
 struct OffsetTables {
@@ -73,19 +73,20 @@ struct OffsetTables {
   explicit OffsetTables(const ForceArgs& a) : rows(a.stencil.xi_x.size()) {
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const Stencil& st = a.stencil;
-      const auto& near = st.near_inverse[k];
+      const BondLaw& law = a.law;
       rows[k] = {st.xi_x[k],
                  st.xi_y[k],
-                 st.length[k],
-                 st.inv_length[k],
                  st.inv_length_sq[k],
-                 {near[0], near[1], near[2], near[3], near[4]},
-                 1.0 + a.law.crit_stretch[k],
-                 a.law.force_coef[k],
-                 a.law.contact_dist[k],
-                 a.law.contact_coef[k],
-                 0.5 * a.law.force_coef[k] * st.length[k],
-                 0.5 * a.law.contact_coef[k]};
+                 st.rest_root[k],
+                 law.break_q[k],
+                 law.force_per_root[k],
+                 law.contact_q[k],
+                 law.contact_ratio[k],
+                 law.contact_coef[k],
+                 0.5 * law.force_coef[k] * st.length[k],
+                 0.5 * law.contact_coef[k],
+                 law.contact_dist[k],
+                 st.length[k]};
     }
     c = rows.data();
     bond_s0 = a.bonds.crit_stretch.data();
@@ -115,42 +116,42 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
   using B = xsimd::batch<double, A>;
   constexpr unsigned all_lanes = (1u << B::size) - 1;
   const OffsetConstants& row = o.c[k];
-  const double* c = row.near_inverse;
-  const ReferenceBond<B> reference{B(row.xi_x),   B(row.xi_y),  B(row.length),
-                                   B(row.inv_length), B(row.inv_length_sq), {B(c[0]), B(c[1]), B(c[2]), B(c[3]), B(c[4])}};
-  const auto [ex, ey, l, s, inv_l, near] = deform(reference, uxj - uxi, uyj - uyi);
-  const B break_factor = kPerBondStretch ? B(1.0) + B::load_unaligned(o.bond_s0 + slot) : B(row.break_factor);
+  const ReferenceBond<B> reference{B(row.xi_x), B(row.xi_y), B(row.inv_length_sq)};
+  const DeformedBond<B> d = deform(reference, uxj - uxi, uyj - uyi);
+  const B break_q = kPerBondStretch ? break_q_of(B::load_unaligned(o.bond_s0 + slot)) : B(row.break_q);
   std::atomic_ref<std::uint8_t> shared_flags(flags);  // a pair kernel's halo reads it from the other thread
   const unsigned bits = shared_flags.load(std::memory_order_relaxed);
   const auto was_intact = Lanes<A>::mask((bits >> g) & all_lanes);
-  const B inv_L(row.inv_length);
-  const auto over = breaks(break_factor, inv_l, inv_L);
+  const auto over = breaks(d.q, break_q);
   if constexpr (kWriteBits) {
-    if (xsimd::any(was_intact && over)) {
+    if (xsimd::any(was_intact && over)) [[unlikely]] {
       const unsigned breaking = Lanes<A>::bits(was_intact && over);
       shared_flags.store(std::uint8_t(bits & ~(breaking << g)), std::memory_order_relaxed);
       if (o.forward[k]) broke += std::popcount(breaking);
     }
   }
   const auto is_intact = was_intact && !over;
-  B per_length = xsimd::select(is_intact, force_per_length(B(row.force_coef), inv_L, inv_l), B(0.0));
+  const B rest_root(row.rest_root);
+  B per_length = xsimd::select(is_intact, force_per_length(B(row.force_per_root), rest_root, d.root), B(0.0));
   BondTerms<B> out{B(0.0), B(0.0), B(0.0), B(0.0), Lanes<A>::bits(is_intact)};
   if constexpr (kEnergy) {
+    const B s = stretch(d, rest_root);
     out.energy_bond = xsimd::select(is_intact, B(row.energy_coef) * s * s, B(0.0));
   }
   // A batch with every lane in deform's band is farther apart than d <= 0.9 L everywhere.
   if constexpr (kContact) {
-    if (!near) {
-      const B d(row.contact_dist);
-      const auto close = l < d;
-      per_length = xsimd::select(close, per_length - contact_per_length(B(row.contact_coef), d, l, inv_l), per_length);
+    if (!d.near) [[unlikely]] {
+      const auto close = in_contact(d.q, B(row.contact_q));
+      per_length = xsimd::select(
+          close, per_length - contact_per_length(B(row.contact_coef), B(row.contact_ratio), d.root), per_length);
       if constexpr (kEnergy) {
-        out.energy_contact = xsimd::select(close, B(row.contact_energy_coef) * (d - l) * (d - l), B(0.0));
+        const B gap = contact_gap(B(row.contact_dist), B(row.length), d);
+        out.energy_contact = xsimd::select(close, B(row.contact_energy_coef) * gap * gap, B(0.0));
       }
     }
   }
-  out.fx = per_length * ex;
-  out.fy = per_length * ey;
+  out.fx = per_length * d.ex;
+  out.fy = per_length * d.ey;
   return out;
 }
 

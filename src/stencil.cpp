@@ -34,21 +34,16 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       st.forward.push_back(b > 0 || (b == 0 && a > 0));
       st.xi_x.push_back(a * dx);
       st.xi_y.push_back(b * dx);
-      // The length and its inverse as the kernel computes a deformed bond's (law.hpp:
-      // deform), so the reference state has s = 0 and no force exactly; the weight takes the correctly rounded
+      // The length correctly rounded; 1/L and 1/L^2 as inverse_sqrt gives them, and L/l at
+      // rest as the kernel computes a deformed bond's (law.hpp: deform), so the reference
+      // state has s = 0 and no force exactly. The weight takes the correctly rounded
       // distance, so a horizon ending exactly on an offset keeps weight 1/2.
       const double l2 = st.xi_x.back() * st.xi_x.back() + st.xi_y.back() * st.xi_y.back();
-      const double start = inverse_sqrt(l2);
-      std::array<double, 5> near{};
-      for (std::size_t i = 0; i < near.size(); ++i) near[i] = near_inverse_quartic[i] * start;
-      st.inv_length_sq.push_back(start * start);
-      st.near_inverse.push_back(near);
-      const ReferenceBond<double> at_rest{st.xi_x.back(), st.xi_y.back(), 0.0, 0.0, start * start,
-                                          {near[0], near[1], near[2], near[3], near[4]}};  // deform's l needs no L
-      const DeformedBond<double> rest = deform(at_rest, 0.0, 0.0);
-      st.length.push_back(rest.l);
-      st.inv_length.push_back(rest.inv_l);  // so that k (1/L - 1/l) is 0 at rest
-      const double L = std::sqrt(l2);
+      const double L = std::sqrt(l2), inv_L = inverse_sqrt(l2);
+      st.length.push_back(L);
+      st.inv_length.push_back(inv_L);
+      st.inv_length_sq.push_back(inv_L * inv_L);
+      st.rest_root.push_back(deform(st.reference(st.size() - 1), 0.0, 0.0).root);
       st.weight.push_back(partial_volume_weight(std::min(L, st.delta), st.delta, dx));
     }
   }

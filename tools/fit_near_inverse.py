@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""The quartic that starts deform's 1/l near a bond's length (include/orthopd/law.hpp).
+"""The quartic that starts deform's L/l near a bond's length (include/orthopd/law.hpp).
 
-With q = (l/L)^2, 1/l = (1/L) q^(-1/2). This fits a quartic p(u) in u = 1 - q to
+With q = (l/L)^2, L/l = q^(-1/2). This fits a quartic p(u) in u = 1 - q to
 (1 - u)^(-1/2) with the smallest largest relative error over the band l/L in
 [0.975, 1.025] (Lawson's iteration of weighted least squares on Chebyshev points, where u
 keeps the fit well conditioned), writes it as a quartic in q (exactly, then rounded: law.hpp

@@ -32,6 +32,11 @@ struct BondLaw {
   std::vector<double> crit_stretch;  // s0 of the offset's bond type (matrix or fiber)
   std::vector<double> contact_dist;  // d = min(0.9 L, 1.35 dx)
   std::vector<double> contact_coef;  // k / delta
+  // The same in the terms deform gives (q = (l/L)^2, root = L/l), with 1/L = Stencil::inv_length.
+  std::vector<double> force_per_root;  // k / L
+  std::vector<double> break_q;         // (1 + s0)^2
+  std::vector<double> contact_q;       // (d / L)^2
+  std::vector<double> contact_ratio;   // d / L
   std::vector<double> damage_weight; // w V: weight of the bond in the damage sum
   std::vector<std::uint8_t> is_fiber;
 };
@@ -77,7 +82,7 @@ struct LaneSelect<double> {
   static double select(bool near, double a, double b) { return near ? a : b; }
 };
 
-// (l / L)^2 within which a bond takes the short path to 1/l: l within 2.5 % of L.
+// (l / L)^2 within which a bond takes the short path to L/l: l within 2.5 % of L.
 // Contact needs l < d <= 0.9 L (law.cpp), so no bond in the band is in contact.
 inline constexpr double near_band_low = 0.975 * 0.975, near_band_high = 1.025 * 1.025;
 
@@ -86,59 +91,82 @@ inline constexpr double near_band_low = 0.975 * 0.975, near_band_high = 1.025 * 
 inline constexpr double near_inverse_quartic[5] = {2.4617710463799605, -3.2838150308733147, 2.9558180528122135,
                                                    -1.4072756797968646, 0.2735016112777378};
 
-// The deformed bond xi + eta from i to j, its length l, 1/l and its stretch
-// s = (|xi + eta| - |xi|) / |xi| (paper Eq. 5). A template over the value type, so the
-// scalar reference, the energy sum and vector kernels share this one definition.
+// The deformed bond xi + eta from i to j (paper Eq. 5) in the two numbers the law needs:
+// q = (l/L)^2 and root = L/l = q^(-1/2). The force, the breaking test and contact are
+// written in them below, so no bond computes l, 1/l or s unless it needs the energy.
+// A template over the value type, so the scalar reference, the energy sum and the vector
+// kernels share this one definition.
 // `near`: l is within 2.5 % of L (in every lane, for a batch), so it is not in contact.
 template <class T>
 struct DeformedBond {
-  T ex, ey, l, s, inv_l;
+  T ex, ey;  // xi + eta
+  T q, root;
   bool near;
 };
 
-// 1/l. Most bonds of a run are within 2.5 % of their length, so 1/l starts from 1/L:
-// with q = (l/L)^2, 1/l = (1/L) q^(-1/2), which a quartic in q approximates to 4.8e-9
-// relative over that band (near_inverse_quartic); one Newton step takes that below 1e-16
-// (3/2 of its square). The quartic, written as (c0 + c1 q) + (c2 + c3 q) q^2 + c4 q^4 with
-// the c_i / L stored per offset, and the step make a chain of 10 dependent operations
-// from l^2 instead of inverse_sqrt's 18 from the bit guess (the whole run measured
-// faster: README, "Speed"). A bond outside the band (broken and gone, or in contact) takes
-// inverse_sqrt. The path depends on the bond's own l only, so every build gives the same
-// bits. Always inlined: GCC called it out of line from the AVX-512 kernels, passing and
-// returning its vectors through the stack, which took a fifth of the kernel's time.
+// L/l. Most bonds of a run are within 2.5 % of their length, where a quartic in q gives
+// q^(-1/2) to 4.8e-9 relative (near_inverse_quartic, the same coefficients for every
+// offset) and one Newton step takes that below 1e-16 (3/2 of its square): 10
+// multiplications and a chain of 9 operations from q, where inverse_sqrt takes 13 and 18
+// from the bit guess. The quartic is in Estrin's form, 2 multiplications more than
+// Horner's but 3 operations shorter: the kernels measured faster with it (README,
+// "Speed"). A bond outside the band (broken and gone, or in contact) takes
+// inverse_sqrt(q). The path depends on the bond's own q only, so every build gives the
+// same bits. Always inlined: GCC called it out of line from the AVX-512 kernels, passing
+// and returning its vectors through the stack, which took a fifth of the kernel's time.
 template <class T>
 [[gnu::always_inline]] inline DeformedBond<T> deform(const ReferenceBond<T>& r, T du_x, T du_y) {
   using Lanes = LaneSelect<T>;
   const T ex = r.xi_x + du_x, ey = r.xi_y + du_y;
-  const T l2 = ex * ex + ey * ey;
-  const T q = l2 * r.inv_length_sq, q2 = q * q;  // (l / L)^2
-  const T* c = r.near_inverse;
-  T inv_l = ((c[0] + c[1] * q) + (c[2] + c[3] * q) * q2) + c[4] * (q2 * q2);
-  inv_l = inv_l * (T(1.5) - (T(0.5) * l2) * inv_l * inv_l);
+  const T q = (ex * ex + ey * ey) * r.inv_length_sq;
+  const double* c = near_inverse_quartic;
+  const T q2 = q * q;
+  T root = ((T(c[0]) + T(c[1]) * q) + (T(c[2]) + T(c[3]) * q) * q2) + T(c[4]) * (q2 * q2);
+  root = root * (T(1.5) - (T(0.5) * q) * (root * root));
   const auto in_band = Lanes::between(q, T(near_band_low), T(near_band_high));
   const bool near = Lanes::all(in_band);
-  if (!near) inv_l = Lanes::select(in_band, inv_l, inverse_sqrt(l2));
-  const T l = l2 * inv_l;
-  return {ex, ey, l, (l - r.length) * r.inv_length, inv_l, near};  // l - L is exact while l is within 2x of L
+  if (!near) [[unlikely]] root = Lanes::select(in_band, root, inverse_sqrt(q));
+  return {ex, ey, q, root, near};
 }
 
 // The bond law on a deformed bond, written once for the scalar reference and the vector
-// kernels (T: double or a batch), in the form that needs neither l nor s: both come later
-// in deform's chain than 1/l.
-// Breaking: s > s0, that is l > (1 + s0) L, that is (1 + s0) / l < 1/L.
+// kernels (T: double or a batch). The per-offset constants (BondLaw, Stencil::rest_root)
+// put L into them once, so a bond needs neither l nor 1/l.
+// Breaking: s > s0, that is l > (1 + s0) L, that is q > (1 + s0)^2.
 template <class T>
-inline auto breaks(const T& one_plus_s0, const T& inv_l, const T& inv_L) {
-  return one_plus_s0 * inv_l < inv_L;
+inline T break_q_of(const T& s0) {
+  const T r = T(1.0) + s0;
+  return r * r;
 }
-// The force density per unit of deformed bond vector: k s / l = k (l - L) / (L l) = k (1/L - 1/l).
 template <class T>
-inline T force_per_length(const T& k, const T& inv_L, const T& inv_l) {
-  return k * (inv_L - inv_l);
+inline auto breaks(const T& q, const T& break_q) {
+  return q > break_q;
 }
-// Contact's, for l < d: (k / delta) (d - l) / l, subtracted.
+// The force density per unit of deformed bond vector: k s / l = k (1/L - 1/l)
+// = (k / L) (1 - L/l), with the root at rest for 1, so that it is exactly 0 at rest.
 template <class T>
-inline T contact_per_length(const T& coef, const T& d, const T& l, const T& inv_l) {
-  return coef * (d - l) * inv_l;
+inline T force_per_length(const T& force_per_root, const T& rest_root, const T& root) {
+  return force_per_root * (rest_root - root);
+}
+// s = l/L - 1 = (1 - L/l) (l/L), with l/L = q^(1/2) = q root (exactly 0 at rest, as the force).
+template <class T>
+inline T stretch(const DeformedBond<T>& b, const T& rest_root) {
+  return (rest_root - b.root) * (b.q * b.root);
+}
+// Contact: l < d, that is q < (d/L)^2. Its force, subtracted: (k / delta) (d - l) / l
+// = (k / delta) ((d/L) (L/l) - 1).
+template <class T>
+inline auto in_contact(const T& q, const T& contact_q) {
+  return q < contact_q;
+}
+template <class T>
+inline T contact_per_length(const T& coef, const T& contact_ratio, const T& root) {
+  return coef * (contact_ratio * root - T(1.0));
+}
+// d - l, for the contact potential (k / delta) (d - l)^2 / 2.
+template <class T>
+inline T contact_gap(const T& d, const T& L, const DeformedBond<T>& b) {
+  return d - L * (b.q * b.root);
 }
 
 // The micromodulus without kernel of the material's model (MODEL.md section 2 table):

@@ -10,14 +10,12 @@
 
 namespace orthopd {
 
-// What deform (law.hpp) needs of an offset's reference bond: xi, L, 1/L, 1/L^2 and the
-// coefficients of its quartic start for 1/l over 1/L. A template so that the vector
-// kernels hold it in batches.
+// What deform (law.hpp) needs of an offset's reference bond: xi and 1/L^2. A template so
+// that the vector kernels hold it in batches.
 template <class T>
 struct ReferenceBond {
-  T xi_x, xi_y, length, inv_length;
+  T xi_x, xi_y;
   T inv_length_sq;
-  T near_inverse[5];
 };
 
 struct Stencil {
@@ -25,12 +23,11 @@ struct Stencil {
   std::vector<std::int32_t> a, b;   // lattice offset of j from i
   std::vector<double> xi_x, xi_y;   // m, reference bond vector
   std::vector<double> length;       // m, |xi|
-  std::vector<double> inv_length;   // 1/m, 1/|xi| (deform's 1/l at rest)
-  // With y0 = 1/|xi| to a few ulp (inverse_sqrt of |xi|^2): y0^2 (1/L^2, which turns l^2
-  // into q = (l/L)^2), and the coefficients of law.hpp's near_inverse_quartic times y0. A
-  // deformed bond's 1/l starts from them while l is within 2.5 % of |xi| (law.hpp: deform).
-  std::vector<double> inv_length_sq;
-  std::vector<std::array<double, 5>> near_inverse;
+  std::vector<double> inv_length;   // 1/m, y0 = 1/|xi| to a few ulp (inverse_sqrt of |xi|^2)
+  std::vector<double> inv_length_sq;  // y0^2: it turns l^2 into q = (l/L)^2 (law.hpp: deform)
+  // deform's L/l at rest, 1 to a few ulp: the law takes it for 1 so that a bond at rest
+  // has exactly no stretch and no force.
+  std::vector<double> rest_root;
   std::vector<double> weight;       // partial-volume weight w in (0, 1]
   std::vector<std::uint16_t> reverse;  // index of the offset (-a, -b)
   // 1 for the half of the offsets with b > 0, or b = 0 and a > 0: a pair belongs to the
@@ -43,10 +40,7 @@ struct Stencil {
   std::vector<std::uint16_t> pair_plane;
 
   std::size_t size() const { return a.size(); }
-  ReferenceBond<double> reference(std::size_t k) const {
-    const auto& c = near_inverse[k];
-    return {xi_x[k], xi_y[k], length[k], inv_length[k], inv_length_sq[k], {c[0], c[1], c[2], c[3], c[4]}};
-  }
+  ReferenceBond<double> reference(std::size_t k) const { return {xi_x[k], xi_y[k], inv_length_sq[k]}; }
 };
 
 // Offsets ordered by (b, a); included when a^2 + b^2 <= ratio^2 (+1e-9, so that an

@@ -58,7 +58,7 @@ int close_pairs(const Model& m, const Fields& f) {
   for (std::size_t i = 0; i < m.bonds.points; ++i) {
     m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
       const auto b = deform(m.stencil.reference(k), f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
-      close += m.stencil.forward[k] && b.l < m.law.contact_dist[k];
+      close += m.stencil.forward[k] && in_contact(b.q, m.law.contact_q[k]);
     });
   }
   return close;

@@ -108,15 +108,16 @@ TEST(BondDeformation, InverseSqrtIsWithinTwoUlpOverTheWholeRange) {
 }
 
 TEST(BondDeformation, ReferenceStateHasExactlyZeroStretchAndForce) {
-  // The stencil's lengths and their inverses are computed as the kernel computes a
-  // deformed bond's, so the law's force k (1/L - 1/l) is exactly 0 at rest.
+  // The law takes deform's L/l at rest for 1 (Stencil::rest_root), so the stretch and the
+  // force are exactly 0 at rest.
   for (double ratio : {2.015, 3.015, 4.015, 5.015}) {
     const Stencil st = build_stencil(0.2e-3, ratio);
     for (std::size_t k = 0; k < st.size(); ++k) {
       const auto b = deform(st.reference(k), 0.0, 0.0);
-      EXPECT_EQ(b.s, 0.0) << "offset " << st.a[k] << "," << st.b[k];
-      EXPECT_EQ(force_per_length(1e18, st.inv_length[k], b.inv_l), 0.0) << "offset " << st.a[k] << "," << st.b[k];
-      EXPECT_FALSE(breaks(1.0 + 1e-12, b.inv_l, st.inv_length[k]));
+      EXPECT_EQ(stretch(b, st.rest_root[k]), 0.0) << "offset " << st.a[k] << "," << st.b[k];
+      EXPECT_EQ(force_per_length(1e18, st.rest_root[k], b.root), 0.0) << "offset " << st.a[k] << "," << st.b[k];
+      EXPECT_FALSE(breaks(b.q, break_q_of(1e-12)));
+      EXPECT_NEAR(st.rest_root[k], 1.0, 4 * 0x1.0p-52);
       EXPECT_NEAR(st.length[k], std::hypot(st.xi_x[k], st.xi_y[k]), 1e-15 * st.length[k]);
       EXPECT_NEAR(st.inv_length[k] * st.length[k], 1.0, 4e-16);
     }
@@ -124,9 +125,9 @@ TEST(BondDeformation, ReferenceStateHasExactlyZeroStretchAndForce) {
 }
 
 TEST(BondLaw, BreaksWhenTheStretchExceedsItsCriticalValueAndPullsWithKs) {
-  // The law is written in 1/l (law.hpp): (1 + s0)/l < 1/L is s > s0, and k (1/L - 1/l)
-  // (xi + eta) is k s e. Bonds stretched 1e-6 relative on either side of s0 (far beyond
-  // rounding), turned by any angle, for critical stretches from 1e-4 to 10.
+  // The law is written in q = (l/L)^2 and L/l (law.hpp): q > (1 + s0)^2 is s > s0, and
+  // (k/L) (1 - L/l) (xi + eta) is k s e. Bonds stretched 1e-6 relative on either side of
+  // s0 (far beyond rounding), turned by any angle, for critical stretches from 1e-4 to 10.
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const Stencil st = build_stencil(0.2e-3, 3.015);
@@ -135,23 +136,26 @@ TEST(BondLaw, BreaksWhenTheStretchExceedsItsCriticalValueAndPullsWithKs) {
     const std::size_t k = rng() % st.size();
     const double s0 = std::pow(10.0, -4.0 + 5.0 * unit(rng));
     const bool over = n % 2 == 0;
-    const double stretch = s0 * (over ? 1 + 1e-6 : 1 - 1e-6), angle = 2 * std::numbers::pi * unit(rng);
-    const double c = (1 + stretch) * std::cos(angle), sn = (1 + stretch) * std::sin(angle);
+    const double stretched = s0 * (over ? 1 + 1e-6 : 1 - 1e-6), angle = 2 * std::numbers::pi * unit(rng);
+    const double c = (1 + stretched) * std::cos(angle), sn = (1 + stretched) * std::sin(angle);
     const auto b = deform(st.reference(k), c * st.xi_x[k] - sn * st.xi_y[k] - st.xi_x[k],
                           sn * st.xi_x[k] + c * st.xi_y[k] - st.xi_y[k]);
-    ASSERT_EQ(b.s > s0, over) << "stretch " << b.s << " s0 " << s0;
-    EXPECT_EQ(breaks(1.0 + s0, b.inv_l, st.inv_length[k]), over) << "stretch " << b.s << " s0 " << s0;
+    const double s = stretch(b, st.rest_root[k]);
+    ASSERT_EQ(s > s0, over) << "stretch " << s << " s0 " << s0;
+    EXPECT_EQ(breaks(b.q, break_q_of(s0)), over) << "stretch " << s << " s0 " << s0;
     // |F| = k s: the two forms differ by rounding only, a few ulp of 1 + s in the stretch
-    // (both take a difference of numbers near 1/L or L).
-    const double magnitude = force_per_length(k_coef, st.inv_length[k], b.inv_l) * std::hypot(b.ex, b.ey);
-    EXPECT_NEAR(magnitude, k_coef * b.s, k_coef * 2e-15 * (1 + b.s)) << "stretch " << b.s;
+    // (both take a difference of numbers near 1).
+    const double magnitude = force_per_length(k_coef * st.inv_length[k], st.rest_root[k], b.root) * std::hypot(b.ex, b.ey);
+    EXPECT_NEAR(magnitude, k_coef * s, k_coef * 2e-15 * (1 + s)) << "stretch " << s;
+    // And s is l/L - 1.
+    EXPECT_NEAR(s, std::hypot(b.ex, b.ey) / st.length[k] - 1, 2e-15 * (1 + s));
   }
 }
 
-TEST(BondDeformation, InverseLengthIsWithinTwoUlpInsideAndOutsideTheBand) {
-  // deform's 1/l: a quartic in (l/L)^2 and one Newton step in the band (l within 2.5 %
-  // of L), else inverse_sqrt. Half the samples within 2.55 % of L, half within 60 %, each
-  // turned a little.
+TEST(BondDeformation, RootIsWithinTwoUlpInsideAndOutsideTheBand) {
+  // deform's L/l = q^(-1/2): a quartic in q = (l/L)^2 and one Newton step in the band (l
+  // within 2.5 % of L), else inverse_sqrt. Half the samples within 2.55 % of L, half
+  // within 60 %, each turned a little.
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   const Stencil st = build_stencil(0.2e-3, 3.015);
@@ -159,12 +163,12 @@ TEST(BondDeformation, InverseLengthIsWithinTwoUlpInsideAndOutsideTheBand) {
   int count[2] = {0, 0};
   for (int n = 0; n < 200000; ++n) {
     const std::size_t k = rng() % st.size();
-    const double stretch = n % 2 ? 0.0255 * unit(rng) : 0.6 * unit(rng), angle = 0.01 * unit(rng);
-    const double c = (1 + stretch) * std::cos(angle) - 1, s = (1 + stretch) * std::sin(angle);
+    const double stretched = n % 2 ? 0.0255 * unit(rng) : 0.6 * unit(rng), angle = 0.01 * unit(rng);
+    const double c = (1 + stretched) * std::cos(angle) - 1, s = (1 + stretched) * std::sin(angle);
     const auto b = deform(st.reference(k), c * st.xi_x[k] - s * st.xi_y[k], s * st.xi_x[k] + c * st.xi_y[k]);
-    const long double l = std::sqrt(static_cast<long double>(b.ex) * b.ex + static_cast<long double>(b.ey) * b.ey);
-    worst[b.near] = std::max(worst[b.near], double(std::abs(b.inv_l * l - 1.0L)));
+    worst[b.near] = std::max(worst[b.near], double(std::abs(b.root * std::sqrt(static_cast<long double>(b.q)) - 1.0L)));
     ++count[b.near];
+    const long double l = std::sqrt(static_cast<long double>(b.ex) * b.ex + static_cast<long double>(b.ey) * b.ey);
     const double ratio = double(l / st.length[k]);
     if (std::abs(ratio - 1) < 0.0249) { EXPECT_TRUE(b.near) << ratio; }
     if (std::abs(ratio - 1) > 0.0251) { EXPECT_FALSE(b.near) << ratio; }
@@ -185,6 +189,7 @@ TEST(BondDeformation, NoBondInTheBandIsInContact) {
     const BondLaw law = build_law(scene, st);
     for (std::size_t k = 0; k < st.size(); ++k) {
       EXPECT_LT(law.contact_dist[k], 0.999 * std::sqrt(near_band_low) * st.length[k]);
+      EXPECT_LT(law.contact_q[k], near_band_low);
     }
   }
 }
