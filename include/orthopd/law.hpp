@@ -114,19 +114,26 @@ struct DeformedBond {
 // inverse_sqrt(q). The path depends on the bond's own q only, so every build gives the
 // same bits. Always inlined: GCC called it out of line from the AVX-512 kernels, passing
 // and returning its vectors through the stack, which took a fifth of the kernel's time.
+// It fills a named result member by member: returned as a braced list, the result lived
+// in a stack temporary in the AVX-512 kernels, ex, ey and q stored and loaded again on
+// every bond (the kernel measured 7 % faster without: README, "Speed").
 template <class T>
 [[gnu::always_inline]] inline DeformedBond<T> deform(const ReferenceBond<T>& r, T du_x, T du_y) {
   using Lanes = LaneSelect<T>;
-  const T ex = r.xi_x + du_x, ey = r.xi_y + du_y;
-  const T q = (ex * ex + ey * ey) * r.inv_length_sq;
+  DeformedBond<T> b;
+  b.ex = r.xi_x + du_x;
+  b.ey = r.xi_y + du_y;
+  const T q = (b.ex * b.ex + b.ey * b.ey) * r.inv_length_sq;
   const double* c = near_inverse_quartic;
   const T q2 = q * q;
   T root = ((T(c[0]) + T(c[1]) * q) + (T(c[2]) + T(c[3]) * q) * q2) + T(c[4]) * (q2 * q2);
   root = root * (T(1.5) - (T(0.5) * q) * (root * root));
   const auto in_band = Lanes::between(q, T(near_band_low), T(near_band_high));
-  const bool near = Lanes::all(in_band);
-  if (!near) [[unlikely]] root = Lanes::select(in_band, root, inverse_sqrt(q));
-  return {ex, ey, q, root, near};
+  b.near = Lanes::all(in_band);
+  if (!b.near) [[unlikely]] root = Lanes::select(in_band, root, inverse_sqrt(q));
+  b.q = q;
+  b.root = root;
+  return b;
 }
 
 // The bond law on a deformed bond, written once for the scalar reference and the vector
