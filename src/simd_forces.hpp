@@ -62,7 +62,8 @@ namespace orthopd::kernels {
 struct OffsetConstants {
   double xi_x, xi_y, inv_length_sq, rest_root;
   double break_q, force_per_root, contact_q, contact_ratio, contact_coef;  // break_q: (1 + s0)^2
-  double energy_coef, contact_energy_coef, contact_dist, length;  // 0.5 k L and 0.5 k / delta, as the reference forms them
+  double energy_coef, contact_energy_coef;  // 0.5 k L and 0.5 k / delta, as the reference forms them
+  double contact_dist, length;              // for the contact gap d - l (energy only)
 };
 
 struct OffsetTables {

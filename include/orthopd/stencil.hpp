@@ -4,7 +4,6 @@
 // Every bond of the scene is one of these offsets, so per-offset constants live here
 // once instead of once per bond.
 
-#include <array>
 #include <cstdint>
 #include <vector>
 
