@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstdlib>
+#include <cstdlib>
 
 #include "orthopd/crack_cut.hpp"
 #include "orthopd/weibull.hpp"
@@ -97,6 +99,14 @@ std::size_t broken_pairs(const Bonds& bonds) {
   std::size_t intact = 0;
   for (std::uint8_t byte : bonds.intact) intact += static_cast<std::size_t>(std::popcount(byte));
   return bonds.pair_count - intact / 2;
+}
+
+std::int64_t bond_reach(const Bonds& bonds) {
+  std::int64_t reach = 0;
+  for (std::size_t i = 0; i < bonds.points; ++i) {
+    bonds.for_each_bond(i, [&](std::size_t, std::int32_t j) { reach = std::max(reach, std::abs(std::int64_t(j) - std::int64_t(i))); });
+  }
+  return reach;
 }
 
 }  // namespace orthopd

@@ -8,6 +8,7 @@
 
 #include "orthopd/bonds.hpp"
 #include "orthopd/fields.hpp"
+#include "orthopd/forces.hpp"
 #include "orthopd/law.hpp"
 #include "orthopd/stencil.hpp"
 
@@ -23,6 +24,7 @@ struct ForceArgs {
   bool pairs;            // pair layout (Bonds::backward_reach >= 0), else per point
   bool backward_bits;    // the pair layout copies each pair's bit to its backward slot (SlotBits)
   std::size_t tile_begin, tile_end;  // the tiles whose points get forces
+  StepOpening* opening;              // null, or the step's opening to do first (per point only)
   std::size_t point_begin() const { return std::min(tile_begin * Bonds::tile, bonds.points); }
   std::size_t point_end() const { return std::min(tile_end * Bonds::tile, bonds.points); }
 };

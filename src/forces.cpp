@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "force_kernels.hpp"
 
@@ -161,8 +162,13 @@ std::int32_t strip_columns_for(BondLayout layout, const Stencil& st) {
 
 std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const BondLaw& law,
                             Bonds& bonds, Fields& fld, double* point_energy, std::optional<TileRange> tiles,
-                            SlotBits bits) {
+                            SlotBits bits, StepOpening* opening) {
   const TileRange range = tiles.value_or(TileRange{0, bonds.tiles});
+  if (opening && (!fuses_step_opening(opt, false) || range.begin != 0 || range.end != bonds.tiles ||
+                  !opening->grips || !opening->grip_points)) {
+    throw std::invalid_argument(
+        "compute_forces: a step's opening needs the per-point layout of a vector build on every tile, and the grips");
+  }
   const kernels::ForceArgs a{st,
                              law,
                              bonds,
@@ -173,7 +179,8 @@ std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const B
                              opt.pairs && bonds.backward_reach >= 0,
                              bits == SlotBits::both_ends,
                              range.begin,
-                             range.end};
+                             range.end,
+                             opening};
   switch (opt.isa) {
     case Isa::sse2: return kernels::forces_sse2(a);
     case Isa::avx2: return kernels::forces_avx2(a);

@@ -7,6 +7,7 @@
 #include "orthopd/denormals.hpp"
 #include "orthopd/energy.hpp"
 #include "orthopd/forces.hpp"
+#include "orthopd/step_opening.hpp"
 
 namespace orthopd {
 
@@ -40,7 +41,7 @@ bool half_kick(Fields& f, double dt, double rho, std::int64_t begin, std::int64_
   return not_finite == 0.0;
 }
 
-void half_kick_and_drift(Fields& f, double dt, double rho, std::int64_t begin, std::int64_t n) {
+void open_step(Fields& f, double dt, double rho, std::int64_t begin, std::int64_t n) {
   const double kick = 0.5 * dt / rho;
   double* __restrict vx = f.vx.data();
   double* __restrict vy = f.vy.data();
@@ -49,20 +50,14 @@ void half_kick_and_drift(Fields& f, double dt, double rho, std::int64_t begin, s
   const double* __restrict fx = f.fx.data();
   const double* __restrict fy = f.fy.data();
 #pragma omp parallel for simd schedule(static)
-  for (std::int64_t i = begin; i < n; ++i) {
-    vx[i] += kick * fx[i];
-    vy[i] += kick * fy[i];
-    ux[i] += dt * vx[i];
-    uy[i] += dt * vy[i];
-  }
+  for (std::int64_t i = begin; i < n; ++i) kick_and_drift(vx[i], vy[i], ux[i], uy[i], fx[i], fy[i], kick, dt);
 }
 // The closing half kick of the last step and the opening kick and drift of this one, in
-// one pass: the same operations in the same order as half_kick then half_kick_and_drift.
+// one pass: the same operations in the same order as half_kick then open_step.
 // The grips' update between them is skipped: it sets only values of grip points that the
 // grips set again after the drift. Returns false when the closed step's velocities are not
-// finite, as half_kick does; such points are not moved, so the displacements still show
-// where the failure started, as they do when half_kick finds it.
-bool kick_kick_drift(Fields& f, double dt, double rho, std::int64_t begin, std::int64_t n) {
+// finite, as half_kick does; such points are not moved (step_opening.hpp).
+bool close_and_open_step(Fields& f, double dt, double rho, std::int64_t begin, std::int64_t n) {
   const double kick = 0.5 * dt / rho;
   double* __restrict vx = f.vx.data();
   double* __restrict vy = f.vy.data();
@@ -71,17 +66,11 @@ bool kick_kick_drift(Fields& f, double dt, double rho, std::int64_t begin, std::
   const double* __restrict fx = f.fx.data();
   const double* __restrict fy = f.fy.data();
   double not_finite = 0.0;
+  // The select in kick_kick_drift vectorises because this file is compiled with
+  // -fno-trapping-math.
 #pragma omp parallel for simd schedule(static) reduction(+ : not_finite)
   for (std::int64_t i = begin; i < n; ++i) {
-    const double closed_x = vx[i] + kick * fx[i], closed_y = vy[i] + kick * fy[i];
-    const double zero_if_finite = closed_x * 0.0 + closed_y * 0.0;
-    not_finite += zero_if_finite;
-    vx[i] = closed_x + kick * fx[i];
-    vy[i] = closed_y + kick * fy[i];
-    // A select: this file is compiled with -fno-trapping-math so that it vectorises.
-    const double move_x = dt * vx[i], move_y = dt * vy[i];
-    ux[i] += zero_if_finite == 0.0 ? move_x : 0.0;
-    uy[i] += zero_if_finite == 0.0 ? move_y : 0.0;
+    not_finite += kick_kick_drift(vx[i], vy[i], ux[i], uy[i], fx[i], fy[i], kick, dt);
   }
   return not_finite == 0.0;
 }
@@ -89,17 +78,22 @@ bool kick_kick_drift(Fields& f, double dt, double rho, std::int64_t begin, std::
 
 VelocityVerlet::VelocityVerlet(Model& model, Fields& fields, bool track_energy) : model_(model), f_(fields) {
   flush_subnormals_to_zero();
+  opens_in_force_pass_ = fuses_step_opening(model_.kernel, model_.domain.distributed());
+  if (opens_in_force_pass_) {
+    opening_reach_ = bond_reach(model_.bonds);
+    grip_points_ = model_.grips.in_storage_order();
+  }
   if (track_energy) point_energy_.resize(f_.size());
   model_.grips.apply(0.0, f_);
   forces(track_energy);
   update_grip_power();
 }
 
-std::int64_t VelocityVerlet::forces(bool with_energy, SlotBits bits) {
+std::int64_t VelocityVerlet::forces(bool with_energy, SlotBits bits, StepOpening* opening) {
   double* energy = with_energy && !point_energy_.empty() ? point_energy_.data() : nullptr;
   const Decomposition& d = model_.domain;
   std::int64_t broke =
-      compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy, d.tiles, bits);
+      compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy, d.tiles, bits, opening);
   backward_bits_stale_ = bits == SlotBits::forward_ends && defers_backward_bits(model_.kernel);
   if (d.distributed()) {
     // Each pair broke on the rank of its forward end; the grip force sums every grip point.
@@ -124,18 +118,47 @@ bool VelocityVerlet::all_finite(bool finite_here) {
 
 std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
   const double dt = model_.dt, rho = model_.scene.material.rho;
+  const auto t0 = Clock::now();
+  const SlotBits bits = observed ? SlotBits::both_ends : SlotBits::forward_ends;
+  std::int64_t broke = 0;
+  if (opens_in_force_pass_) {
+    // The opening in the force pass: its time is the force phase's. A non-finite closed
+    // velocity fails the pending step, as below, but this pass's forces and breaks are
+    // done by then (the run stops at that step all the same).
+    const GripLoading& grips = model_.grips;
+    const double t_new = double(step_ + 1) * dt;
+    StepOpening opening{0.5 * dt / rho, dt, kick_pending_, opening_reach_, &grips, &grip_points_,
+                        grips.displacement(t_new), grips.speed(t_new)};
+    broke = forces(with_energy, bits, &opening);
+    force_seconds += seconds_since(t0);
+    if (kick_pending_) {
+      kick_pending_ = false;
+      finite_ = all_finite(opening.not_finite == 0.0);
+      if (!finite_) return 0;
+    }
+    ++step_;
+  } else {
+    broke = open_and_compute_forces(with_energy, bits);
+    if (!finite_) return 0;
+  }
+  close_step(observed);
+  return broke;
+}
+
+std::int64_t VelocityVerlet::open_and_compute_forces(bool with_energy, SlotBits bits) {
+  const double dt = model_.dt, rho = model_.scene.material.rho;
   auto t0 = Clock::now();
   const Decomposition& d = model_.domain;
   const std::int64_t begin = std::int64_t(d.point_begin), end = std::int64_t(d.point_end);
   if (kick_pending_) {
     kick_pending_ = false;
-    finite_ = all_finite(kick_kick_drift(f_, dt, rho, begin, end));
+    finite_ = all_finite(close_and_open_step(f_, dt, rho, begin, end));
     if (!finite_) {
       integration_seconds += seconds_since(t0);
       return 0;
     }
   } else {
-    half_kick_and_drift(f_, dt, rho, begin, end);
+    open_step(f_, dt, rho, begin, end);
   }
   ++step_;
   const double t = time();
@@ -152,10 +175,17 @@ std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
 
   t0 = Clock::now();
   const double communication_before = communication_seconds;
-  const std::int64_t broke = forces(with_energy, observed ? SlotBits::both_ends : SlotBits::forward_ends);
+  const std::int64_t broke = forces(with_energy, bits);
   force_seconds += seconds_since(t0) - (communication_seconds - communication_before);
+  return broke;
+}
 
-  t0 = Clock::now();
+void VelocityVerlet::close_step(bool observed) {
+  const double dt = model_.dt, rho = model_.scene.material.rho;
+  const Decomposition& d = model_.domain;
+  const std::int64_t begin = std::int64_t(d.point_begin), end = std::int64_t(d.point_end);
+  const double t = time();
+  const auto t0 = Clock::now();
   if (observed) {
     finite_ = all_finite(half_kick(f_, dt, rho, begin, end));
     model_.grips.apply(t, f_);
@@ -166,7 +196,6 @@ std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
   update_grip_power();
   grip_work_ += 0.5 * dt * (previous_power + grip_power_);  // trapezoid rule
   integration_seconds += seconds_since(t0);
-  return broke;
 }
 
 bool VelocityVerlet::complete_step() {

@@ -18,24 +18,33 @@ double GripLoading::acceleration(double t) const {
   return (ramp > 0 && t < ramp) ? velocity / ramp : 0.0;
 }
 
-void GripLoading::apply(double t, Fields& f) const {
-  const double u = displacement(t), v = speed(t);
+void GripLoading::hold(const GripPoint& p, double u, double v, Fields& f) const {
   FieldArray& u_axis = axis == 0 ? f.ux : f.uy;
   FieldArray& v_axis = axis == 0 ? f.vx : f.vy;
-  FieldArray& u_other = axis == 0 ? f.uy : f.ux;
-  FieldArray& v_other = axis == 0 ? f.vy : f.vx;
-  auto hold = [&](const std::vector<std::int32_t>& grip, double sign) {
-    for (std::int32_t i : grip) {
-      u_axis[i] = sign * u;
-      v_axis[i] = sign * v;
-      if (clamp_transverse) {
-        u_other[i] = 0.0;
-        v_other[i] = 0.0;
-      }
-    }
-  };
-  hold(negative, -1.0);
-  hold(positive, +1.0);
+  u_axis[p.index] = p.sign * u;
+  v_axis[p.index] = p.sign * v;
+  if (clamp_transverse) {
+    FieldArray& u_other = axis == 0 ? f.uy : f.ux;
+    FieldArray& v_other = axis == 0 ? f.vy : f.vx;
+    u_other[p.index] = 0.0;
+    v_other[p.index] = 0.0;
+  }
+}
+
+void GripLoading::apply(double t, Fields& f) const {
+  const double u = displacement(t), v = speed(t);
+  for (std::int32_t i : negative) hold({i, -1.0}, u, v, f);
+  for (std::int32_t i : positive) hold({i, +1.0}, u, v, f);
+}
+
+std::vector<GripPoint> GripLoading::in_storage_order() const {
+  std::vector<GripPoint> all;
+  for (std::int32_t i : negative) all.push_back({i, -1.0});
+  for (std::int32_t i : positive) all.push_back({i, +1.0});
+  // A point in both grips (a plate no wider than two horizons) is held by the positive
+  // one last, as apply does: a stable sort keeps that order.
+  std::stable_sort(all.begin(), all.end(), [](const GripPoint& a, const GripPoint& b) { return a.index < b.index; });
+  return all;
 }
 
 GripLoading build_grips(const Scene& scene, const Lattice& lat) {

@@ -9,6 +9,7 @@
 // the results are the same bits; lanes without a bond (the slot points at its own point)
 // see zero stretch and add exactly zero.
 
+#include <algorithm>
 #include <atomic>
 #include <bit>
 #include <cstdint>
@@ -21,6 +22,7 @@
 
 #include "force_kernels.hpp"
 #include "orthopd/aligned_vector.hpp"
+#include "orthopd/step_opening.hpp"
 
 namespace orthopd::kernels {
 
@@ -172,8 +174,64 @@ inline void neighbour_displacements(const double* ux, const double* uy, const st
   }
 }
 
+// A step's opening (StepOpening) on the points [begin, end): each point kicked and moved
+// (8 at a time, the rest of a partial tile one by one), then the grip points among them
+// prescribed, from grip_cursor on (the first grip point at or after begin, left at the
+// first after end). Returns the sum of the closed velocities' finiteness terms (0 when
+// all are finite).
+template <class A>
+double open_points(const StepOpening& o, Fields& f, std::size_t begin, std::size_t end, std::size_t& grip_cursor) {
+  using B = xsimd::batch<double, A>;
+  constexpr std::size_t N = B::size;
+  double* const ux = f.ux.data();
+  double* const uy = f.uy.data();
+  double* const vx = f.vx.data();
+  double* const vy = f.vy.data();
+  const double* const fx = f.fx.data();
+  const double* const fy = f.fy.data();
+  const B kick(o.kick), dt(o.dt);
+  B not_finite(0.0);
+  std::size_t i = begin;
+  for (; i + N <= end; i += N) {
+    B bvx = B::load_unaligned(vx + i), bvy = B::load_unaligned(vy + i);
+    B bux = B::load_unaligned(ux + i), buy = B::load_unaligned(uy + i);
+    const B bfx = B::load_unaligned(fx + i), bfy = B::load_unaligned(fy + i);
+    if (o.closes_last_step) {
+      not_finite += kick_kick_drift(bvx, bvy, bux, buy, bfx, bfy, kick, dt);
+    } else {
+      kick_and_drift(bvx, bvy, bux, buy, bfx, bfy, kick, dt);
+    }
+    bvx.store_unaligned(vx + i);
+    bvy.store_unaligned(vy + i);
+    bux.store_unaligned(ux + i);
+    buy.store_unaligned(uy + i);
+  }
+  double rest = 0.0;
+  for (; i < end; ++i) {
+    if (o.closes_last_step) {
+      rest += kick_kick_drift(vx[i], vy[i], ux[i], uy[i], fx[i], fy[i], o.kick, o.dt);
+    } else {
+      kick_and_drift(vx[i], vy[i], ux[i], uy[i], fx[i], fy[i], o.kick, o.dt);
+    }
+  }
+  const std::vector<GripPoint>& grip = *o.grip_points;
+  for (; grip_cursor < grip.size() && std::size_t(grip[grip_cursor].index) < end; ++grip_cursor) {
+    o.grips->hold(grip[grip_cursor], o.grip_u, o.grip_v, f);
+  }
+  alignas(64) double lanes[N];
+  not_finite.store_aligned(lanes);
+  for (double lane : lanes) rest += lane;
+  return rest;
+}
+
 // Per-point layout: every bond computed from both of its ends, each point summing its
 // own slots. Works in any storage order.
+//
+// With a step's opening, a point is opened before the first tile whose bonds read it:
+// tile t reads points within the reach, that is the tiles up to `zone` either side. Each
+// thread opens its first and last `zone` tiles (which its neighbours' threads read) before
+// a barrier, and the others `zone` tiles ahead of the tile it computes; every point is
+// still opened before its own old force is overwritten.
 template <class A, bool kContact, bool kPerBondStretch, bool kEnergy>
 std::int64_t simd_force_loop(const ForceArgs& a) {
   using B = xsimd::batch<double, A>;
@@ -183,8 +241,11 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
   const std::int64_t full_tiles = std::int64_t(bonds.points / T);
   const std::int64_t begin = std::int64_t(a.tile_begin), end = std::min(std::int64_t(a.tile_end), full_tiles);
   std::int64_t broke = 0;
+  double not_finite = 0.0;
+  StepOpening* const opening = a.opening;
+  const std::int64_t zone = opening ? (opening->reach + std::int64_t(T) - 1) / std::int64_t(T) : 0;
 
-#pragma omp parallel reduction(+ : broke)
+#pragma omp parallel reduction(+ : broke, not_finite)
   {
   // Thread-local copies: the compiler would reload shared ones after every byte store.
   const std::size_t K = bonds.family;
@@ -198,9 +259,38 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
   const std::int32_t* const runs = bonds.run_start.data();
   std::uint8_t* const flags_of = bonds.intact.data();
   const double volume = a.law.volume;
-  const std::int64_t first = begin, last = end;
-#pragma omp for schedule(static)
+  // Contiguous ranges of tiles, as a static schedule gives.
+  const std::int64_t threads = omp_get_num_threads(), id = omp_get_thread_num();
+  const std::int64_t tiles = std::max<std::int64_t>(end - begin, 0);
+  const std::int64_t first = begin + tiles * id / threads, last = begin + tiles * (id + 1) / threads;
+  std::int64_t ahead = first, ahead_end = first;  // the tiles the loop opens as it goes
+  std::size_t grip_cursor = 0;
+  if (opening) {
+    const std::int64_t head = std::min(last, first + zone), tail = std::max(head, last - zone);
+    const std::vector<GripPoint>& grip = *opening->grip_points;
+    auto cursor_at = [&](std::int64_t tile) {
+      return std::size_t(std::lower_bound(grip.begin(), grip.end(), std::size_t(tile) * T,
+                                          [](const GripPoint& p, std::size_t i) { return std::size_t(p.index) < i; }) -
+                         grip.begin());
+    };
+    // The last thread also opens the partial tile after the full ones.
+    const std::size_t tail_end = id == threads - 1 ? a.point_end() : std::size_t(last) * T;
+    grip_cursor = cursor_at(tail);
+    not_finite += open_points<A>(*opening, a.fields, std::size_t(tail) * T, tail_end, grip_cursor);
+    grip_cursor = cursor_at(first);
+    not_finite += open_points<A>(*opening, a.fields, std::size_t(first) * T, std::size_t(head) * T, grip_cursor);
+    ahead = head;
+    ahead_end = tail;
+#pragma omp barrier
+  }
   for (std::int64_t t = first; t < last; ++t) {
+    if (opening && ahead < std::min(ahead_end, t + 1 + zone)) {
+      // A few tiles at once: fewer calls, and the same tiles are opened either way.
+      constexpr std::int64_t chunk = 4;
+      const std::int64_t to = std::min(ahead_end, t + 1 + zone + chunk - 1);
+      not_finite += open_points<A>(*opening, a.fields, std::size_t(ahead) * T, std::size_t(to) * T, grip_cursor);
+      ahead = to;
+    }
     for (std::size_t g = 0; g < T; g += N) {
       const std::size_t i0 = std::size_t(t) * T + g;
       const B uxi = B::load_unaligned(ux + i0), uyi = B::load_unaligned(uy + i0);
@@ -223,6 +313,7 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
     }
   }
   }
+  if (opening) opening->not_finite = not_finite;
   // The last, partial tile.
   return broke + forces_scalar(a, std::max(std::size_t(full_tiles) * T, a.point_begin()), a.point_end());
 }

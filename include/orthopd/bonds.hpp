@@ -96,4 +96,8 @@ Bonds build_bonds(const Scene& scene, const Lattice& lattice, const Stencil& ste
 // Number of broken pairs (cut by cracks included).
 std::size_t broken_pairs(const Bonds& bonds);
 
+// The largest |j - i| over the bonds, broken ones too: how far in storage a point's
+// force reaches (about a horizon's rows in row-major order, a strip or more otherwise).
+std::int64_t bond_reach(const Bonds& bonds);
+
 }  // namespace orthopd

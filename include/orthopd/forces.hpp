@@ -13,6 +13,7 @@
 #include "orthopd/decomposition.hpp"
 #include "orthopd/fields.hpp"
 #include "orthopd/law.hpp"
+#include "orthopd/step_opening.hpp"
 #include "orthopd/simd_isa.hpp"
 #include "orthopd/stencil.hpp"
 
@@ -59,6 +60,13 @@ inline bool defers_backward_bits(const KernelOptions& options) {
   return options.pairs && options.isa != Isa::scalar;
 }
 
+// Whether compute_forces can do a step's opening: the per-point layout of a vector build,
+// on all the points (one process). The pair layout and the scalar reference leave it to
+// the integrator.
+inline bool fuses_step_opening(const KernelOptions& options, bool distributed) {
+  return options.isa != Isa::scalar && !options.pairs && !distributed;
+}
+
 // Writes f from u; returns the number of bonds (pairs) that broke in this call.
 // With point_energy (one value per point), also writes the strain energy, J, of the pairs
 // whose forward end the point is (half of c w V L s^2 V per intact pair, and the contact
@@ -66,10 +74,11 @@ inline bool defers_backward_bits(const KernelOptions& options) {
 // With tiles, only those tiles' points (a rank's, decomposition.hpp): their forces, the
 // bits of their slots, and the pairs whose forward end they are; every other point's
 // values are left as they are, and only the displacements of their neighbours are read.
+// With opening (fuses_step_opening, all tiles), the step's opening first, point by point.
 std::int64_t compute_forces(const KernelOptions& options, const Stencil& stencil,
                             const BondLaw& law, Bonds& bonds, Fields& fields,
                             double* point_energy = nullptr, std::optional<TileRange> tiles = {},
-                            SlotBits bits = SlotBits::both_ends);
+                            SlotBits bits = SlotBits::both_ends, StepOpening* opening = nullptr);
 
 // Sets the bit of every backward slot of the tiles' points whose neighbour is one of
 // those points to its pair's, as the pair kernel's second pass does: after compute_forces

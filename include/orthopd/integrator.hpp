@@ -32,6 +32,10 @@ class VelocityVerlet {
   // step's: finite() turns false and steps_done() stays at that step. Nor does the caller
   // read the bonds' intact bits before sync_bond_bits(): the pair kernel then skips
   // copying each pair's bit to its backward slot (forces.hpp: SlotBits).
+  //
+  // With the per-point layout of a vector build in one process, the force kernel does the
+  // step's opening (kicks, drift, grips) in its own pass over the points (forces.hpp:
+  // StepOpening), the same bits; its time is then the force phase's.
   std::int64_t step(bool with_energy = false, bool observed = true);
 
   // Brings every slot's intact bit up to date after unobserved steps (for the first
@@ -76,7 +80,11 @@ class VelocityVerlet {
  private:
   void update_grip_power();
 
-  std::int64_t forces(bool with_energy, SlotBits bits = SlotBits::both_ends);
+  std::int64_t forces(bool with_energy, SlotBits bits = SlotBits::both_ends, StepOpening* opening = nullptr);
+  // A step in two passes (the integrator's loops, then the force kernel), and its closing.
+  std::int64_t open_and_compute_forces(bool with_energy, SlotBits bits);
+  void close_step(bool observed);
+
   bool all_finite(bool finite_here);  // on every rank
 
   Model& model_;
@@ -88,6 +96,11 @@ class VelocityVerlet {
   bool kick_pending_ = false;  // the last step's closing half kick is not done yet
   bool backward_bits_stale_ = false;  // a step since the last sync left backward slots' bits
   double grip_force_ = 0, grip_power_ = 0, grip_work_ = 0;
+  // Whether the force kernel opens each step in its own pass (forces.hpp: StepOpening),
+  // and only then, the bonds' reach and the grips in storage order.
+  bool opens_in_force_pass_ = false;
+  std::int64_t opening_reach_ = 0;
+  std::vector<GripPoint> grip_points_;
 };
 
 }  // namespace orthopd

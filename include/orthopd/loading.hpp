@@ -11,6 +11,12 @@
 
 namespace orthopd {
 
+// A grip point and the sign of its grip (-1 for the negative one, +1 for the positive).
+struct GripPoint {
+  std::int32_t index;
+  double sign;
+};
+
 struct GripLoading {
   int axis = 1;                        // 0: x (left-right grips), 1: y (top-bottom)
   std::vector<std::int32_t> negative;  // grip at the low edge, moves towards -axis
@@ -34,6 +40,11 @@ struct GripLoading {
 
   // Prescribes the grip points' displacement and velocity at time t.
   void apply(double t, Fields& fields) const;
+
+  // Both grips' points in storage order, for a pass over the points that prescribes each
+  // grip point as it reaches it (hold, with the displacement and speed at its time).
+  std::vector<GripPoint> in_storage_order() const;
+  void hold(const GripPoint& p, double u, double v, Fields& fields) const;
 };
 
 GripLoading build_grips(const Scene& scene, const Lattice& lattice);
