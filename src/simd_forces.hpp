@@ -175,7 +175,7 @@ inline void neighbour_displacements(const double* ux, const double* uy, const st
 }
 
 // A step's opening (StepOpening) on the points [begin, end): each point kicked and moved
-// (8 at a time, the rest of a partial tile one by one), then the grip points among them
+// (a batch at a time, the rest of a partial tile one by one), then the grip points among them
 // prescribed, from grip_cursor on (the first grip point at or after begin, left at the
 // first after end). Returns the sum of the closed velocities' finiteness terms (0 when
 // all are finite).

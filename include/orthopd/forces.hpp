@@ -13,9 +13,9 @@
 #include "orthopd/decomposition.hpp"
 #include "orthopd/fields.hpp"
 #include "orthopd/law.hpp"
-#include "orthopd/step_opening.hpp"
 #include "orthopd/simd_isa.hpp"
 #include "orthopd/stencil.hpp"
+#include "orthopd/step_opening.hpp"
 
 namespace orthopd {
 
