@@ -8,12 +8,11 @@
 #include <cstdint>
 #include <cstring>
 #include <random>
-#include <span>
 #include <stdexcept>
 #include <string>
 
-#include <omp.h>
 
+#include "../common/bitwise.hpp"
 #include "../common/test_scenes.hpp"
 #include "orthopd/damage.hpp"
 #include "orthopd/decomposition.hpp"
@@ -22,6 +21,8 @@
 #include "orthopd/model.hpp"
 
 using namespace orthopd;
+using orthopd::test_support::same_bits;
+using orthopd::test_support::ThreadCount;
 
 namespace {
 
@@ -64,10 +65,6 @@ int close_pairs(const Model& m, const Fields& f) {
   return close;
 }
 
-bool same_bits(std::span<const double> a, std::span<const double> b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-
 class KernelBuilds : public ::testing::TestWithParam<Isa> {};
 
 struct Layout {
@@ -108,15 +105,6 @@ int outside_ring(const Model& m) {
   }
   return outside;
 }
-
-class ThreadCount {
- public:
-  explicit ThreadCount(int n) : saved_(omp_get_max_threads()) { omp_set_num_threads(n); }
-  ~ThreadCount() { omp_set_num_threads(saved_); }
-
- private:
-  int saved_;
-};
 
 TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
   const Isa isa = GetParam();

@@ -10,18 +10,19 @@
 #include <cstdint>
 #include <cstring>
 #include <random>
-#include <span>
 #include <string>
 #include <vector>
 
-#include <omp.h>
 
+#include "../common/bitwise.hpp"
 #include "../common/test_scenes.hpp"
 #include "orthopd/forces.hpp"
 #include "orthopd/integrator.hpp"
 #include "orthopd/model.hpp"
 
 using namespace orthopd;
+using orthopd::test_support::same_bits;
+using orthopd::test_support::ThreadCount;
 
 namespace {
 
@@ -51,19 +52,6 @@ Fields stretched_field(const Model& m) {
   }
   return f;
 }
-
-bool same_bits(std::span<const double> a, std::span<const double> b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
-
-class ThreadCount {
- public:
-  explicit ThreadCount(int n) : saved_(omp_get_max_threads()) { omp_set_num_threads(n); }
-  ~ThreadCount() { omp_set_num_threads(saved_); }
-
- private:
-  int saved_;
-};
 
 struct Order {
   PointOrder order;
