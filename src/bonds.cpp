@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <bit>
 #include <cstdlib>
-#include <cstdlib>
 
 #include "orthopd/crack_cut.hpp"
 #include "orthopd/weibull.hpp"
@@ -12,7 +11,7 @@ namespace orthopd {
 
 std::size_t Bonds::bytes() const {
   return neighbor.size() * sizeof(neighbor[0]) + intact.size() * sizeof(intact[0]) +
-         run_start.size() * sizeof(run_start[0]) + crit_stretch.size() * sizeof(double);
+         run_start.size() * sizeof(run_start[0]) + break_q.size() * sizeof(double);
 }
 
 double Bonds::run_fraction() const {
@@ -82,13 +81,14 @@ Bonds build_bonds(const Scene& scene, const Lattice& lat, const Stencil& st, con
     const Weibull& wb = *scene.material.weibull;
     std::vector<double> factor(n);
     for (std::size_t i = 0; i < n; ++i) factor[i] = weibull_factor(wb.m, wb.seed, lat.ix[i], lat.iy[i]);
-    // Empty slots keep the offset's value, so a kernel may load them like any other.
-    bonds.crit_stretch.assign(slots, 0.0);
+    // Empty slots keep the offset's value, so a kernel may load them like any other. The
+    // threshold is formed here once, not by every bond on every step.
+    bonds.break_q.assign(slots, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t k = 0; k < st.size(); ++k) bonds.crit_stretch[bonds.slot(i, k)] = law.crit_stretch[k];
+      for (std::size_t k = 0; k < st.size(); ++k) bonds.break_q[bonds.slot(i, k)] = law.break_q[k];
       bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
         const double mean = 0.5 * (factor[i] + factor[j]);  // symmetric in i, j
-        bonds.crit_stretch[bonds.slot(i, k)] = law.crit_stretch[k] * mean;
+        bonds.break_q[bonds.slot(i, k)] = break_q_of(law.crit_stretch[k] * mean);
       });
     }
   }

@@ -9,7 +9,7 @@
 namespace orthopd {
 
 KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa, BondLayout layout) {
-  return KernelOptions{contact_enabled, !bonds.crit_stretch.empty(), isa,
+  return KernelOptions{contact_enabled, !bonds.break_q.empty(), isa,
                        layout == BondLayout::pairs && bonds.backward_reach >= 0};
 }
 
@@ -46,7 +46,7 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
       const std::int32_t j = bonds.neighbor[b];
       if (j == std::int32_t(i)) continue;  // no bond at this offset
       const DeformedBond<double> d = deform(st.reference(k), ux[j] - uxi, uy[j] - uyi);
-      const double break_q = kPerBondStretch ? break_q_of(bonds.crit_stretch[b]) : law.break_q[k];
+      const double break_q = kPerBondStretch ? bonds.break_q[b] : law.break_q[k];
       bool intact = bonds.is_intact(i, k);
       if (intact && breaks(d.q, break_q)) {
         bonds.set_intact(i, k, false);  // each end breaks its own half, from the same stretch

@@ -71,7 +71,7 @@ struct OffsetConstants {
 struct OffsetTables {
   std::vector<OffsetConstants> rows;
   const OffsetConstants* c;
-  const double* bond_s0;
+  const double* bond_break_q;
   const std::uint8_t* forward;
   explicit OffsetTables(const ForceArgs& a) : rows(a.stencil.xi_x.size()) {
     for (std::size_t k = 0; k < rows.size(); ++k) {
@@ -92,7 +92,7 @@ struct OffsetTables {
                  st.length[k]};
     }
     c = rows.data();
-    bond_s0 = a.bonds.crit_stretch.data();
+    bond_break_q = a.bonds.break_q.data();
     forward = a.stencil.forward.data();
   }
 };
@@ -121,7 +121,7 @@ inline BondTerms<xsimd::batch<double, A>> bond_terms(const OffsetTables& o, std:
   const OffsetConstants& row = o.c[k];
   const ReferenceBond<B> reference{B(row.xi_x), B(row.xi_y), B(row.inv_length_sq)};
   const DeformedBond<B> d = deform(reference, uxj - uxi, uyj - uyi);
-  const B break_q = kPerBondStretch ? break_q_of(B::load_unaligned(o.bond_s0 + slot)) : B(row.break_q);
+  const B break_q = kPerBondStretch ? B::load_unaligned(o.bond_break_q + slot) : B(row.break_q);
   std::atomic_ref<std::uint8_t> shared_flags(flags);  // a pair kernel's halo reads it from the other thread
   const unsigned bits = shared_flags.load(std::memory_order_relaxed);
   const auto was_intact = Lanes<A>::mask((bits >> g) & all_lanes);

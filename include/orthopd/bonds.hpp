@@ -19,7 +19,8 @@
 // plate or into a hole holds the point itself, which is never a bond (a kernel can
 // gather through it and gets zero stretch). The intact flags are bits: one byte per
 // (tile, offset), bit = lane. Bonds cut by a pre-existing crack exist and are broken.
-// A per-bond critical stretch exists only in scenes with Weibull heterogeneity.
+// A per-bond critical stretch exists only in scenes with Weibull heterogeneity, stored as the
+// threshold the kernels test, (1 + s0)^2 (law.hpp: breaks).
 
 #include <cstdint>
 #include <vector>
@@ -53,7 +54,7 @@ struct Bonds {
   // points' pair terms and computes the other backward bonds from both ends. -1 in Morton
   // order.
   std::int32_t backward_reach = -1;
-  AlignedVector<double> crit_stretch;    // per slot; empty unless the scene is heterogeneous
+  AlignedVector<double> break_q;         // per slot: (1 + s0)^2; empty unless the scene is heterogeneous
 
   std::size_t slot(std::size_t i, std::size_t k) const {
     return ((i / tile) * family + k) * tile + i % tile;

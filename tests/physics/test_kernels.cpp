@@ -286,8 +286,8 @@ TEST(KernelArrays, Are64ByteAligned) {
   auto offset = [](const void* p) { return reinterpret_cast<std::uintptr_t>(p) % 64; };
   for (const FieldArray* a : {&f.ux, &f.uy, &f.vx, &f.vy, &f.fx, &f.fy}) EXPECT_EQ(offset(a->data()), 0u);
   EXPECT_EQ(offset(m.bonds.neighbor.data()), 0u);
-  ASSERT_FALSE(m.bonds.crit_stretch.empty());
-  EXPECT_EQ(offset(m.bonds.crit_stretch.data()), 0u);
+  ASSERT_FALSE(m.bonds.break_q.empty());
+  EXPECT_EQ(offset(m.bonds.break_q.data()), 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Isa, KernelBuilds, ::testing::Values(Isa::sse2, Isa::avx2, Isa::avx512),

@@ -48,11 +48,11 @@ TEST(Weibull, BondCriticalStretchDoesNotDependOnStorageOrder) {
   auto by_site = [&](PointOrder order) {
     const Lattice lat = build_lattice(s, order);
     const Bonds bonds = build_bonds(s, lat, st, law);
-    std::map<std::tuple<int, int, int>, double> out;  // (site i, site j, offset) -> s0
+    std::map<std::tuple<int, int, int>, double> out;  // (site i, site j, offset) -> (1 + s0)^2
     for (std::size_t i = 0; i < lat.size(); ++i)
       bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
         out[{lat.site(lat.ix[i], lat.iy[i]), lat.site(lat.ix[j], lat.iy[j]), int(k)}] =
-            bonds.crit_stretch[bonds.slot(i, k)];
+            bonds.break_q[bonds.slot(i, k)];
       });
     return out;
   };
@@ -60,15 +60,34 @@ TEST(Weibull, BondCriticalStretchDoesNotDependOnStorageOrder) {
   ASSERT_EQ(morton.size(), rows.size());
   EXPECT_EQ(morton, rows);
   // Symmetric in the pair: s0 (w_i + w_j)/2.
-  for (const auto& [key, s0] : morton) {
+  for (const auto& [key, break_q] : morton) {
     const auto& [si, sj, k] = key;
-    EXPECT_EQ(s0, morton.at({sj, si, st.reverse[k]}));
+    EXPECT_EQ(break_q, morton.at({sj, si, st.reverse[k]}));
   }
+}
+
+TEST(Weibull, BondsStoreTheBreakingThresholdOfTheirDrawnStretch) {
+  Scene s = scenes::elastic_plate(8e-3, 6e-3, 0.5e-3);
+  s.material.s_m0 = s.material.s_a0 = 0.02;
+  s.material.weibull = Weibull{10.0, 5};
+  const Stencil st = build_stencil(s.lattice.dx, s.lattice.horizon_ratio);
+  const BondLaw law = build_law(s, st);
+  const Lattice lat = build_lattice(s, PointOrder::row_major);
+  const Bonds bonds = build_bonds(s, lat, st, law);
+  auto factor = [&](std::int32_t i) { return weibull_factor(10.0, 5, lat.ix[i], lat.iy[i]); };
+  std::size_t checked = 0;
+  for (std::size_t i = 0; i < lat.size(); ++i)
+    bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+      const double s0 = law.crit_stretch[k] * (0.5 * (factor(std::int32_t(i)) + factor(j)));
+      EXPECT_EQ(bonds.break_q[bonds.slot(i, k)], (1.0 + s0) * (1.0 + s0));
+      ++checked;
+    });
+  EXPECT_EQ(checked, bonds.directed());
 }
 
 TEST(Weibull, HomogeneousSceneStoresNoPerBondStretch) {
   const Scene s = scenes::elastic_plate(8e-3, 6e-3, 0.5e-3);
   const Stencil st = build_stencil(s.lattice.dx, s.lattice.horizon_ratio);
   const Bonds bonds = build_bonds(s, build_lattice(s), st, build_law(s, st));
-  EXPECT_TRUE(bonds.crit_stretch.empty());
+  EXPECT_TRUE(bonds.break_q.empty());
 }
