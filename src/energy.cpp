@@ -42,11 +42,11 @@ double strain_energy(const Model& m, const Fields& f) {
       const DeformedBond<double> d = deform(st.reference(k), f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
       if (bonds.is_intact(i, k)) {
         const double s = stretch(d, st.rest_root[k]);
-        sum += 0.5 * law.force_coef[k] * L * s * s;
+        sum += bond_energy_coef(law.force_coef[k], L) * s * s;
       }
       if (contact && in_contact(d.q, law.contact_q[k])) {
         const double gap = contact_gap(law.contact_dist[k], L, d);
-        sum += 0.5 * law.contact_coef[k] * gap * gap;
+        sum += contact_energy_coef(law.contact_coef[k]) * gap * gap;
       }
     });
     e[i] = sum * law.volume;

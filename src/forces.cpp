@@ -9,8 +9,12 @@
 namespace orthopd {
 
 KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa, BondLayout layout) {
-  return KernelOptions{contact_enabled, !bonds.break_q.empty(), isa,
-                       layout == BondLayout::pairs && bonds.backward_reach >= 0};
+  const bool pairs = layout == BondLayout::pairs;
+  if (pairs && bonds.backward_reach < 0) {  // a caller's error: not quietly the other layout
+    throw std::invalid_argument("kernel_options_for: the pair bond layout needs points stored by rows in "
+                                "column strips (Bonds::backward_reach >= 0), not Morton order");
+  }
+  return KernelOptions{contact_enabled, !bonds.break_q.empty(), isa, pairs};
 }
 
 namespace kernels {
@@ -58,7 +62,7 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
       if constexpr (kEnergy) {
         if (intact && st.forward[k]) {
           const double s = stretch(d, st.rest_root[k]);
-          energy += 0.5 * law.force_coef[k] * st.length[k] * s * s;
+          energy += bond_energy_coef(law.force_coef[k], st.length[k]) * s * s;
         }
       }
       if constexpr (kContact) {
@@ -67,7 +71,7 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
           if constexpr (kEnergy) {
             if (st.forward[k]) {
               const double gap = contact_gap(law.contact_dist[k], st.length[k], d);
-              energy += 0.5 * law.contact_coef[k] * gap * gap;
+              energy += contact_energy_coef(law.contact_coef[k]) * gap * gap;
             }
           }
         }

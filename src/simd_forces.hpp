@@ -64,7 +64,7 @@ namespace orthopd::kernels {
 struct OffsetConstants {
   double xi_x, xi_y, inv_length_sq, rest_root;
   double break_q, force_per_root, contact_q, contact_ratio, contact_coef;  // break_q: (1 + s0)^2
-  double energy_coef, contact_energy_coef;  // 0.5 k L and 0.5 k / delta, as the reference forms them
+  double energy_coef, contact_energy_coef;  // law.hpp: bond_energy_coef, contact_energy_coef
   double contact_dist, length;              // for the contact gap d - l (energy only)
 };
 
@@ -86,8 +86,8 @@ struct OffsetTables {
                  law.contact_q[k],
                  law.contact_ratio[k],
                  law.contact_coef[k],
-                 0.5 * law.force_coef[k] * st.length[k],
-                 0.5 * law.contact_coef[k],
+                 bond_energy_coef(law.force_coef[k], st.length[k]),
+                 contact_energy_coef(law.contact_coef[k]),
                  law.contact_dist[k],
                  st.length[k]};
     }

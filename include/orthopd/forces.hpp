@@ -40,8 +40,8 @@ enum class BondLayout { per_point, pairs };
 constexpr BondLayout default_bond_layout = BondLayout::per_point;
 
 // The options of a run with these bonds. The pair layout runs only in a storage order
-// with every backward neighbour before its point (Bonds::backward_reach >= 0; build_model
-// refuses it in Morton order).
+// with every backward neighbour before its point (Bonds::backward_reach >= 0); in Morton
+// order it throws std::invalid_argument (build_model refuses it first, with its reason).
 KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa, BondLayout layout);
 
 // "reference" (the scalar build), "pairs" or "per-point": what derived.json and the run log say.

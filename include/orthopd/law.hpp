@@ -160,6 +160,13 @@ template <class T>
 inline T stretch(const DeformedBond<T>& b, const T& rest_root) {
   return (rest_root - b.root) * (b.q * b.root);
 }
+// A pair's strain energy k L s^2 / 2 and contact potential (k / delta) (d - l)^2 / 2, per
+// unit volume of its point, as a coefficient times a square: the vector kernels tabulate
+// the coefficient per offset, and the reference and strain_energy form it the same way,
+// so all three give the same bits.
+inline double bond_energy_coef(double force_coef, double L) { return 0.5 * force_coef * L; }
+inline double contact_energy_coef(double contact_coef) { return 0.5 * contact_coef; }
+
 // Contact: l < d, that is q < (d/L)^2. Its force, subtracted: (k / delta) (d - l) / l
 // = (k / delta) ((d/L) (L/l) - 1).
 template <class T>

@@ -276,6 +276,9 @@ TEST(BondLayouts, PairsNeedEveryBackwardNeighbourBeforeItsPoint) {
   EXPECT_THROW(build_model(s, PointOrder::morton, best_isa(), BondLayout::pairs), std::invalid_argument);
   EXPECT_TRUE(build_model(s, PointOrder::row_major, best_isa(), BondLayout::pairs).kernel.pairs);
   EXPECT_FALSE(build_model(s).kernel.pairs);  // per point by default
+  // Asked directly for bonds in Morton order, the options refuse too, not fall back.
+  const Model morton = build_model(s, PointOrder::morton, best_isa(), BondLayout::per_point);
+  EXPECT_THROW(kernel_options_for(morton.bonds, true, best_isa(), BondLayout::pairs), std::invalid_argument);
 }
 
 TEST(KernelArrays, Are64ByteAligned) {
