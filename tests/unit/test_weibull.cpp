@@ -39,10 +39,18 @@ TEST(Weibull, UniformDrawIsInTheOpenInterval) {
   EXPECT_NE(site_uniform(1, 3, 4), site_uniform(1, 4, 3));
 }
 
-TEST(Weibull, BondCriticalStretchDoesNotDependOnStorageOrder) {
+namespace {
+// A small plate with a heterogeneous critical stretch (m = 10, seed 5).
+Scene weibull_plate() {
   Scene s = scenes::elastic_plate(8e-3, 6e-3, 0.5e-3);
   s.material.s_m0 = s.material.s_a0 = 0.02;
   s.material.weibull = Weibull{10.0, 5};
+  return s;
+}
+}  // namespace
+
+TEST(Weibull, BondCriticalStretchDoesNotDependOnStorageOrder) {
+  const Scene s = weibull_plate();
   const Stencil st = build_stencil(s.lattice.dx, s.lattice.horizon_ratio);
   const BondLaw law = build_law(s, st);
   auto by_site = [&](PointOrder order) {
@@ -67,14 +75,13 @@ TEST(Weibull, BondCriticalStretchDoesNotDependOnStorageOrder) {
 }
 
 TEST(Weibull, BondsStoreTheBreakingThresholdOfTheirDrawnStretch) {
-  Scene s = scenes::elastic_plate(8e-3, 6e-3, 0.5e-3);
-  s.material.s_m0 = s.material.s_a0 = 0.02;
-  s.material.weibull = Weibull{10.0, 5};
+  const Scene s = weibull_plate();
   const Stencil st = build_stencil(s.lattice.dx, s.lattice.horizon_ratio);
   const BondLaw law = build_law(s, st);
   const Lattice lat = build_lattice(s, PointOrder::row_major);
   const Bonds bonds = build_bonds(s, lat, st, law);
-  auto factor = [&](std::int32_t i) { return weibull_factor(10.0, 5, lat.ix[i], lat.iy[i]); };
+  const Weibull& wb = *s.material.weibull;
+  auto factor = [&](std::int32_t i) { return weibull_factor(wb.m, wb.seed, lat.ix[i], lat.iy[i]); };
   std::size_t checked = 0;
   for (std::size_t i = 0; i < lat.size(); ++i)
     bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
