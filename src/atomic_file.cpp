@@ -41,6 +41,24 @@ void sync_parent(const std::string& path) {
   ::close(fd);
 }
 
+}  // namespace
+
+std::FILE* create_part(const std::string& part) {
+  if (::unlink(part.c_str()) != 0 && errno != ENOENT) fail("replace", part);
+  const int fd = ::open(part.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0) fail("create", part);
+  std::FILE* f = ::fdopen(fd, "wb");
+  if (!f) {
+    const int error = errno;
+    ::close(fd);
+    errno = error;
+    fail("create", part);
+  }
+  return f;
+}
+
+namespace {
+
 void rename_into_place(const std::string& part, const std::string& path) {
   if (std::rename(part.c_str(), path.c_str()) != 0) {
     const int error = errno;
@@ -54,8 +72,7 @@ void rename_into_place(const std::string& part, const std::string& path) {
 
 void write_file_atomic(const std::string& path, const std::string& content) {
   const std::string part = path + ".part";
-  std::FILE* f = std::fopen(part.c_str(), "wb");
-  if (!f) fail("create", part);
+  std::FILE* f = create_part(part);
   if (std::fwrite(content.data(), 1, content.size(), f) != content.size()) {
     const int error = errno;
     std::fclose(f);
@@ -67,24 +84,13 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   rename_into_place(part, path);
 }
 
-void commit_file(const std::string& part, const std::string& path) {
-  const int fd = ::open(part.c_str(), O_RDONLY);
-  if (fd < 0) fail("open", part);
-  if (::fsync(fd) != 0) {
-    const int error = errno;
-    ::close(fd);
-    std::remove(part.c_str());
-    errno = error;
-    fail("write", part);
-  }
-  ::close(fd);
+void commit_part(std::FILE* f, const std::string& part, const std::string& path) {
+  sync_and_close(f, part);
   rename_into_place(part, path);
 }
 
 StreamingFile::StreamingFile(std::string path) : path_(std::move(path)) {
-  const std::string part = path_ + ".part";
-  file_ = std::fopen(part.c_str(), "wb");
-  if (!file_) fail("create", part);
+  file_ = create_part(path_ + ".part");
 }
 
 StreamingFile::~StreamingFile() {
@@ -114,7 +120,8 @@ void prepare_output_dir(const std::string& dir) {
   // Tried, not asked (access() says yes to root whatever the mode, and knows nothing of
   // read-only file systems): a file is created and removed.
   const std::string probe = (std::filesystem::path(dir) / ".orthopd-write-test").string();
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::unlink(probe.c_str());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) fail("write into output folder", dir);
   ::close(fd);
   ::unlink(probe.c_str());

@@ -23,13 +23,16 @@ void write_png(const std::string& path, const IndexedImage& image) {
   for (const Rgb& c : image.palette()) colormap.insert(colormap.end(), {c.r, c.g, c.b});
 
   const std::string part = path + ".part";
-  if (!png_image_write_to_file(&png, part.c_str(), 0, image.pixels().data(), image.width(), colormap.data())) {
-    const std::string why = png.message;
+  std::FILE* f = create_part(part);
+  errno = 0;
+  if (!png_image_write_to_stdio(&png, f, 0, image.pixels().data(), image.width(), colormap.data())) {
+    const std::string why = errno ? std::strerror(errno) : png.message;
     png_image_free(&png);
+    std::fclose(f);
     std::remove(part.c_str());
     throw IoError("cannot write image '" + part + "': " + why);
   }
-  commit_file(part, path);
+  commit_part(f, part, path);
 }
 
 RgbImage read_png(const std::string& path) {

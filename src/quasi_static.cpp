@@ -12,6 +12,7 @@
 #include <omp.h>
 
 #include "orthopd/atomic_file.hpp"
+#include "orthopd/run_folder.hpp"
 #include "orthopd/denormals.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/forces.hpp"
@@ -364,11 +365,7 @@ StaticResult run_quasi_static(Model& m, const RunOptions& opt) {
   const bool writes = !opt.out_dir.empty();
   std::unique_ptr<StreamingFile> csv;
   if (writes) {
-    prepare_output_dir(opt.out_dir);
-    // An earlier run's results must not pass for this one's if it is killed before it
-    // commits its own (load_deflection.csv.part until then).
-    std::remove((opt.out_dir + "/metrics.json").c_str());
-    std::remove((opt.out_dir + "/load_deflection.csv").c_str());
+    start_run_folder(opt.out_dir);  // run_folder.hpp: an earlier run's results go first
     write_file_atomic(opt.out_dir + "/scene.toml", to_toml(m.scene));
     write_file_atomic(opt.out_dir + "/derived.json", static_derived_json(m, setup) + "\n");
     csv = std::make_unique<StreamingFile>(opt.out_dir + "/load_deflection.csv");

@@ -21,6 +21,7 @@
 #include "orthopd/errors.hpp"
 #include "orthopd/forces.hpp"
 #include "orthopd/integrator.hpp"
+#include "orthopd/run_folder.hpp"
 #include "orthopd/run_output.hpp"
 #include "orthopd/scene_loader.hpp"
 #include "orthopd/stability.hpp"
@@ -29,6 +30,7 @@
 namespace orthopd {
 
 const char* revision() { return ORTHOPD_REVISION; }
+const char* version() { return ORTHOPD_VERSION; }
 
 namespace {
 
@@ -90,7 +92,12 @@ std::string series_line(const SeriesRow& s) {
 }  // namespace
 
 const char* signal_name(int signal) {
-  return signal == SIGINT ? "SIGINT" : signal == SIGTERM ? "SIGTERM" : "a signal";
+  switch (signal) {
+    case SIGINT: return "SIGINT";
+    case SIGTERM: return "SIGTERM";
+    case SIGHUP: return "SIGHUP";
+    default: return "a signal";
+  }
 }
 
 std::string scene_hash(const Scene& scene) {
@@ -263,13 +270,12 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
   std::unique_ptr<StreamingFile> series;
   std::vector<SeriesRow> rows;  // the series so far, for checkpoints
   if (files) {
-    prepare_output_dir(opt.out_dir);
-    // A metrics.json from an earlier run (or from the stopped one being resumed) in this
-    // folder must not outlive this one.
-    std::remove((opt.out_dir + "/metrics.json").c_str());
-    if (!resumed) {
-      RunOutput::remove_stale(opt.out_dir);
-      std::remove(checkpoint_path.c_str());
+    if (resumed) {
+      // The stopped run's metrics.json must not outlive the run that continues it.
+      prepare_output_dir(opt.out_dir);
+      std::remove((opt.out_dir + "/metrics.json").c_str());
+    } else {
+      start_run_folder(opt.out_dir);  // run_folder.hpp: one run per folder
     }
     write_file_atomic(opt.out_dir + "/scene.toml", to_toml(m.scene));
     write_file_atomic(opt.out_dir + "/derived.json", derived_json(m) + "\n");
@@ -426,6 +432,10 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     earlier_wall_s = c.wall_s;
     first_step = c.step + 1;
     resumed.reset();
+    if (opt.log && world.root())
+      std::printf("%s: resuming from %s after step %lld of %lld (t = %s us of %s us)\n", m.scene.name.c_str(),
+                  checkpoint_path.c_str(), static_cast<long long>(first_step - 1), static_cast<long long>(m.steps),
+                  format_g(double(first_step - 1) * dt * 1e6, 6).c_str(), format_g(double(m.steps) * dt * 1e6, 6).c_str());
   }
   const std::string warning = unstable_dt_warning(m);
   if (opt.log && world.root() && !warning.empty()) std::fprintf(stderr, "orthopd: warning: %s\n", warning.c_str());

@@ -83,23 +83,11 @@ RunOutput::RunOutput(const Model& m, const std::string& dir, std::optional<std::
   }
   if (out.wants_images()) {
     std::error_code ec;
+    // A link named images (planted in a resumed run's folder) is removed, not followed.
+    if (fs::is_symlink(fs::symlink_status(fs::path(dir) / image_dir, ec))) fs::remove(fs::path(dir) / image_dir, ec);
     fs::create_directories(fs::path(dir) / image_dir, ec);
     if (ec) throw IoError("cannot create image folder '" + (fs::path(dir) / image_dir).string() + "': " + ec.message());
   }
-}
-
-void RunOutput::remove_stale(const std::string& dir) {
-  std::error_code ec;
-  fs::remove(fs::path(dir) / FieldFile::file_name, ec);
-  fs::remove(fs::path(dir) / FieldFile::xdmf_name, ec);
-  fs::remove(fs::path(dir) / (std::string(FieldFile::file_name) + ".previous"), ec);
-  const fs::path images = fs::path(dir) / image_dir;
-  if (!fs::is_directory(images, ec)) return;
-  for (const auto& e : fs::directory_iterator(images, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("damage-", 0) == 0 && e.path().extension() == ".png") fs::remove(e.path(), ec);
-  }
-  fs::remove(images, ec);  // only when empty
 }
 
 void RunOutput::write(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi) {

@@ -186,6 +186,20 @@ struct Section {
   const Node* get(std::string_view k) const { return table ? table->get(k) : nullptr; }
 };
 
+// A scene's name names its default run folder (runs/<name>), so it must be one plain
+// folder name: no separator, no "." or "..", no control character, no hidden folder.
+constexpr std::size_t max_scene_name_length = 100;
+constexpr const char* scene_name_rule =
+    "a scene name is 1 to 100 letters, digits, '-', '_' or '.', and does not start with '.'";
+
+bool is_scene_name(std::string_view name) {
+  if (name.empty() || name.size() > max_scene_name_length || name.front() == '.') return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '-' || c == '_' ||
+           c == '.';
+  });
+}
+
 bool is_listed(std::string_view k, const std::vector<std::string>& list) {
   return std::find(list.begin(), list.end(), k) != list.end();
 }
@@ -202,7 +216,12 @@ class Reader {
     s.source_path = origin_;
     const std::string stem = std::filesystem::path(origin_).stem().string();
     s.name = opt_string(top, "name").value_or(stem.empty() ? "scene" : stem);
-    if (s.name.empty()) fail(top.get("name"), "name = \"\" is out of range: must not be empty");
+    if (!is_scene_name(s.name)) {
+      const std::string rule = std::string(" is out of range: ") + scene_name_rule;
+      if (top.get("name")) fail(top.get("name"), "name = " + toml_string(s.name) + rule);
+      fail(nullptr, "the file's name gives the scene name " + toml_string(s.name) + ", which" + rule +
+                        "; give the scene a name = \"...\"");
+    }
     s.description = opt_string(top, "description").value_or("");
     read_plate(table(top, "plate", true), s.plate);
     read_lattice(table(top, "lattice", true), s);

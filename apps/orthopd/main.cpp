@@ -22,6 +22,7 @@
 #include "orthopd/model.hpp"
 #include "orthopd/quasi_static.hpp"
 #include "orthopd/run.hpp"
+#include "orthopd/run_folder.hpp"
 #include "orthopd/atomic_file.hpp"
 #include "orthopd/scene_loader.hpp"
 #include "orthopd/stability_study.hpp"
@@ -30,8 +31,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// SIGINT and SIGTERM ask the run to stop at the end of its step (run.hpp); a second one
-// acts as usual (SA_RESETHAND).
+// SIGINT, SIGTERM and SIGHUP (a closed terminal, a dropped ssh session) ask the run to
+// stop at the end of its step (run.hpp); a second one acts as usual (SA_RESETHAND).
 volatile std::sig_atomic_t stop_signal = 0;
 extern "C" void request_stop(int signal) { stop_signal = signal; }
 
@@ -42,11 +43,13 @@ void install_stop_handlers() {
   action.sa_flags = SA_RESETHAND;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGHUP, &action, nullptr);
 }
 
 // The run folder to resume: it must hold the scene.toml and checkpoint.bin of a run.
 void check_resumable(const std::string& dir) {
   if (!fs::is_directory(dir)) throw orthopd::InputError("cannot resume '" + dir + "': no such folder");
+  orthopd::check_run_folder(dir);
   if (!fs::exists(fs::path(dir) / "scene.toml"))
     throw orthopd::InputError("cannot resume '" + dir + "': it has no scene.toml, so it is not a run folder");
   if (!fs::exists(fs::path(dir) / orthopd::RunCheckpoint::file_name)) {
@@ -64,6 +67,32 @@ void check_resumable(const std::string& dir) {
                               " (a run writes one every output.checkpoint_interval, or --checkpoint-interval, "
                               "and when stopped by SIGINT or SIGTERM)");
   }
+}
+
+// The first word, when it is neither an option nor a command (CLI11 alone answers "A
+// subcommand is required" to a misspelt one); empty otherwise.
+std::string unknown_command(int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return {};
+  const std::string word = argv[1];
+  for (const char* command : {"run", "info", "stability"})
+    if (word == command) return {};
+  return word;
+}
+
+// The root rank writes the run folder, so it alone looks at it; every rank learns its
+// answer, so that on several MPI ranks all of them stop on a refused folder (the root
+// prints why).
+void check_folder_on_root(const std::string& dir) {
+  const orthopd::Communicator& world = orthopd::Communicator::world();
+  std::string refusal;
+  if (world.root()) {
+    try {
+      orthopd::check_new_run_folder(dir);
+    } catch (const orthopd::InputError& e) {
+      refusal = e.what();
+    }
+  }
+  if (world.max(refusal.empty() ? 0 : 1)) throw orthopd::InputError(refusal);
 }
 
 std::vector<orthopd::Override> parse_overrides(const std::vector<std::string>& sets) {
@@ -94,6 +123,14 @@ int main(int argc, char** argv) {
   const orthopd::Communicator& world = orthopd::Communicator::world();
   CLI::App app{"OrthoPD: orthotropic bond-based peridynamic fracture solver"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("orthopd ") + orthopd::version() + " (revision " +
+                                        orthopd::revision() + ")");
+  if (const std::string unknown = unknown_command(argc, argv); !unknown.empty()) {
+    if (world.root())
+      std::fprintf(stderr, "orthopd: error: unknown command '%s': the commands are run, info and stability "
+                   "(orthopd --help)\n", unknown.c_str());
+    return orthopd::exit_bad_input;
+  }
 
   std::string scene_path, out_dir, order = "strips", kernel = "auto", layout = "per-point", resume_dir,
       checkpoint_interval;
@@ -156,7 +193,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (run->parsed() && scene_path.empty() && resume_dir.empty())
-      throw CLI::RequiredError("run needs a SCENE, or --resume DIR");
+      throw CLI::ValidationError("orthopd run needs a scene file (orthopd run SCENE) or the folder of a run to "
+                                 "continue (orthopd run --resume DIR)");
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? orthopd::exit_ok : orthopd::exit_bad_input;
@@ -196,6 +234,11 @@ int main(int argc, char** argv) {
       throw orthopd::InputError("--bond-layout pairs needs --point-order strips or row-major (every backward "
                                 "neighbour stored before its point), not morton");
     }
+    if (run->parsed()) {  // the run folder is refused before the model is built
+      if (out_opt->count() > 0) orthopd::check_out_option(out_dir);
+      if (out_dir.empty()) out_dir = (std::filesystem::path("runs") / scene.name).string();
+      if (resume_dir.empty()) check_folder_on_root(out_dir);
+    }
     orthopd::Model model = orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel), bond_layout);
     if (info->parsed()) {
       if (!world.root()) return orthopd::exit_ok;
@@ -210,7 +253,6 @@ int main(int argc, char** argv) {
                 << "\n";
       return orthopd::exit_ok;
     }
-    if (out_dir.empty()) out_dir = (std::filesystem::path("runs") / scene.name).string();
     orthopd::RunOptions options;
     options.out_dir = out_dir;
     options.progress = true;

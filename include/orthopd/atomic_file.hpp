@@ -11,8 +11,13 @@ namespace orthopd {
 
 void write_file_atomic(const std::string& path, const std::string& content);
 
-// A file written to `part` by other code (a library): fsync, rename over path.
-void commit_file(const std::string& part, const std::string& path);
+// Opens a new, empty `part` for writing (the "<path>.part" of a file being written by
+// other code): whatever had that name is removed first, and a link is never followed, so
+// a link planted in a run folder cannot send the file elsewhere. Throws IoError.
+std::FILE* create_part(const std::string& part);
+
+// Flushes, fsyncs and closes f, written to `part`, and renames it over path.
+void commit_part(std::FILE* f, const std::string& part, const std::string& path);
 
 // A file written line by line (the time series) that appears under its name on commit().
 class StreamingFile {

@@ -12,7 +12,7 @@ enum ExitCode : int {
   exit_bad_input = 2,  // scene file, key, value or command line rejected
   exit_numerical = 3,  // the run went non-finite
   exit_io = 4,         // a file could not be read or written
-  exit_stopped = 5,    // stopped by SIGINT or SIGTERM: final checkpoint written, metrics partial
+  exit_stopped = 5,    // stopped by SIGINT, SIGTERM or SIGHUP: final checkpoint written, metrics partial
 };
 
 // Bad input: the message names the file, the key, the value and the allowed range.
@@ -30,7 +30,7 @@ struct IoError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A run stopped on request (SIGINT, SIGTERM) at the end of a step, after writing its
+// A run stopped on request (SIGINT, SIGTERM, SIGHUP) at the end of a step, after writing its
 // checkpoint: `orthopd run --resume DIR` continues it.
 struct Stopped : std::runtime_error {
   using std::runtime_error::runtime_error;

@@ -80,7 +80,7 @@ double relative_residual(Model& model, const StaticSetup& setup, double F, Field
 //   load_deflection.csv           one row per converged increment, beside Eq. 30
 //   metrics.json                  written last; "complete": true only when every
 //                                 increment converged
-// options.stop (SIGINT, SIGTERM) ends the run within one solver iteration: the increment
+// options.stop (SIGINT, SIGTERM, SIGHUP) ends the run within one solver iteration: the increment
 // being solved is dropped, the rows of the converged ones and a metrics.json with
 // "complete": false, "status": "partial" and the reason are written, and it throws Stopped.
 // There is no checkpoint (options.resume does not apply): a stopped run is run again.

@@ -83,9 +83,10 @@ std::string metrics_json(const Model& model, const RunResult& result, bool compl
 // recorded with results.
 std::string scene_hash(const Scene& scene);
 
-const char* revision();
+const char* revision();  // the git commit the build was made from
+const char* version();   // the project's version (CMakeLists.txt)
 
-// The name of a stop signal in messages: "SIGINT", "SIGTERM", else "a signal".
+// The name of a stop signal in messages: "SIGINT", "SIGTERM", "SIGHUP", else "a signal".
 const char* signal_name(int signal);
 
 }  // namespace orthopd

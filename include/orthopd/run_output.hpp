@@ -34,11 +34,6 @@ class RunOutput {
                                            std::optional<std::size_t> resumed_snapshots = {});
   RunOutput(const Model& model, const std::string& dir, std::optional<std::size_t> resumed_snapshots = {});
 
-  // Removes what an earlier run left in dir (fields.h5, fields.xmf, images/damage-*.png, and
-  // fields.h5.previous of a resume),
-  // so that nothing in a run folder comes from another run.
-  static void remove_stale(const std::string& dir);
-
   // Writes what is due at step (time t); nothing when nothing is.
   void write(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi);
   // Every sample of the time series (kept for the field file).

@@ -93,7 +93,7 @@ struct OutputSpec {
   std::vector<double> image_at;              // s
   int image_scale = 1;                       // pixels per lattice spacing
   // s, a checkpoint (checkpoint.hpp) every interval of simulated time; absent: none
-  // (SIGINT and SIGTERM still write one).
+  // (SIGINT, SIGTERM and SIGHUP still write one).
   std::optional<double> checkpoint_interval;
 
   bool any_field() const { return displacement || damage || velocity; }

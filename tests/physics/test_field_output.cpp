@@ -20,6 +20,7 @@
 #include "orthopd/errors.hpp"
 #include "orthopd/hdf5_file.hpp"
 #include "orthopd/run.hpp"
+#include "orthopd/run_folder.hpp"
 #include "orthopd/scene_loader.hpp"
 
 using namespace orthopd;
@@ -238,7 +239,8 @@ TEST(FieldOutput, ARunThatDiesLeavesEverySnapshotBeforeItReadable) {
 TEST(FieldOutput, NothingAskedNothingWrittenAndNothingLeftFromBefore) {
   const fs::path dir = fresh_dir("nothing");
   fs::create_directories(dir / "images");
-  for (const char* old : {"fields.h5", "fields.xmf", "images/damage-001.000us.png"}) std::ofstream(dir / old) << "old";
+  for (const char* old : {"fields.h5", "fields.xmf", "images/damage-001.000us.png", run_folder_marker})
+    std::ofstream(dir / old) << "old";  // an earlier run's folder
   std::ofstream(dir / "images" / "notes.txt") << "the user's";
   Model m = build_model(scenes::breaking_plate());
   RunOptions opt;

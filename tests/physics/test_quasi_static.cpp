@@ -25,6 +25,7 @@
 #include "../common/test_scenes.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/quasi_static.hpp"
+#include "orthopd/run_folder.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;
@@ -363,6 +364,7 @@ TEST(QuasiStatic, AKilledRunLeavesNoEarlierRunsResultsInItsFolder) {
   fs::create_directories(dir);
   std::ofstream(csv) << "load_N,deflection_m\n1000,1e-3\n";
   std::ofstream(dir / "metrics.json") << "{\"complete\": true}\n";
+  std::ofstream(dir / run_folder_marker) << "an earlier run's folder\n";
   const std::string scene = std::string(ORTHOPD_SOURCE_DIR) + "/scenes/quasi-static/beam-classical.toml";
   const pid_t pid =
       test_cli::start_cli({"run", scene, "--out", dir.string(), "--threads", "2", "--set", "lattice.dx=0.006"}, log);

@@ -190,29 +190,51 @@ TEST(Resume, KilledAtRandomMomentsAndResumedGivesTheUninterruptedRunBitForBit) {
   fs::remove_all(dir);
 }
 
-TEST(Resume, SigtermStopsWithACheckpointAndPartialMetricsAndResumesBitForBit) {
-  const fs::path reference = fresh_dir("sigterm-reference"), dir = fresh_dir("sigterm");
+namespace {
+
+// A run stopped by `signal` soon after it starts: exit 5, a checkpoint, metrics.json and
+// fields.h5 marked partial with the signal's name; resumed, it is the uninterrupted run.
+void expect_stop_and_resume(int signal, const std::string& name) {
+  const fs::path reference = fresh_dir(name + "-reference"), dir = fresh_dir(name);
   ASSERT_EQ(run_to_end(run_args(reference)), 0);
   const pid_t pid = start(run_args(dir));
   // derived.json is written just before the time loop: the stop comes within its first steps.
   while (!fs::exists(dir / "derived.json")) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  ::kill(pid, SIGTERM);
+  ::kill(pid, signal);
   ASSERT_EQ(finish(pid), exit_stopped);
   ASSERT_TRUE(fs::exists(dir / RunCheckpoint::file_name));
   const nlohmann::json m = nlohmann::json::parse(read_text(dir / "metrics.json"));
   EXPECT_EQ(m["complete"], false);
   EXPECT_EQ(m["status"], "partial");
-  EXPECT_NE(m["error"].get<std::string>().find("stopped by SIGTERM at step"), std::string::npos) << m["error"];
+  EXPECT_NE(m["error"].get<std::string>().find("stopped by " + std::string(signal_name(signal)) + " at step"),
+            std::string::npos)
+      << m["error"];
   EXPECT_LT(m["steps"].get<int>(), 200);
   {
     const Hdf5File h5((dir / "fields.h5").string(), Hdf5File::Mode::read);
     EXPECT_EQ(h5.attribute_integer("/", "complete"), 0);
     EXPECT_EQ(h5.attribute_string("/", "status"), "partial");
   }
-  ASSERT_EQ(run_to_end(resume_args(dir)), 0);
+  const test_cli::Outcome resumed = test_cli::run_cli(resume_args(dir));
+  ASSERT_EQ(resumed.code, 0) << resumed.output;
+  // The resumed run says where it continues from.
+  const std::string from = "resuming from " + (dir / RunCheckpoint::file_name).string() + " after step " +
+                           std::to_string(m["steps"].get<int>()) + " of 200";
+  EXPECT_NE(resumed.output.find(from), std::string::npos) << resumed.output;
   expect_same_run_folders(reference, dir);
   fs::remove_all(reference);
   fs::remove_all(dir);
+}
+
+}  // namespace
+
+TEST(Resume, SigtermStopsWithACheckpointAndPartialMetricsAndResumesBitForBit) {
+  expect_stop_and_resume(SIGTERM, "sigterm");
+}
+
+// A closed terminal or a dropped ssh session sends SIGHUP: the run is kept as for SIGTERM.
+TEST(Resume, SighupStopsWithACheckpointAndPartialMetricsAndResumesBitForBit) {
+  expect_stop_and_resume(SIGHUP, "sighup");
 }
 
 namespace {

@@ -109,6 +109,29 @@ TEST(Cli, MissingSceneFileIsBadInput) {
   EXPECT_NE(r.output.find("no-such-scene.toml"), std::string::npos) << r.output;
 }
 
+TEST(Cli, VersionNamesTheVersionAndTheRevision) {
+  const Outcome r = run_cli("--version");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("orthopd ", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("(revision "), std::string::npos) << r.output;
+}
+
+TEST(Cli, AnUnknownCommandIsNamedWithTheCommandsThereAre) {
+  const Outcome r = run_cli("bogus");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown command 'bogus': the commands are run, info and stability"), std::string::npos)
+      << r.output;
+}
+
+TEST(Cli, RunWithoutASceneSaysWhatItNeeds) {
+  const Outcome r = run_cli("run");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("orthopd run needs a scene file (orthopd run SCENE) or the folder of a run to continue"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("is required"), std::string::npos) << r.output;
+}
+
 TEST(Cli, UnwritableOutputFolderIsAnIoError) {
   // A folder below a regular file cannot be created, even by root.
   const fs::path out = fresh_dir("unwritable");
