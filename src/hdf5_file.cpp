@@ -1,6 +1,8 @@
 #include "orthopd/hdf5_file.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <cstring>
 
 #include "orthopd/errors.hpp"
 
@@ -22,18 +24,29 @@ void silence_hdf5() {
   (void)done;
 }
 
-// The innermost message of HDF5's error stack: the one that says what went wrong
-// ("unable to open file: ... errno = 2, error message = 'No such file or directory'").
-std::string hdf5_message() {
-  std::string msg;
+// Why the last HDF5 call failed, in one line; clears HDF5's error stack. Where the
+// failure came from the system, its reason ("No space left on device"): strerror of the
+// errno that HDF5's file driver recorded right after the failing open, read, write or
+// truncate ("errno = 28, error message = ..." in its message). errno itself is no longer
+// that value when the HDF5 call returns: the driver formats a time and seeks after the
+// failed write. Otherwise HDF5's innermost message, up to its first line break.
+std::string failure_reason() {
+  struct Found {
+    int os_errno = 0;
+    std::string innermost;
+  } found;
   auto walk = [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
-    auto* out = static_cast<std::string*>(data);
-    if (out->empty() && e->desc && *e->desc) *out = e->desc;
+    auto* f = static_cast<Found*>(data);
+    const std::string desc = e->desc ? e->desc : "";
+    if (f->innermost.empty()) f->innermost = desc.substr(0, desc.find('\n'));
+    const std::string tag = "errno = ";
+    if (const std::size_t at = desc.find(tag); f->os_errno == 0 && at != std::string::npos)
+      f->os_errno = std::atoi(desc.c_str() + at + tag.size());
     return 0;
   };
-  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walk, &msg);  // upward: the innermost error first
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, walk, &found);  // upward: the innermost error first
   H5Eclear2(H5E_DEFAULT);
-  return msg;
+  return found.os_errno > 0 ? std::strerror(found.os_errno) : found.innermost;
 }
 
 H5Handle string_type() {
@@ -65,17 +78,17 @@ void H5Handle::reset() noexcept {
 
 Hdf5File::Hdf5File(const std::string& path, Mode mode) : path_(path) {
   silence_hdf5();
-  if (mode == Mode::create) {
-    file_ = H5Handle(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create the file"),
-                     H5Fclose);
-  } else {
-    file_ = H5Handle(check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "open the file"), H5Fclose);
-  }
+  const hid_t id = mode == Mode::create ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
+                                         : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) fail_file(mode == Mode::create ? "create" : "open");
+  file_ = H5Handle(id, H5Fclose);
 }
 
-void Hdf5File::fail(const std::string& what) const {
-  const std::string detail = hdf5_message();
-  throw IoError("cannot " + what + " in '" + path_ + "'" + (detail.empty() ? "" : ": " + detail));
+void Hdf5File::fail(const std::string& what) const { fail_file(what + " in"); }
+
+void Hdf5File::fail_file(const std::string& what) const {
+  const std::string reason = failure_reason();
+  throw IoError("cannot " + what + " '" + path_ + "'" + (reason.empty() ? "" : ": " + reason));
 }
 
 hid_t Hdf5File::check(hid_t id, const std::string& what) const {
@@ -219,7 +232,9 @@ void Hdf5File::set_attribute(const std::string& object, const std::string& name,
   if (n) check(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, value.data()), "write attribute " + name + " of " + object);
 }
 
-void Hdf5File::flush() { check(H5Fflush(file_.get(), H5F_SCOPE_GLOBAL), "flush the file"); }
+void Hdf5File::flush() {
+  if (H5Fflush(file_.get(), H5F_SCOPE_GLOBAL) < 0) fail_file("write the buffered data to");
+}
 
 std::vector<hsize_t> Hdf5File::dims(const std::string& dataset) const {
   H5Handle d = open_dataset(dataset);

@@ -12,6 +12,7 @@
 #include "orthopd/communicator.hpp"
 #include "orthopd/crack_cut.hpp"
 #include "orthopd/errors.hpp"
+#include "format_g.hpp"
 
 namespace orthopd {
 
@@ -103,7 +104,7 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, BondLayout layo
   for (std::int32_t i : m.grips.negative) {
     if (std::find(m.grips.positive.begin(), m.grips.positive.end(), i) != m.grips.positive.end()) {
       throw InputError(scene.source_path + ": the two grips (the points within delta = " +
-                       std::to_string(scene.horizon()) + " m of opposite edges) overlap: the plate is too "
+                       format_g(scene.horizon()) + " m of opposite edges) overlap: the plate is too "
                        "small along the load axis for loading.grips = '" + to_string(scene.loading.grips) + "'");
     }
   }

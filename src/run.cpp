@@ -117,11 +117,13 @@ std::string derived_json(const Model& m) {
   d["dt_over_dt_crit"] = m.dt / m.dt_crit;
   d["steps"] = m.steps;
   d["sample_every_steps"] = m.sample_every;
-  d["c0"] = m.law.c0;
-  d["c_m"] = m.law.c0;  // matrix micromodulus without the kernel g(xi)
-  d["c_a"] = m.law.c_a;
+  // Micromoduli in N/m^6 (force per volume, per unit stretch, per volume of the other end:
+  // E / (h delta^3), law.hpp): c0 of the matrix without the kernel g(xi), c_a of the fibers;
+  // S = sum |xi| w V over the fiber offsets, in m^4.
+  d["c0_N_per_m6"] = m.law.c0;
+  d["c_a_N_per_m6"] = m.law.c_a;
   d["fiber_offsets"] = m.law.fiber_offsets;
-  d["fiber_sum_S"] = m.law.fiber_sum;
+  d["fiber_sum_S_m4"] = m.law.fiber_sum;
   d["grip_points"] = {m.grips.negative.size(), m.grips.positive.size()};
   d["kernel"] = {{"isa", to_string(m.kernel.isa)},
                  {"bond_layout", bond_layout_name(m.kernel)},

@@ -23,6 +23,7 @@
 #include <toml++/toml.h>
 
 #include "did_you_mean.hpp"
+#include "format_g.hpp"
 #include "orthopd/errors.hpp"
 
 namespace orthopd {
@@ -192,7 +193,7 @@ bool is_listed(std::string_view k, const std::vector<std::string>& list) {
 
 class Reader {
  public:
-  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
+  Reader(std::string origin, const OutputSwitches& switches) : origin_(std::move(origin)), switches_(switches) {}
 
   Scene read(const toml::table& root) {
     const Section top{&root, ""};
@@ -231,6 +232,7 @@ class Reader {
 
  private:
   std::string origin_;
+  OutputSwitches switches_;
 
   std::string where(const Node* at) const {
     if (!at) return "";
@@ -660,14 +662,15 @@ class Reader {
     }
   }
 
-  // Times at which something is written: each in [0, time.end].
-  std::vector<double> times(const Section& t, std::string_view k, const Scene& s) const {
+  // Times at which something is written: each in [0, time.end]; for an output that is off,
+  // only finite and >= 0 (its times are kept, not used, so time.end does not bound them).
+  std::vector<double> times(const Section& t, std::string_view k, const Scene& s, bool used = true) const {
     std::vector<double> out;
     const Node* n = t.get(k);
     if (!n) return out;
     const auto* arr = n->as_array();
     if (!arr) wrong_type(*n, t.key(k), "an array of times");
-    const Range r{0, s.time.end, false, false, "(time.end)"};
+    const Range r = used ? Range{0, s.time.end, false, false, "(time.end)"} : at_least(0);
     for (std::size_t i = 0; i < arr->size(); ++i) {
       const std::string key = t.key(k) + "[" + std::to_string(i) + "]";
       const Node& e = *arr->get(i);
@@ -676,11 +679,34 @@ class Reader {
     return out;
   }
 
+  // An interval of simulated time: in (0, time.end] and >= time.dt; for an output that is
+  // off, only > 0.
+  double interval(const Section& o, std::string_view k, const Scene& s, bool used) const {
+    const Node* n = o.get(k);
+    const std::string key = o.key(k);
+    if (!used) return checked(n, key, as_number(*n, key), "s", above(0));
+    const double v = checked(n, key, as_number(*n, key), "s", {0, s.time.end, true, false, "(time.end)"});
+    if (s.time.dt && v < *s.time.dt)
+      out_of_range(n, key, fmt(v), "s", "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
+    return v;
+  }
+
   void read_output(const Section& o, Scene& s) const {
     check_keys(o, {"fields", "snapshot_at", "snapshot_interval", "images", "image_at", "image_scale",
                    "checkpoint_interval"});
     OutputSpec& out = s.output;
     out = OutputSpec{};
+    read_fields(o, s);
+    if (o.get("checkpoint_interval")) out.checkpoint_interval = interval(o, "checkpoint_interval", s, true);
+    check_snapshot_times(o, out);
+    read_images(o, s);
+  }
+
+  // output.fields and the snapshot times. With --no-fields, the times are checked within
+  // their own ranges only (time.end and time.dt do not bound times that are not used).
+  void read_fields(const Section& o, Scene& s) const {
+    OutputSpec& out = s.output;
+    const bool used = !switches_.no_fields;
     if (const Node* n = o.get("fields")) {
       const auto* arr = n->as_array();
       if (!arr) wrong_type(*n, o.key("fields"), "an array of field names");
@@ -703,20 +729,18 @@ class Reader {
         *flag = true;
       }
     }
-    out.snapshot_at = times(o, "snapshot_at", s);
-    if (const Node* n = o.get("snapshot_interval")) {
-      const std::string key = o.key("snapshot_interval");
-      const double v = checked(n, key, as_number(*n, key), "s", {0, s.time.end, true, false, "(time.end)"});
-      if (s.time.dt && v < *s.time.dt)
-        out_of_range(n, key, fmt(v), "s", "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
-      out.snapshot_interval = v;
-    }
-    if (const Node* n = o.get("checkpoint_interval")) {
-      const std::string key = o.key("checkpoint_interval");
-      const double v = checked(n, key, as_number(*n, key), "s", {0, s.time.end, true, false, "(time.end)"});
-      if (s.time.dt && v < *s.time.dt)
-        out_of_range(n, key, fmt(v), "s", "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
-      out.checkpoint_interval = v;
+    out.snapshot_at = times(o, "snapshot_at", s, used);
+    if (o.get("snapshot_interval")) out.snapshot_interval = interval(o, "snapshot_interval", s, used);
+  }
+
+  // Fields and snapshot times go together; --no-fields drops both (the resolved scene
+  // then asks for no field file).
+  void check_snapshot_times(const Section& o, OutputSpec& out) const {
+    if (switches_.no_fields) {
+      out.displacement = out.damage = out.velocity = false;
+      out.snapshot_at.clear();
+      out.snapshot_interval.reset();
+      return;
     }
     const bool snapshot_times = !out.snapshot_at.empty() || out.snapshot_interval;
     if (out.any_field() && !snapshot_times)
@@ -727,14 +751,25 @@ class Reader {
       fail(o.get(k), o.key(k) + " needs output.fields: list the fields to write (\"displacement\", "
                                 "\"damage\", \"velocity\")");
     }
+  }
 
-    out.image_at = times(o, "image_at", s);
-    out.images = opt_bool(o, "images", !out.image_at.empty());
+  // output.images, image_at and image_scale. Images off (images = false, or --no-images):
+  // the times and the scale are kept as given, each within its own range, but what only
+  // matters for images written (times within time.end, the plate's width in pixels) is not
+  // checked: it cannot refuse a run that writes none.
+  void read_images(const Section& o, Scene& s) const {
+    OutputSpec& out = s.output;
+    const Node* at = o.get("image_at");
+    if (at && !at->is_array()) wrong_type(*at, o.key("image_at"), "an array of times");
+    const bool asked = opt_bool(o, "images", at && !at->as_array()->empty());
+    out.images = asked && !switches_.no_images;
+    out.image_at = times(o, "image_at", s, out.images);
     if (out.images && out.image_at.empty())
       fail(o.get("images"), o.key("images") + " = true needs output.image_at: the times of the images");
-    // Default: the plate at least 600 pixels wide.
-    const auto nx = std::llround(s.plate.width / s.lattice.dx);
-    out.image_scale = static_cast<int>(std::clamp<long long>((600 + nx - 1) / nx, 1, 16));
+    // Default: the plate at least 600 pixels wide. In double: a plate may be far wider in
+    // lattice sites than a 64-bit integer holds (build_model refuses it for its size).
+    const double nx = std::round(s.plate.width / s.lattice.dx);
+    out.image_scale = nx >= 600 ? 1 : static_cast<int>(std::clamp(std::ceil(600 / nx), 1.0, 16.0));
     if (const Node* n = o.get("image_scale")) {
       const std::string key = o.key("image_scale");
       const auto* i = n->as_integer();
@@ -743,11 +778,11 @@ class Reader {
         out_of_range(n, key, std::to_string(i->get()), "", "must be in [1, 16] (pixels per lattice spacing)");
       out.image_scale = static_cast<int>(i->get());
     }
-    constexpr long long max_pixels = 8192;
+    constexpr double max_pixels = 8192;
     if (out.wants_images() && nx * out.image_scale > max_pixels)
       out_of_range(o.get("image_scale"), o.key("image_scale"), std::to_string(out.image_scale), "",
-                   "gives a plate " + std::to_string(nx * out.image_scale) + " pixels wide: must be <= " +
-                       std::to_string(max_pixels) + " pixels (" + std::to_string(nx) + " lattice sites)");
+                   "gives a plate " + format_count(nx * out.image_scale) + " pixels wide: must be <= " +
+                       format_count(max_pixels) + " pixels (" + format_count(nx) + " lattice sites)");
   }
 
   std::string plate_extent(const Plate& p) const {
@@ -780,12 +815,14 @@ class Reader {
     }
     if (s.holes.empty()) return;
 
-    // Same rule as the lattice builder: a point is removed when |p - c|^2 < r^2.
-    const auto nx = std::llround(p.width / s.lattice.dx), ny = std::llround(p.height / s.lattice.dx);
-    for (long long j = 0; j < ny; ++j) {
-      for (long long i = 0; i < nx; ++i) {
-        const double x = -p.width / 2 + (static_cast<double>(i) + 0.5) * s.lattice.dx;
-        const double y = -p.height / 2 + (static_cast<double>(j) + 0.5) * s.lattice.dx;
+    // Same rule as the lattice builder: a point is removed when |p - c|^2 < r^2. The
+    // counts in double: a plate may have more sites than a 64-bit integer holds (the
+    // search ends at the first point kept, so it is short on any plate).
+    const double nx = std::round(p.width / s.lattice.dx), ny = std::round(p.height / s.lattice.dx);
+    for (double j = 0; j < ny; ++j) {
+      for (double i = 0; i < nx; ++i) {
+        const double x = -p.width / 2 + (i + 0.5) * s.lattice.dx;
+        const double y = -p.height / 2 + (j + 0.5) * s.lattice.dx;
         const bool removed = std::any_of(s.holes.begin(), s.holes.end(), [&](const Hole& hole) {
           const double ddx = x - hole.center[0], ddy = y - hole.center[1];
           return ddx * ddx + ddy * ddy < hole.radius * hole.radius;
@@ -793,8 +830,8 @@ class Reader {
         if (!removed) return;
       }
     }
-    fail(top.get("holes"), "holes remove every lattice point of the plate (" + std::to_string(nx) + " x " +
-                               std::to_string(ny) + " points): nothing is left to simulate");
+    fail(top.get("holes"), "holes remove every lattice point of the plate (" + format_count(nx) + " x " +
+                               format_count(ny) + " points): nothing is left to simulate");
   }
 
   void read_cracks(const Section& top, Scene& s) const {
@@ -1089,7 +1126,7 @@ Override parse_override(const std::string& text) {
 }
 
 Scene parse_scene(const std::string& toml_text, const std::string& origin,
-                  const std::vector<Override>& overrides) {
+                  const std::vector<Override>& overrides, const OutputSwitches& switches) {
   toml::table root;
   try {
     root = toml::parse(toml_text, origin);
@@ -1099,10 +1136,11 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin,
                      std::string(e.description()));
   }
   for (const Override& o : overrides) apply_override(root, o, origin);
-  return Reader(origin).read(root);
+  return Reader(origin, switches).read(root);
 }
 
-Scene load_scene(const std::string& path, const std::vector<Override>& overrides) {
+Scene load_scene(const std::string& path, const std::vector<Override>& overrides,
+                 const OutputSwitches& switches) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such scene file");
   if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a scene file");
@@ -1116,7 +1154,7 @@ Scene load_scene(const std::string& path, const std::vector<Override>& overrides
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot read the scene file");
-  return parse_scene(text.str(), path, overrides);
+  return parse_scene(text.str(), path, overrides, switches);
 }
 
 std::string physics_toml(const Scene& scene) {

@@ -180,14 +180,9 @@ int main(int argc, char** argv) {
       scene_path = (fs::path(resume_dir) / "scene.toml").string();
       out_dir = resume_dir;
     }
-    orthopd::Scene scene = orthopd::load_scene(scene_path, parse_overrides(sets));
-    // In the resolved scene too (scene.toml), so that it runs again as this run did.
-    if (no_images) scene.output.images = false;
-    if (no_fields) {
-      scene.output.displacement = scene.output.damage = scene.output.velocity = false;
-      scene.output.snapshot_at.clear();
-      scene.output.snapshot_interval.reset();
-    }
+    // Known to the loader, so that the keys of an output not written refuse nothing; in the
+    // resolved scene too (scene.toml), so that it runs again as this run did.
+    orthopd::Scene scene = orthopd::load_scene(scene_path, parse_overrides(sets), {no_images, no_fields});
     const auto point_order = order == "strips"      ? orthopd::PointOrder::column_strips
                              : order == "row-major" ? orthopd::PointOrder::row_major
                                                     : orthopd::PointOrder::morton;

@@ -1,7 +1,8 @@
 #pragma once
 // A small RAII wrapper over the HDF5 C API (Debian's libhdf5 1.10): handles that close
-// themselves, one checked call per HDF5 function, and errors thrown as IoError naming the
-// file, the object and HDF5's own message. Only what OrthoPD writes and its tests read:
+// themselves, one checked call per HDF5 function, and errors thrown as IoError in one line
+// naming the file, the object and the reason (the system's, such as "No space left on
+// device", where the failure came from it; else HDF5's own message). HDF5 prints nothing. Only what OrthoPD writes and its tests read:
 // datasets of doubles and integers (fixed, or 1-D and growing), scalar and string
 // attributes. Paths are absolute inside the file ("/snapshots/000001/damage").
 
@@ -79,7 +80,11 @@ class Hdf5File {
   std::vector<std::string> children(const std::string& group) const;  // names, in name order
 
  private:
+  // Throw IoError "cannot <what> in '<file>': <reason>" (fail: an operation on an object
+  // in the file) or "cannot <what> '<file>': <reason>" (fail_file: on the file itself); the
+  // reason is the system's where the failure came from it ("No space left on device").
   [[noreturn]] void fail(const std::string& what) const;
+  [[noreturn]] void fail_file(const std::string& what) const;
   hid_t check(hid_t id, const std::string& what) const;
   void check(herr_t status, const std::string& what) const;
   H5Handle open_object(const std::string& object) const;

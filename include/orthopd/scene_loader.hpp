@@ -24,13 +24,24 @@ Override parse_override(const std::string& text);
 // before it is read.
 constexpr std::uintmax_t max_scene_file_bytes = 16u << 20;
 
+// Output turned off whatever the scene's [output] asks (orthopd run --no-images,
+// --no-fields). The loader then checks that output's keys within their own ranges only, not
+// against the rest of the scene (times within time.end, the plate's width in pixels), so
+// what is not written cannot refuse the scene; the resolved scene says the output is off
+// (images = false, the times kept; no fields and no snapshot times).
+struct OutputSwitches {
+  bool no_images = false;
+  bool no_fields = false;
+};
+
 // Reads, overrides and validates a scene. Throws InputError (bad content, a missing file
 // or one above max_scene_file_bytes; the message starts with the path).
-Scene load_scene(const std::string& path, const std::vector<Override>& overrides = {});
+Scene load_scene(const std::string& path, const std::vector<Override>& overrides = {},
+                 const OutputSwitches& switches = {});
 
 // Same, from TOML text; `origin` names the source in messages.
 Scene parse_scene(const std::string& toml_text, const std::string& origin,
-                  const std::vector<Override>& overrides = {});
+                  const std::vector<Override>& overrides = {}, const OutputSwitches& switches = {});
 
 // The fully resolved scene (every default written out) as TOML text that
 // load_scene accepts again and that gives the same Scene.

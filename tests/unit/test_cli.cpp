@@ -62,7 +62,7 @@ TEST(Cli, InfoPrintsDerivedValues) {
   const nlohmann::json d = nlohmann::json::parse(r.output);
   EXPECT_EQ(d["points"], 40 * 24);
   EXPECT_GT(d["dt_crit_s"].get<double>(), 2e-8);
-  EXPECT_GT(d["c_m"].get<double>(), 0.0);
+  EXPECT_GT(d["c0_N_per_m6"].get<double>(), 0.0);
   EXPECT_GT(d["memory_bytes"].get<double>(), 0.0);
 }
 

@@ -76,8 +76,7 @@ TEST(Hdf5File, FailuresNameTheFileTheObjectAndTheReason) {
     FAIL() << "created a file in a missing folder";
   } catch (const IoError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find("cannot create the file in '" + (dir / "fields.h5").string() + "'"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("No such file or directory"), std::string::npos) << msg;  // HDF5's own reason
+    EXPECT_EQ(msg, "cannot create '" + (dir / "fields.h5").string() + "': No such file or directory");
   }
   const fs::path path = temp_file("errors");
   Hdf5File h5(path.string(), Hdf5File::Mode::create);

@@ -5,6 +5,9 @@
 
 #include <csignal>
 #include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -62,7 +65,42 @@ void expect_nothing_complete(const fs::path& dir) {
   }
 }
 
+// The run's error is one line, "orthopd: I/O error: cannot <operation> '<dir>/fields.h5':
+// <reason>", the system's reason and nothing of HDF5's error stack (no HDF5-DIAG report, no
+// errno number, buffer address or byte counts).
+void expect_one_line_naming_fields_h5(const std::string& output, const fs::path& dir, const std::string& reason) {
+  std::istringstream lines(output);
+  std::vector<std::string> errors;
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("orthopd:", 0) == 0 || line.find("fields.h5") != std::string::npos) errors.push_back(line);
+  ASSERT_EQ(errors.size(), 1u) << output;
+  const std::string& e = errors[0];
+  EXPECT_EQ(e.rfind("orthopd: I/O error: cannot ", 0), 0u) << e;
+  EXPECT_NE(e.find(" '" + (dir / "fields.h5").string() + "': "), std::string::npos) << e;
+  ASSERT_GE(e.size(), reason.size());
+  EXPECT_EQ(e.substr(e.size() - reason.size()), reason) << e;
+  for (const char* raw : {"HDF5-DIAG", "errno", "bytes actually written", "0x"})
+    EXPECT_EQ(output.find(raw), std::string::npos) << raw << " in:\n" << output;
+}
+
 }  // namespace
+
+TEST(OutputIntegrity, FileSizeLimitIsReportedInOneLineWithTheSystemsReason) {
+  const fs::path dir = fresh_dir("fsize-line");
+  const Outcome r = run_into(dir, 256 * 1024);
+  EXPECT_EQ(r.code, orthopd::exit_io) << r.output;
+  expect_one_line_naming_fields_h5(r.output, dir, "File too large");
+  fs::remove_all(dir);
+}
+
+TEST(OutputIntegrity, FullDiskIsReportedInOneLineWithTheSystemsReason) {
+  const fs::path dir = fresh_dir("full-disk-line");
+  if (!mount_tmpfs(dir, "size=256k")) GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  const Outcome r = run_into(dir / "run");
+  EXPECT_EQ(r.code, orthopd::exit_io) << r.output;
+  expect_one_line_naming_fields_h5(r.output, dir / "run", "No space left on device");
+  unmount(dir);
+}
 
 TEST(OutputIntegrity, FileSizeLimitGivesAnIoErrorAndNothingThatLooksComplete) {
   const fs::path dir = fresh_dir("fsize");
