@@ -340,7 +340,7 @@ std::string static_derived_json(const Model& m, const StaticSetup& setup) {
   d["bonds"] = m.bonds.pairs();
   d["family_offsets"] = m.stencil.size();
   d["horizon_m"] = m.stencil.delta;
-  d["c0"] = m.law.c0;
+  d["c0_N_per_m6"] = m.law.c0;  // the micromodulus, as derived_json names it
   d["clamped_points"] = std::count(setup.clamped.begin(), setup.clamped.end(), 1);
   d["loaded_points"] = setup.loaded.size();
   d["midpoint_points"] = setup.midpoint.size();

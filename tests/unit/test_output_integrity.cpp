@@ -95,7 +95,9 @@ TEST(OutputIntegrity, FileSizeLimitIsReportedInOneLineWithTheSystemsReason) {
 
 TEST(OutputIntegrity, FullDiskIsReportedInOneLineWithTheSystemsReason) {
   const fs::path dir = fresh_dir("full-disk-line");
-  if (!mount_tmpfs(dir, "size=256k")) GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
+  // 48 kB holds the small files (a 4 kB page each) but not fields.h5's positions and first
+  // snapshot (about 53 kB), so fields.h5 is the file that meets the full disk.
+  if (!mount_tmpfs(dir, "size=48k")) GTEST_SKIP() << "cannot mount a small tmpfs here (needs root)";
   const Outcome r = run_into(dir / "run");
   EXPECT_EQ(r.code, orthopd::exit_io) << r.output;
   expect_one_line_naming_fields_h5(r.output, dir / "run", "No space left on device");

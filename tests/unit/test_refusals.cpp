@@ -18,6 +18,7 @@
 #include "../common/test_scenes.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/model.hpp"
+#include "orthopd/quasi_static.hpp"
 #include "orthopd/run.hpp"
 #include "orthopd/scene_loader.hpp"
 
@@ -183,6 +184,11 @@ TEST(Refusals, DerivedValuesCarryTheirUnits) {
               1e-12);
   EXPECT_EQ(d["c_a_N_per_m6"].get<double>(), 0.0);  // no fibers
   EXPECT_EQ(d["fiber_sum_S_m4"].get<double>(), 0.0);
+  // The quasi-static scenes' derived values name the micromodulus the same way.
+  const Model beam = build_model(load_scene(std::string(ORTHOPD_SOURCE_DIR) + "/scenes/quasi-static/beam-classical.toml"));
+  const nlohmann::json q = nlohmann::json::parse(static_derived_json(beam, build_static_setup(beam)));
+  EXPECT_FALSE(q.contains("c0"));
+  EXPECT_GT(q["c0_N_per_m6"].get<double>(), 0.0);
   EXPECT_TRUE(d.contains("horizon_m"));
   EXPECT_TRUE(d.contains("dt_crit_s"));
 }
