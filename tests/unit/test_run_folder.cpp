@@ -178,12 +178,13 @@ TEST(RunFolder, ARerunKilledMidwayLeavesOnlyTheNewRunsFiles) {
   const fs::path run = box.work / "run";
   ASSERT_EQ(box.cli(run_args({"--out", run.string(), "--set", "output.image_at=[1e-6,3e-6]"})).code, 0);
   ASSERT_TRUE(fs::exists(run / "series.csv"));
-  // The rerun is long (200 x the steps) and killed once its time loop runs.
+  // The rerun is long (200 x the steps) and killed once its time loop runs: its series is
+  // open (the earlier run left derived.json, but no series.csv.part).
   const fs::path log = box.root / "rerun.log";
   const pid_t pid = test_cli::start_cli(
       run_args({"--out", run.string(), "--set", "loading.velocity=7", "--set", "time.end=8e-4", "--no-images"}), log);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!fs::exists(run / "derived.json") && std::chrono::steady_clock::now() < deadline)
+  while (!fs::exists(run / "series.csv.part") && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ::kill(pid, SIGKILL);
