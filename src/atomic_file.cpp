@@ -95,6 +95,10 @@ void StreamingFile::write(const std::string& text) {
   if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) fail("write", path_ + ".part");
 }
 
+void StreamingFile::write(const char* data, std::size_t size) {
+  if (std::fwrite(data, 1, size, file_) != size) fail("write", path_ + ".part");
+}
+
 void StreamingFile::flush() {
   if (std::fflush(file_) != 0) fail("write", path_ + ".part");
 }

@@ -443,8 +443,6 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     c.scene_hash = scene_hash(m.scene);
     c.scene_toml = to_toml(m.scene);
     c.step = at_step;
-    c.fields = f;
-    c.phi = phi;
     c.verlet = verlet.state();
     c.observer = observer.state();
     c.broken_bonds = static_cast<std::int64_t>(broken_now);
@@ -464,7 +462,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     c.loop_s = earlier_loop_s + seconds_since(loop_start);
     c.wall_s = earlier_wall_s + seconds_since(run_start);
     series->flush();
-    write_checkpoint(checkpoint_path, m, c);
+    write_checkpoint(checkpoint_path, m, c, f, phi);  // f and phi by reference: no copy of the state
     r.phases.output += seconds_since(t0);
   };
 

@@ -14,7 +14,8 @@ void write_file_atomic(const std::string& path, const std::string& content);
 // A file written to `part` by other code (a library): fsync, rename over path.
 void commit_file(const std::string& part, const std::string& path);
 
-// A file written line by line (the time series) that appears under its name on commit().
+// A file written piece by piece (the time series line by line, a checkpoint chunk by chunk)
+// that appears under its name on commit(); destroyed before it, it stays "<path>.part".
 class StreamingFile {
  public:
   explicit StreamingFile(std::string path);
@@ -23,6 +24,7 @@ class StreamingFile {
   StreamingFile& operator=(const StreamingFile&) = delete;
 
   void write(const std::string& text);
+  void write(const char* data, std::size_t size);  // binary, through the stdio buffer
   void flush();
   void commit();  // flush, fsync, rename to the final name
 

@@ -16,6 +16,11 @@
 //
 // It is written like every output (atomic_file.hpp): to checkpoint.bin.part, fsync, rename.
 // A run killed at any moment leaves the previous checkpoint or the new one, never a mix.
+// It is written as a stream, section after section with a running CRC, from the run's own
+// arrays: reordering and the bond bytes go through a buffer of 1 MiB, so a checkpoint
+// adds that and a copy of the observer's state (a byte per point) to the run's memory, not
+// a second copy of the state. Reading goes through the same buffers, straight into the
+// RunCheckpoint's arrays (and a first pass for the CRC).
 
 #include <cstdint>
 #include <string>
@@ -37,7 +42,8 @@ struct RunCheckpoint {
   std::string version, revision, scene_hash, scene_toml;
 
   // The state at the end of step `step`. In memory per-point vectors are in the model's
-  // storage order, and intact has the layout of Bonds::intact.
+  // storage order, and intact has the layout of Bonds::intact. Filled by read_checkpoint;
+  // write_checkpoint takes the run's own arrays instead.
   std::int64_t step = 0;
   Fields fields;
   std::vector<double> phi;  // damage of the last computation; empty before the first
@@ -61,8 +67,12 @@ struct RunCheckpoint {
   double loop_s = 0, wall_s = 0;
 };
 
-// The checkpoint of model m as it stands (its bonds are read from m).
-void write_checkpoint(const std::string& path, const Model& m, const RunCheckpoint& c);
+// The checkpoint of model m as it stands: the per-point state from fields and phi, the
+// bonds from m, by reference (c.fields, c.phi and c.intact are not read), the rest from c.
+// Throws IoError naming checkpoint.bin.part and the system's reason when it cannot be
+// written; the .part file is then removed and the previous checkpoint stays.
+void write_checkpoint(const std::string& path, const Model& m, const RunCheckpoint& c, const Fields& fields,
+                      const std::vector<double>& phi);
 
 // Reads and checks a checkpoint for model m: throws IoError when the file cannot be read
 // or is damaged (truncated, checksum), InputError when it comes from another OrthoPD
