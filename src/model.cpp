@@ -12,6 +12,7 @@
 #include "orthopd/communicator.hpp"
 #include "orthopd/crack_cut.hpp"
 #include "orthopd/errors.hpp"
+#include "format_g.hpp"
 
 namespace orthopd {
 
@@ -23,6 +24,70 @@ std::size_t Model::bytes() const {
   return bonds.bytes() + n * (point_arrays * sizeof(double) + 3 * sizeof(std::int32_t) + 2) +
          lattice.index_of_site.size() * sizeof(std::int32_t) +
          std::size_t(omp_get_max_threads()) * kernel_scratch_bytes(kernel, bonds);
+}
+
+namespace {
+
+// What an `orthopd run` process holds resident before its lattice: the binary, its libraries
+// (HDF5, zlib, libpng, the C++ and OpenMP runtimes), their heaps and the scene. Measured as
+// the peak resident memory of a run of the 960-point fixture (tests/fixtures/small-crack.toml):
+// 12.6 MB, on 1 thread as on 2 (a thread's stack is touched only a few pages deep).
+constexpr double process_base_bytes = 13e6;
+
+// The sizes a run's memory follows: stored points, lattice sites, bond slots (Bonds::neighbor),
+// and what the kernels keep per thread.
+struct RunSizes {
+  double points = 0, sites = 0, slots = 0, scratch = 0;
+  bool distributed = false;
+};
+
+// The peak resident memory of a dynamic run (bytes), a checkpoint included. Every array a
+// run allocates for its whole length, then the largest of those that come and go, which
+// never exist at the same time.
+double run_peak_bytes(const Scene& scene, const RunSizes& z) {
+  const OutputSpec& out = scene.output;
+  // The model: positions (x, y), lattice coordinates and canonical order (3 x int32),
+  // near_flaw and near_edge, the damage norm; the site index; per bond slot the neighbour,
+  // the intact bit, the run start (per 8 slots) and the Weibull threshold.
+  const double model = z.points * (2 * 8 + 3 * 4 + 2 + 8) + z.sites * 4 +
+                       z.slots * (4 + 1.0 / 8 + 4.0 / 8 + (scene.material.weibull ? 8 : 0));
+  // The run: the fields (6 doubles), the damage phi, each point's strain energy (a run that
+  // writes tracks it), the crack observer's bits at t = 0 and its initial damage, a rank's
+  // kinetic energy terms, the field file's buffers of pairs and single values.
+  const double run = z.points * (6 * 8 + 8 + 8 + 1 + (z.distributed ? 8 : 0) +
+                                 (out.displacement || out.velocity ? 16 : 0) + (out.damage ? 8 : 0)) +
+                     z.slots / 8 + z.scratch;
+  // Passing: the graph searches of the crack observer (two flags per point, metrics.cpp);
+  // a checkpoint (a copy of the observer's initial damage and its 1 MiB buffer,
+  // checkpoint.hpp); a damage image (a byte per pixel).
+  const double scale = out.image_scale;
+  const double passing = std::max({2 * z.points, z.points + double(1 << 20),
+                                   out.wants_images() ? z.sites * scale * scale : 0.0});
+  return process_base_bytes + model + run + passing;
+}
+
+}  // namespace
+
+std::size_t Model::peak_bytes() const {
+  RunSizes z;
+  z.points = double(lattice.size());
+  z.sites = double(lattice.index_of_site.size());
+  z.slots = double(bonds.neighbor.size());
+  z.scratch = double(omp_get_max_threads()) * double(kernel_scratch_bytes(kernel, bonds));
+  z.distributed = domain.distributed();
+  return static_cast<std::size_t>(std::llround(run_peak_bytes(scene, z)));
+}
+
+double estimated_peak_bytes(const Scene& scene, double sites, std::size_t family) {
+  RunSizes z;  // every site a point: holes only take memory away
+  z.points = z.sites = sites;
+  z.slots = sites * double(family);
+  z.distributed = Communicator::world().size() > 1;
+  return run_peak_bytes(scene, z);
+}
+
+double estimated_bytes_per_point(const Scene& scene, std::size_t family) {
+  return estimated_peak_bytes(scene, 2, family) - estimated_peak_bytes(scene, 1, family);
 }
 
 namespace {
@@ -51,34 +116,26 @@ std::string gigabytes(double bytes) {
   return s.str();
 }
 
-// Refuses a scene whose run cannot fit, before anything is allocated for it.
+// Refuses a scene whose run cannot fit, before anything is allocated for it. The sizes
+// stay in double until they are known to fit: an absurd lattice.dx (1e-300) gives more
+// sites than any integer holds.
 void check_size(const Scene& scene, std::size_t family) {
   const double sites = std::round(scene.plate.width / scene.lattice.dx) * std::round(scene.plate.height / scene.lattice.dx);
-  const std::string dx = "lattice.dx = " + std::to_string(scene.lattice.dx) + " m";
-  std::ostringstream count;
-  count.precision(3);
-  count << sites << " lattice sites";
-  if (sites > double(std::numeric_limits<std::int32_t>::max()))
-    throw InputError(scene.source_path + ": " + dx + " gives " + count.str() +
+  const std::string dx = "lattice.dx = " + format_g(scene.lattice.dx) + " m";
+  const std::string count = format_g(sites, 3) + " lattice sites";
+  if (!(sites <= double(std::numeric_limits<std::int32_t>::max())))
+    throw InputError(scene.source_path + ": " + dx + " gives " + count +
                      ": OrthoPD indexes points with 32-bit integers, at most 2147483647 points");
-  const double bytes = sites * estimated_bytes_per_point(scene, family);
+  const double bytes = estimated_peak_bytes(scene, sites, family);
   const double memory = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
   if (memory > 0 && bytes > memory)
-    throw InputError(scene.source_path + ": " + dx + " gives " + count.str() + " with " + std::to_string(family) +
-                     " bond slots each: the run needs about " + gigabytes(bytes) + ", more than this machine's " +
-                     gigabytes(memory) + " of memory; use a larger lattice.dx or a smaller plate");
+    throw InputError(scene.source_path + ": " + dx + " gives " + count + " with " + std::to_string(family) +
+                     " bond slots each: the run needs about " + gigabytes(bytes) +
+                     " at its peak (writing a checkpoint included), more than this machine's " + gigabytes(memory) +
+                     " of memory; use a larger lattice.dx or a smaller plate");
 }
 
 }  // namespace
-
-double estimated_bytes_per_point(const Scene& scene, std::size_t family) {
-  // Per point: the fields, positions, damage norm and damage, strain energy (8 doubles
-  // more than Fields), lattice coordinates and order, flags, the site index; per slot:
-  // the neighbour (4 B), its intact bit and run start (per 8 slots), the Weibull stretch.
-  const double point = 6 * 8 + 2 * 8 + 3 * 8 + 3 * 4 + 2 + 4;
-  const double slot = 4 + 1.0 / 8 + 4.0 / 8 + (scene.material.weibull ? 8 : 0);
-  return point + double(family) * slot;
-}
 
 Model build_model(const Scene& scene, PointOrder order, Isa isa, BondLayout layout, std::int32_t max_strip_width) {
   if (layout == BondLayout::pairs && order == PointOrder::morton) {

@@ -130,6 +130,7 @@ std::string derived_json(const Model& m) {
                  {"contact", m.kernel.contact},
                  {"per_bond_critical_stretch", m.kernel.per_bond_stretch}};
   d["memory_bytes"] = m.bytes();
+  d["peak_memory_bytes_estimate"] = m.peak_bytes();  // of `orthopd run`, a checkpoint included
   d["bond_bytes"] = m.bonds.bytes();
   d["bytes_per_bond"] = m.bonds.pairs() ? double(m.bytes()) / double(m.bonds.pairs()) : 0.0;
   d["neighbour_runs"] = m.bonds.run_fraction();  // share of vector loads that need no gather

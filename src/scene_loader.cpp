@@ -411,6 +411,14 @@ class Reader {
     // Points sit at cell centres, so the cells must tile the plate exactly.
     whole_multiple(s, "width", s.plate.width);
     whole_multiple(s, "height", s.plate.height);
+    // Counted in double before any integer holds a count (the holes, the image scale): an
+    // absurd dx (1e-300) gives more sites than any integer holds.
+    const double sites = std::round(s.plate.width / s.lattice.dx) * std::round(s.plate.height / s.lattice.dx);
+    if (!(sites <= double(std::numeric_limits<std::int32_t>::max())))
+      out_of_range(l.get("dx"), l.key("dx"), fmt(s.lattice.dx), "m",
+                   "gives " + fmt(std::round(s.plate.width / s.lattice.dx)) + " x " +
+                       fmt(std::round(s.plate.height / s.lattice.dx)) +
+                       " lattice sites: OrthoPD indexes points with 32-bit integers, at most 2147483647 points");
   }
 
   void whole_multiple(const Scene& s, std::string_view k, double length) const {

@@ -36,18 +36,29 @@ struct Model {
   // ranks (communicator.hpp), which share the grip points' forces every step.
   Decomposition domain;
 
-  std::size_t bytes() const;  // memory held by points and bonds
+  // Memory held by the points' arrays, the fields and the bonds (derived.json "memory_bytes",
+  // and the bytes per bond of the benchmarks); not the run's peak.
+  std::size_t bytes() const;
+  // The peak resident memory of `orthopd run` on this model (bytes), writing a checkpoint
+  // included: the process's base, the model, every array the run adds, and the largest of
+  // those that come and go (derived.json "peak_memory_bytes_estimate"; within 10 % of the
+  // measured peak on plates of millions of points, tests/physics/test_memory.cpp).
+  std::size_t peak_bytes() const;
 };
 
-// Memory a run takes per lattice site (bytes), with `family` bond slots per point: times the
-// sites, within 1 % of Model::bytes for the paper's 70k plate (tests/unit, HostileInput).
+// The same peak before the lattice exists, for a plate of `sites` lattice sites with
+// `family` bond slots each, every site taken as a point (holes only take memory away).
+double estimated_peak_bytes(const Scene& scene, double sites, std::size_t family);
+
+// What the peak grows by per lattice site (bytes).
 double estimated_bytes_per_point(const Scene& scene, std::size_t family);
 
 // Builds the model; a quasi-static scene gets only points, stencil, law, bonds and the
 // kernel options (quasi_static.hpp does the rest). Throws InputError when dt exceeds dt_crit
 // (unless the scene allows it) or the metrics interval is not a whole number of steps, and,
-// before allocating anything for it, when the lattice would need more memory than the
-// machine has (the estimate and the memory in the message) or more than 2^31 - 1 points.
+// before allocating anything for it, when the run's peak (estimated_peak_bytes) would need
+// more memory than the machine has (the estimate and the memory in the message) or the
+// lattice more than 2^31 - 1 points.
 // The force kernel build is the widest this CPU runs unless one is named (all builds
 // give the same bits), and so do both bond layouts (forces.hpp; pairs in Morton order
 // throw std::invalid_argument), all storage orders and strip widths (lattice.hpp): the

@@ -50,8 +50,9 @@ TEST(HostileInput, LatticeNeedingMoreMemoryThanTheMachineIsRefusedWithTheEstimat
   if (estimate <= machine_memory()) GTEST_SKIP() << "this machine has " << machine_memory() << " bytes";
   const Outcome r = run_cli("info " + fixture + " --set lattice.dx=5e-7");
   EXPECT_EQ(r.code, exit_bad_input) << r.output;
-  for (const std::string& part : {fixture + ": lattice.dx = 0.000000", std::string("9.6e+08 lattice sites with 28 bond slots"),
-                                  std::string("the run needs about 2"), std::string("more than this machine's")})
+  for (const std::string& part : {fixture + ": lattice.dx = 5e-07 m gives 9.6e+08 lattice sites with 28 bond slots",
+                                  std::string("the run needs about 2"), std::string("at its peak (writing a checkpoint included)"),
+                                  std::string("more than this machine's")})
     EXPECT_NE(r.output.find(part), std::string::npos) << part << "\n" << r.output;
 }
 
@@ -65,15 +66,15 @@ TEST(HostileInput, LatticeBeyond32BitPointIndicesIsRefused) {
 }
 
 TEST(HostileInput, MemoryEstimateIsCloseToWhatAModelTakes) {
-  // The paper's 70k concrete plate with Weibull stretches (68,024 points): the estimate per
-  // lattice site times the sites against Model::bytes, which adds the kernel's scratch per
-  // thread and counts only the points the hole leaves. (On a plate of 1,000 points the
-  // scratch is half of it: the estimate is for the lattices where memory runs out.)
+  // The paper's 70k concrete plate with Weibull stretches (68,024 points): the peak estimated
+  // from the lattice sites before the model is built against the one counted from the
+  // model, which adds the kernel's scratch per thread and counts only the points the hole
+  // leaves. (tests/physics/test_memory.cpp compares the peak with a measured one.)
   const Model m = build_model(load_scene(std::string(ORTHOPD_SOURCE_DIR) + "/scenes/concrete-iso-m10.toml"));
   const double sites = double(m.lattice.nx) * double(m.lattice.ny);
-  const double ratio = sites * estimated_bytes_per_point(m.scene, m.stencil.size()) / double(m.bytes());
-  std::printf("estimate / Model::bytes = %.4f (%zu bytes, %d threads)\n", ratio, m.bytes(), omp_get_max_threads());
-  // Measured 1.004 on 2 threads (1 thread: less scratch, a larger ratio).
-  EXPECT_GT(ratio, 0.9);
-  EXPECT_LT(ratio, 1.15);
+  const double ratio = estimated_peak_bytes(m.scene, sites, m.stencil.size()) / double(m.peak_bytes());
+  std::printf("estimate / Model::peak_bytes = %.4f (%zu bytes, %d threads)\n", ratio, m.peak_bytes(),
+              omp_get_max_threads());
+  EXPECT_GT(ratio, 0.99);
+  EXPECT_LT(ratio, 1.05);
 }
