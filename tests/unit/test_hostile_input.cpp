@@ -65,6 +65,22 @@ TEST(HostileInput, LatticeBeyond32BitPointIndicesIsRefused) {
   }
 }
 
+TEST(HostileInput, AbsurdLatticeSpacingIsCountedInFloatingPoint) {
+  // The loader refuses it (tests/bad_scenes/dx_absurdly_small.toml); a scene built in code
+  // reaches the model's own check, which must count 2e+298 x 1.2e+298 sites without an
+  // integer conversion and print the spacing with its digits.
+  Scene s = load_scene(fixture);
+  s.lattice.dx = 1e-300;
+  try {
+    build_model(s);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(fixture + ": lattice.dx = 1e-300 m gives inf lattice sites"), std::string::npos) << what;
+    EXPECT_NE(what.find("at most 2147483647 points"), std::string::npos) << what;
+  }
+}
+
 TEST(HostileInput, MemoryEstimateIsCloseToWhatAModelTakes) {
   // The paper's 70k concrete plate with Weibull stretches (68,024 points): the peak estimated
   // from the lattice sites before the model is built against the one counted from the
