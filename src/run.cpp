@@ -139,6 +139,7 @@ std::string derived_json(const Model& m) {
                  {"contact", m.kernel.contact},
                  {"per_bond_critical_stretch", m.kernel.per_bond_stretch}};
   d["memory_bytes"] = m.bytes();
+  d["peak_memory_bytes_estimate"] = m.peak_bytes();  // of `orthopd run`, a checkpoint included
   d["bond_bytes"] = m.bonds.bytes();
   d["bytes_per_bond"] = m.bonds.pairs() ? double(m.bytes()) / double(m.bonds.pairs()) : 0.0;
   d["neighbour_runs"] = m.bonds.run_fraction();  // share of vector loads that need no gather
@@ -455,8 +456,6 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     c.scene_hash = scene_hash(m.scene);
     c.scene_toml = to_toml(m.scene);
     c.step = at_step;
-    c.fields = f;
-    c.phi = phi;
     c.verlet = verlet.state();
     c.observer = observer.state();
     c.broken_bonds = static_cast<std::int64_t>(broken_now);
@@ -476,7 +475,7 @@ RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
     c.loop_s = earlier_loop_s + seconds_since(loop_start);
     c.wall_s = earlier_wall_s + seconds_since(run_start);
     series->flush();
-    write_checkpoint(checkpoint_path, m, c);
+    write_checkpoint(checkpoint_path, m, c, f, phi);  // f and phi by reference: no copy of the state
     r.phases.output += seconds_since(t0);
   };
 

@@ -19,7 +19,8 @@ std::FILE* create_part(const std::string& part);
 // Flushes, fsyncs and closes f, written to `part`, and renames it over path.
 void commit_part(std::FILE* f, const std::string& part, const std::string& path);
 
-// A file written line by line (the time series) that appears under its name on commit().
+// A file written piece by piece (the time series line by line, a checkpoint chunk by chunk)
+// that appears under its name on commit(); destroyed before it, it stays "<path>.part".
 class StreamingFile {
  public:
   explicit StreamingFile(std::string path);
@@ -28,6 +29,7 @@ class StreamingFile {
   StreamingFile& operator=(const StreamingFile&) = delete;
 
   void write(const std::string& text);
+  void write(const char* data, std::size_t size);  // binary, through the stdio buffer
   void flush();
   void commit();  // flush, fsync, rename to the final name
 
