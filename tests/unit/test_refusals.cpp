@@ -108,24 +108,37 @@ TEST(Refusals, FieldsOffAreNotCheckedAgainstTheScene) {
              "output.snapshot_interval = 0 s is out of range: must be > 0");
 }
 
-// A plate of 1e10 lattice sites with images asked for: with --no-images it is refused for its
-// size (before anything is allocated), not for the width of images it would not write.
+// A plate of 1e10 lattice sites with images asked for is refused for its size, before
+// anything is allocated, with or without --no-images, never for the width of its images.
+// A plate that fits but is too wide in pixels is refused for that only when images are on.
 TEST(Refusals, NoImagesRefusesAHugePlateForItsSizeNotForItsImageWidth) {
   const fs::path out = test_files::fresh_dir("huge-no-images");
   const std::vector<std::string> huge = {"--set", "plate.width=10.0", "--set", "plate.height=10.0",
                                          "--set", "lattice.dx=1e-4", "--set", "output.image_at=[1e-6]"};
   std::vector<std::string> args = {"run", fixture, "--out", out.string()};
   args.insert(args.end(), huge.begin(), huge.end());
-  const test_cli::Outcome with_images = test_cli::run_cli(args);
-  EXPECT_EQ(with_images.code, exit_bad_input) << with_images.output;
-  EXPECT_HAS(with_images.output, "pixels wide");
-  args.push_back("--no-images");
-  const test_cli::Outcome r = test_cli::run_cli(args);
-  EXPECT_EQ(r.code, exit_bad_input) << r.output;
-  EXPECT_HAS(r.output, "1e+10 lattice sites");
-  EXPECT_LACKS(r.output, "image");
-  EXPECT_LACKS(r.output, "pixels");
+  for (const bool no_images : {false, true}) {
+    if (no_images) args.push_back("--no-images");
+    const test_cli::Outcome r = test_cli::run_cli(args);
+    EXPECT_EQ(r.code, exit_bad_input) << r.output;
+    EXPECT_HAS(r.output, "gives 1e+05 x 1e+05 lattice sites: OrthoPD indexes points with 32-bit integers");
+    EXPECT_LACKS(r.output, "pixels");
+  }
   EXPECT_FALSE(fs::exists(out));
+  // 10,000 x 10 sites: 10,000 pixels at image_scale 1, above the 8192 a PNG row may have.
+  const std::vector<std::string> wide_plate = {"info", fixture, "--set", "plate.width=5.0", "--set",
+                                               "plate.height=5e-3", "--set", "cracks=[]", "--set",
+                                               "output.image_at=[1e-6]", "--set", "output.image_scale=1"};
+  const test_cli::Outcome with_images = test_cli::run_cli(wide_plate);
+  EXPECT_EQ(with_images.code, exit_bad_input) << with_images.output;
+  EXPECT_HAS(with_images.output, "gives a plate 10000 pixels wide");
+  std::vector<std::string> without = wide_plate;
+  without[0] = "run";
+  without.insert(without.end(), {"--no-images", "--out", out.string(), "--set", "time.end=1e-7", "--set",
+                                 "metrics.damage_at=[]"});
+  const test_cli::Outcome no_images = test_cli::run_cli(without);
+  EXPECT_EQ(no_images.code, exit_ok) << no_images.output;
+  fs::remove_all(out);
 }
 
 // --no-images and --no-fields on a scene whose image and snapshot times lie after time.end:
@@ -159,18 +172,20 @@ TEST(Refusals, GripOverlapStatesTheHorizonInFull) {
 
 TEST(Refusals, HugeCountsInMessagesHaveThreeDigitsAndAnExponent) {
   EXPECT_HAS(error_of(wide(1e12) + "\n[output]\nimage_at = [0.0]\n"),
-             "output.image_scale = 1 (default) is out of range: gives a plate 1e+12 pixels wide: must be <= 8192 "
-             "pixels (1e+12 lattice sites)");
+             "lattice.dx = 2e-04 m is out of range: gives 1e+12 x 10 lattice sites: OrthoPD indexes points with "
+             "32-bit integers, at most 2147483647 points");
   EXPECT_HAS(error_of(wide(1000) + "\n[output]\nimage_at = [0.0]\nimage_scale = 9\n"),
              "gives a plate 9000 pixels wide: must be <= 8192 pixels (1000 lattice sites)");
   // More sites than a 64-bit integer holds: the counts stay counts.
-  EXPECT_HAS(error_of(wide(2e19) + "\n[output]\nimage_at = [0.0]\n"), "gives a plate 2e+19 pixels wide");
+  EXPECT_HAS(error_of(wide(2e19) + "\n[output]\nimage_at = [0.0]\n"), "gives 2e+19 x 10 lattice sites");
 }
 
-// A hole in a plate of 2e19 x 10 sites: the loader lets it through to build_model, which
-// refuses it for its size; it is not "every point removed" from a count that overflowed.
+// A hole in a plate of 2e19 x 10 sites is refused for the plate's size, not taken for "every
+// point removed" from a count that overflowed.
 TEST(Refusals, AHoleInAPlateBeyondSixtyFourBitCountsIsNotTakenForAnEmptyPlate) {
-  EXPECT_EQ(error_of(wide(2e19) + "\n[[holes]]\ncenter = [0.0, 0.0]\nradius = 4e-4\n"), "");
+  const std::string e = error_of(wide(2e19) + "\n[[holes]]\ncenter = [0.0, 0.0]\nradius = 4e-4\n");
+  EXPECT_HAS(e, "gives 2e+19 x 10 lattice sites: OrthoPD indexes points with 32-bit integers");
+  EXPECT_LACKS(e, "remove every");
 }
 
 // --- derived values -------------------------------------------------------------------
