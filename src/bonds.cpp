@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <bit>
 #include <cstdlib>
+#include <span>
 
 #include "orthopd/crack_cut.hpp"
+#include "orthopd/flaw_grid.hpp"
+#include "orthopd/setup_progress.hpp"
 #include "orthopd/weibull.hpp"
 
 namespace orthopd {
@@ -20,7 +23,60 @@ double Bonds::run_fraction() const {
   return run_start.empty() ? 0.0 : double(runs) / double(run_start.size());
 }
 
-Bonds build_bonds(const Scene& scene, const Lattice& lat, const Stencil& st, const BondLaw& law) {
+namespace {
+
+// Every slot's neighbour; every bond intact. Returns the number of directed bonds.
+std::size_t link_neighbours(Bonds& bonds, const Lattice& lat, const Stencil& st, SetupProgress& progress) {
+  progress.phase("bonds");
+  std::size_t directed = 0;
+  for (std::size_t i = 0; i < lat.size(); ++i) {
+    progress.at(i, lat.size());
+    for (std::size_t k = 0; k < st.size(); ++k) {
+      const std::int32_t j = lat.find(lat.ix[i] + st.a[k], lat.iy[i] + st.b[k]);
+      bonds.neighbor[bonds.slot(i, k)] = j < 0 ? static_cast<std::int32_t>(i) : j;
+      if (j < 0) continue;
+      bonds.set_intact(i, k, true);
+      ++directed;
+    }
+  }
+  return directed;
+}
+
+// Breaks the bonds that cross a pre-existing crack. Each point tests only the cracks its
+// grid cell lists (flaw_grid.hpp), every crack that can cut a bond of it: the same bonds
+// as testing every crack. Returns the number of directed bonds cut.
+std::size_t cut_by_cracks(Bonds& bonds, const Scene& scene, const Lattice& lat, const Stencil& st,
+                          SetupProgress& progress) {
+  if (scene.cracks.empty()) return 0;
+  progress.phase("cracks");
+  const double tol = 1e-9 * lat.dx;
+  const double longest = *std::max_element(st.length.begin(), st.length.end());
+  const FlawGrid grid = FlawGrid::of_cracks(scene, lat, longest, tol);
+  const std::vector<CrackLine> lines(scene.cracks.begin(), scene.cracks.end());
+  std::size_t cut_directed = 0;
+  for (std::size_t i = 0; i < lat.size(); ++i) {
+    progress.at(i, lat.size());
+    const std::span<const std::int32_t> near = grid.near(lat.ix[i], lat.iy[i]);
+    if (near.empty()) continue;
+    const Vec2 p{lat.x[i], lat.y[i]};
+    bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+      const Vec2 q{lat.x[j], lat.y[j]};
+      bool cut = false;
+      for (const std::int32_t c : near) cut = cut || lines[std::size_t(c)].cuts(p, q, tol);
+      if (!cut) return;
+      bonds.set_intact(i, k, false);
+      ++cut_directed;
+    });
+  }
+  return cut_directed;
+}
+
+}  // namespace
+
+Bonds build_bonds(const Scene& scene, const Lattice& lat, const Stencil& st, const BondLaw& law,
+                  SetupProgress* progress_in) {
+  SetupProgress quiet(false);
+  SetupProgress& progress = progress_in ? *progress_in : quiet;
   Bonds bonds;
   const std::size_t n = lat.size();
   bonds.points = n;
@@ -32,24 +88,7 @@ Bonds build_bonds(const Scene& scene, const Lattice& lat, const Stencil& st, con
   // Lanes past the last point point at point 0: in range for gathers, never intact.
   for (std::size_t s = 0; s < slots; ++s) bonds.neighbor[s] = 0;
 
-  const double tol = 1e-9 * lat.dx;
-  std::size_t directed = 0, cut_directed = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t k = 0; k < st.size(); ++k) {
-      const std::int32_t j = lat.find(lat.ix[i] + st.a[k], lat.iy[i] + st.b[k]);
-      if (j < 0) {
-        bonds.neighbor[bonds.slot(i, k)] = static_cast<std::int32_t>(i);
-        continue;
-      }
-      const Vec2 p{lat.x[i], lat.y[i]}, q{lat.x[j], lat.y[j]};
-      bool cut = false;
-      for (const Crack& c : scene.cracks) cut = cut || crack_cuts(c, p, q, tol);
-      bonds.neighbor[bonds.slot(i, k)] = j;
-      bonds.set_intact(i, k, !cut);
-      ++directed;
-      cut_directed += cut;
-    }
-  }
+  const std::size_t directed = link_neighbours(bonds, lat, st, progress);
   bonds.pair_count = directed / 2;
   if (lat.strip_width > 0) {
     std::int32_t reach = 0;
@@ -75,9 +114,10 @@ Bonds build_bonds(const Scene& scene, const Lattice& lat, const Stencil& st, con
       if (consecutive) bonds.run_start[t * st.size() + k] = j[0];
     }
   }
-  bonds.cut_by_cracks = cut_directed / 2;
+  bonds.cut_by_cracks = cut_by_cracks(bonds, scene, lat, st, progress) / 2;
 
   if (scene.material.weibull) {
+    progress.phase("weibull");
     const Weibull& wb = *scene.material.weibull;
     std::vector<double> factor(n);
     for (std::size_t i = 0; i < n; ++i) factor[i] = weibull_factor(wb.m, wb.seed, lat.ix[i], lat.iy[i]);
@@ -85,6 +125,7 @@ Bonds build_bonds(const Scene& scene, const Lattice& lat, const Stencil& st, con
     // threshold is formed here once, not by every bond on every step.
     bonds.break_q.assign(slots, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
+      progress.at(i, n);
       for (std::size_t k = 0; k < st.size(); ++k) bonds.break_q[bonds.slot(i, k)] = law.break_q[k];
       bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
         const double mean = 0.5 * (factor[i] + factor[j]);  // symmetric in i, j

@@ -12,6 +12,8 @@
 #include "orthopd/communicator.hpp"
 #include "orthopd/crack_cut.hpp"
 #include "orthopd/errors.hpp"
+#include "orthopd/flaw_grid.hpp"
+#include "orthopd/setup_progress.hpp"
 
 namespace orthopd {
 
@@ -27,14 +29,45 @@ std::size_t Model::bytes() const {
 
 namespace {
 
-double min_dt_crit(const Model& m) {
+double min_dt_crit(const Model& m, SetupProgress& progress) {
   double worst = 0;  // largest sum_j w V c / |xi| over the points
   for (std::size_t i = 0; i < m.bonds.points; ++i) {
+    progress.at(i, m.bonds.points);
     double sum = 0;
     m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) { sum += m.law.force_coef[k] / m.stencil.length[k]; });
     worst = std::max(worst, sum);
   }
   return std::sqrt(2.0 * m.scene.material.rho / worst);
+}
+
+// Marks the points within delta of a hole or crack, and of an outer edge. Each point
+// tests only the flaws its grid cell lists (flaw_grid.hpp), every flaw within delta of it:
+// the same points as testing every flaw.
+void mark_near_flaws(Model& m, SetupProgress& progress) {
+  const Scene& scene = m.scene;
+  const Lattice& lat = m.lattice;
+  const std::size_t n = lat.size();
+  const double delta = scene.horizon();
+  const double hx = 0.5 * scene.plate.width, hy = 0.5 * scene.plate.height;
+  const FlawGrid holes = FlawGrid::of_holes(scene, lat, delta), cracks = FlawGrid::of_cracks(scene, lat, delta);
+  m.near_flaw.assign(n, 0);
+  m.near_edge.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    progress.at(i, n);
+    const Vec2 p{lat.x[i], lat.y[i]};
+    bool flaw = false;
+    for (const std::int32_t h : holes.near(lat.ix[i], lat.iy[i])) {
+      const Hole& hole = scene.holes[std::size_t(h)];
+      flaw = flaw || std::hypot(p[0] - hole.center[0], p[1] - hole.center[1]) - hole.radius <= delta;
+    }
+    for (const std::int32_t c : cracks.near(lat.ix[i], lat.iy[i])) {
+      const Crack& crack = scene.cracks[std::size_t(c)];
+      flaw = flaw || distance_to_segment(p, crack.a, crack.b) <= delta;
+    }
+    m.near_flaw[i] = flaw;
+    m.near_edge[i] = (p[0] <= -hx + delta) || (p[0] >= hx - delta) || (p[1] <= -hy + delta) ||
+                     (p[1] >= hy - delta);
+  }
 }
 
 std::string seconds(double t) {
@@ -80,25 +113,31 @@ double estimated_bytes_per_point(const Scene& scene, std::size_t family) {
   return point + double(family) * slot;
 }
 
-Model build_model(const Scene& scene, PointOrder order, Isa isa, BondLayout layout, std::int32_t max_strip_width) {
+Model build_model(const Scene& scene, PointOrder order, Isa isa, BondLayout layout, std::int32_t max_strip_width,
+                  SetupProgress* progress_in) {
   if (layout == BondLayout::pairs && order == PointOrder::morton) {
     throw std::invalid_argument("build_model: the pair bond layout needs every backward neighbour stored "
                                 "before its point (column strips or row-major order), not Morton order");
   }
+  SetupProgress quiet(false);
+  SetupProgress& progress = progress_in ? *progress_in : quiet;
   Model m;
   m.scene = scene;
   m.stencil = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio);
   check_size(scene, m.stencil.size());
+  progress.phase("lattice");
   m.lattice = build_lattice(scene, order, max_strip_width > 0 ? max_strip_width : strip_columns_for(layout, m.stencil));
   m.law = build_law(scene, m.stencil);
-  m.bonds = build_bonds(scene, m.lattice, m.stencil, m.law);
+  m.bonds = build_bonds(scene, m.lattice, m.stencil, m.law, &progress);
   if (scene.quasi_static) {
     // No grips, no time step, no metrics: the quasi-static solver (quasi_static.hpp)
     // builds its clamp and its load from the lattice.
     m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa, layout);
     m.domain = decompose(m.bonds, 1, 0, {});  // quasi-static runs are one process
+    progress.finish();
     return m;
   }
+  progress.phase("grips");
   m.grips = build_grips(scene, m.lattice);
   for (std::int32_t i : m.grips.negative) {
     if (std::find(m.grips.positive.begin(), m.grips.positive.end(), i) != m.grips.positive.end()) {
@@ -108,7 +147,8 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, BondLayout layo
     }
   }
   m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa, layout);
-  m.dt_crit = min_dt_crit(m);
+  progress.phase("dt_crit");
+  m.dt_crit = min_dt_crit(m, progress);
   const std::string& file = scene.source_path;
 
   const double interval = scene.metrics.interval;
@@ -131,30 +171,21 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, BondLayout layo
   }
   m.steps = static_cast<std::int64_t>(std::ceil(scene.time.end / m.dt - 1e-9));
 
+  progress.phase("near flaws");
+  mark_near_flaws(m, progress);
+  progress.phase("damage norm");
   const std::size_t n = m.lattice.size();
-  const double delta = scene.horizon();
-  const double hx = 0.5 * scene.plate.width, hy = 0.5 * scene.plate.height;
-  m.near_flaw.assign(n, 0);
-  m.near_edge.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 p{m.lattice.x[i], m.lattice.y[i]};
-    bool flaw = false;
-    for (const Hole& h : scene.holes) {
-      flaw = flaw || std::hypot(p[0] - h.center[0], p[1] - h.center[1]) - h.radius <= delta;
-    }
-    for (const Crack& c : scene.cracks) flaw = flaw || distance_to_segment(p, c.a, c.b) <= delta;
-    m.near_flaw[i] = flaw;
-    m.near_edge[i] = (p[0] <= -hx + delta) || (p[0] >= hx - delta) || (p[1] <= -hy + delta) ||
-                     (p[1] >= hy - delta);
-  }
   m.damage_norm.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
+    progress.at(i, n);
     double sum = 0;
     m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) { sum += m.law.damage_weight[k]; });
     m.damage_norm[i] = sum;
   }
+  progress.phase("domain");
   const Communicator& world = Communicator::world();
   m.domain = decompose(m.bonds, world.size(), world.rank(), m.grips.points());
+  progress.finish();
   return m;
 }
 

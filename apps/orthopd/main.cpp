@@ -196,7 +196,9 @@ int main(int argc, char** argv) {
       throw orthopd::InputError("--bond-layout pairs needs --point-order strips or row-major (every backward "
                                 "neighbour stored before its point), not morton");
     }
-    orthopd::Model model = orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel), bond_layout);
+    orthopd::SetupProgress setup_progress(world.root());  // on a terminal, a build of over a second shows a bar
+    orthopd::Model model =
+        orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel), bond_layout, 0, &setup_progress);
     if (info->parsed()) {
       if (!world.root()) return orthopd::exit_ok;
       if (info_ranks > 0) {

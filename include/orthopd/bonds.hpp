@@ -89,10 +89,14 @@ struct Bonds {
   double run_fraction() const;  // share of (tile, offset) neighbour sets that are runs
 };
 
-// Builds the slots, cuts the bonds that cross a pre-existing crack, and draws the
-// per-bond critical stretch when the scene has Weibull heterogeneity.
+class SetupProgress;
+
+// Builds the slots, cuts the bonds that cross a pre-existing crack (testing only the cracks
+// near each point, flaw_grid.hpp: the same bonds as testing every crack), and draws the
+// per-bond critical stretch when the scene has Weibull heterogeneity. Reports its phases
+// to `progress` when given (setup_progress.hpp).
 Bonds build_bonds(const Scene& scene, const Lattice& lattice, const Stencil& stencil,
-                  const BondLaw& law);
+                  const BondLaw& law, SetupProgress* progress = nullptr);
 
 // Number of broken pairs (cut by cracks included).
 std::size_t broken_pairs(const Bonds& bonds);

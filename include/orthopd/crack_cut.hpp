@@ -13,6 +13,19 @@
 
 namespace orthopd {
 
+// A crack's line, formed once so that testing many bonds against it does not recompute
+// it: the same operations as crack_cuts, so the same bits.
+struct CrackLine {
+  Vec2 a{0, 0};
+  double tx = 0, ty = 0, len = 0;  // b - a and its length
+
+  explicit CrackLine(const Crack& crack);
+  // Signed distance of r from the line, > 0 on the left face (NaN for a zero-length crack,
+  // which therefore cuts nothing).
+  double side(const Vec2& r) const { return (tx * (r[1] - a[1]) - ty * (r[0] - a[0])) / len; }
+  bool cuts(const Vec2& p, const Vec2& q, double tol) const;
+};
+
 bool crack_cuts(const Crack& crack, const Vec2& p, const Vec2& q, double tol);
 
 // Distance from point p to the segment [a, b].

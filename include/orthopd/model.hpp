@@ -12,6 +12,7 @@
 #include "orthopd/law.hpp"
 #include "orthopd/loading.hpp"
 #include "orthopd/scene.hpp"
+#include "orthopd/setup_progress.hpp"
 #include "orthopd/simd_isa.hpp"
 #include "orthopd/stencil.hpp"
 
@@ -53,8 +54,11 @@ double estimated_bytes_per_point(const Scene& scene, std::size_t family);
 // throw std::invalid_argument), all storage orders and strip widths (lattice.hpp): the
 // strips are at most max_strip_width columns wide, or, with 0, as wide as the layout's
 // cache budget allows (strip_columns_for, forces.hpp). The domain is this process's share
-// of the run's ranks (Communicator::world()).
+// of the run's ranks (Communicator::world()). The cracks and holes are binned on a grid
+// (flaw_grid.hpp), so the build's time grows with the points, not with points x flaws.
+// With `progress`, it reports its phases there (setup_progress.hpp: a bar on a terminal).
 Model build_model(const Scene& scene, PointOrder order = default_point_order, Isa isa = best_isa(),
-                  BondLayout layout = default_bond_layout, std::int32_t max_strip_width = 0);
+                  BondLayout layout = default_bond_layout, std::int32_t max_strip_width = 0,
+                  SetupProgress* progress = nullptr);
 
 }  // namespace orthopd
