@@ -43,8 +43,8 @@ std::string stderr_on_a_terminal(F&& body) {
 
 const std::regex bar(R"(\[[#-]{30}\] +[0-9]+ %)");
 
-// A 300 x 300 mm plate at dx = 0.2 mm, 2.25 million points: its build takes over a second
-// (2.4 s measured on the development machine).
+// A 300 x 300 mm plate at dx = 0.2 mm, 2.25 million points (390 MB): its build takes over
+// a second (1.6 to 2.5 s measured, most of it the lattice).
 std::string big_plate_scene() {
   const auto file = std::filesystem::temp_directory_path() / ("orthopd-big-plate-" + std::to_string(::getpid()) + ".toml");
   std::ofstream(file) << R"([plate]
@@ -94,7 +94,7 @@ TEST(SetupProgress, ShowsThePhaseAndABarOnATerminalAfterASecond) {
   EXPECT_NE(text.find("set-up | bonds"), std::string::npos) << text;
   EXPECT_TRUE(std::regex_search(text, bar)) << text;
   // The last line: the build's time per phase.
-  EXPECT_TRUE(std::regex_search(text, std::regex(R"(set-up [0-9]+\.[0-9] s: lattice 0\.[0-9] s, bonds 0\.[0-9] s *\r?\n)")))
+  EXPECT_TRUE(std::regex_search(text, std::regex(R"(set-up [0-9.]+ s: lattice [0-9.]+ s, bonds [0-9.]+ s *\r?\n)")))
       << text;
 }
 
