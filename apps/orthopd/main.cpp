@@ -234,7 +234,9 @@ int main(int argc, char** argv) {
       if (out_dir.empty()) out_dir = (std::filesystem::path("runs") / scene.name).string();
       if (resume_dir.empty()) check_folder_on_root(out_dir);
     }
-    orthopd::Model model = orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel), bond_layout);
+    orthopd::SetupProgress setup_progress(world.root());  // on a terminal, a build of over a second shows a bar
+    orthopd::Model model =
+        orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel), bond_layout, 0, &setup_progress);
     if (info->parsed()) {
       if (!world.root()) return orthopd::exit_ok;
       if (info_ranks > 0) {
