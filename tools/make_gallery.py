@@ -232,7 +232,7 @@ def build_page(runs, out_dir, page):
         "",
         "How OrthoPD differs from the paper, in general (numbers: [results.md](results.md)): the paper's "
         "load (\"0.03 mm/s\") is read as an edge velocity of 33 m/s per grip with a 0.5 µs ramp, "
-        "calibrated on concrete-iso alone ([model-notes.md](model-notes.md), section Loading); every "
+        "calibrated on concrete-iso alone ([model.md](model.md), section 11); every "
         "other case runs it unchanged, so its crack times are results, not fits. The paper's figures "
         "are its own renderings (and, for section 5.2, photographs of the experiments, panel (d)), "
         "which this page does not reproduce; below each figure are the paper's caption and what its "

@@ -299,7 +299,7 @@ def header_section(runs_shown, all_runs):
                "initiation, failure and damage-point count ([calibration.md](calibration.md), made by "
                "`python3 tools/calibrate.py --set time.end=16e-6`); every other scene runs it unchanged. "
                "Why an edge velocity and not a strain-rate start, and how sensitive the choice is: "
-               "[model-notes.md](model-notes.md), section \"Loading\". Differences from the paper below "
+               "[model.md](model.md), section 11. Differences from the paper below "
                "are results, not tuned away.")
     out.append("")
     return out

@@ -3,7 +3,7 @@
 // detector of the run loop, and the likely cause named when a run stops.
 //
 // An unstable step does not go NaN quickly: energy is created from nothing, bonds break and
-// pieces fly apart (docs/model-notes.md). What cannot happen in a stable run is the plate
+// pieces fly apart (docs/model.md section 12). What cannot happen in a stable run is the plate
 // holding more energy than it was given: kinetic + strain energy never exceeds the energy at
 // t = 0 plus the work of the grips (broken bonds only dissipate), up to the integration
 // error. The detector stops a run when it holds more than blow_up_energy_factor times that,
