@@ -8,7 +8,7 @@
 namespace orthopd {
 
 namespace {
-// Points with phi above this form the clusters that t_edge follows (MODEL.md section 8).
+// Points with phi above this form the clusters that t_edge follows (docs/model.md section 13).
 constexpr double cluster_threshold = 0.2;
 }  // namespace
 

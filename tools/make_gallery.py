@@ -255,7 +255,7 @@ def build_page(runs, out_dir, page):
                   f"> **Figure {fig}.** {caption}", ">", f"> The paper: {text}", "",
                   f"![OrthoPD: {', '.join(names)} at the times of the paper's Fig. {fig}]"
                   f"({rel(out_dir / image_name).removeprefix('docs/')})", "",
-                  "OrthoPD's runs (times of the metrics of MODEL.md section 8, crack direction when it fails "
+                  "OrthoPD's runs (times of the metrics of [model.md](model.md) section 13, crack direction when it fails "
                   "or at the end):", ""]
         lines += make_results.table(FACT_HEADER, [facts(n, *runs_of[n]) for n in names])
         lines.append("")

@@ -22,7 +22,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 US = 1e-6
 
-# The paper's reported values (Zhou et al. 2022; MODEL.md section 9), in seconds and
+# The paper's reported values (Zhou et al. 2022; docs/model.md section 15), in seconds and
 # damage-point counts. Keys: "start" = the crack starts at the flaw (initiation), "edge" = the
 # crack reaches the specimen boundary, "fail" = the specimen fails, "hole" = cracks start at
 # the hole, "n_11_3" = damage points (local damage > 0.5) at 11.3 us.
@@ -323,7 +323,7 @@ def time_row(run):
 
 def times_section(groups, runs_by_name):
     out = ["## Crack times and damage points", "",
-           "Times in microseconds. OrthoPD's metrics (MODEL.md section 8): `t_init_flaw` is the "
+           "Times in microseconds. OrthoPD's metrics ([model.md](model.md) section 13): `t_init_flaw` is the "
            "first rise of the damage points within delta of a flaw (the paper's \"crack starts at "
            "the flaw\"), `t_init` the same over the whole plate (damage at the grips can come "
            "first), `t_edge` when a damaged cluster from a flaw comes within delta of an outer "

@@ -176,7 +176,7 @@ def plot_snapshot(ax, run, time):
 def beam_deflection_eq30(F, L, H, thickness, E, nu=1.0 / 3.0, kappa=2.0 / 3.0):
     """Deflection (m, downward positive) of the free end of a cantilever under an end load F
     (N): paper Eq. 30, u = F (L^3 / (3 E I) + L / (kappa G A)), I = h H^3 / 12, A = h H,
-    G = E / (2 (1 + nu)), kappa = 2/3 as in MODEL.md section 8."""
+    G = E / (2 (1 + nu)), kappa = 2/3 as in docs/model.md section 14."""
     inertia = thickness * H ** 3 / 12.0
     area = thickness * H
     shear = E / (2.0 * (1.0 + nu))

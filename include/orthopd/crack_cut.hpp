@@ -1,5 +1,5 @@
 #pragma once
-// Which bonds a pre-existing crack cuts (MODEL.md section 1).
+// Which bonds a pre-existing crack cuts (docs/model.md section 8).
 //
 // The rule, decided without round-off ambiguity (tolerance 1e-9 dx):
 // - a point belongs to the crack's left face (left of a -> b) when its signed distance

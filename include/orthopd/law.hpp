@@ -1,6 +1,6 @@
 #pragma once
-// The bond law, written once: micromodulus (MODEL.md section 2), critical stretch
-// (section 3) and short-range contact (section 4), tabulated per stencil offset.
+// The bond law, written once: micromodulus (docs/model.md section 4), critical stretch
+// (section 6) and short-range contact (section 9), tabulated per stencil offset.
 //
 // Pairwise force density on i from j, times the neighbour volume w_ij V_j:
 //   F_ij = k_ij * s * mu_ij * e,           k_ij = c_ij w_ij V_j,  s = (l - L)/L
@@ -183,7 +183,7 @@ inline T contact_gap(const T& d, const T& L, const DeformedBond<T>& b) {
   return d - L * (b.q * b.root);
 }
 
-// The micromodulus without kernel of the material's model (MODEL.md section 2 table):
+// The micromodulus without kernel of the material's model (docs/model.md section 4):
 // c_ij = c0 g(xi) for the improved models, c0 for the classical one.
 double micromodulus_c0(const Material& material, double h, double delta);
 

@@ -1,5 +1,5 @@
 #pragma once
-// Grips and their motion (MODEL.md section 7): two layers of points within delta of
+// Grips and their motion (docs/model.md section 11): two layers of points within delta of
 // opposite edges move apart at the grip speed, from t = 0 or after a linear ramp.
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// The crack-time metrics of MODEL.md section 8, observed at the sampling steps.
+// The crack-time metrics of docs/model.md section 13, observed at the sampling steps.
 
 #include <cstdint>
 #include <optional>

@@ -1,5 +1,5 @@
 #pragma once
-// The quasi-static solver (paper section 5.1, MODEL.md sections 6 to 8): a cantilever with
+// The quasi-static solver (paper section 5.1, docs/model.md section 14): a cantilever with
 // one end clamped and a transverse load on the other, raised in equal increments, each
 // solved to equilibrium with the same force evaluation as the dynamic runs (forces.hpp).
 //

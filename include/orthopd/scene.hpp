@@ -74,7 +74,7 @@ struct TimeControl {
 };
 
 struct Contact {
-  bool enabled = true;  // short-range repulsive force (MODEL.md section 4)
+  bool enabled = true;  // short-range repulsive force (docs/model.md section 9)
 };
 
 struct MetricsSpec {

@@ -1,5 +1,5 @@
 #pragma once
-// Weibull heterogeneity (paper Eq. 31, MODEL.md section 3): each point draws a factor w
+// Weibull heterogeneity (paper Eq. 31, docs/model.md section 7): each point draws a factor w
 // with mean 1. The draw is a pure function of the seed and the point's lattice
 // coordinates, so it does not depend on storage order, thread count or partition.
 

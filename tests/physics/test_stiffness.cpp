@@ -1,6 +1,6 @@
 // Analytic tier: the stiffness an interior point gets from the solver's own bond data,
 // against an independent brute-force lattice sum and against the continuum D11, D22,
-// D12, D66 of MODEL.md section 2; equilibrium of the reference state; action = reaction.
+// D12, D66 of docs/model.md section 5; equilibrium of the reference state; action = reaction.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Micromodulus constants and partial volumes (MODEL.md sections 1 and 2).
+// Micromodulus constants and partial volumes (docs/model.md sections 2 and 4).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -61,7 +61,7 @@ TEST(Micromodulus, OrthotropicMatrixAndFiber) {
   const Stencil st = build_stencil(s.lattice.dx, s.lattice.horizon_ratio);
   const BondLaw law = build_law(s, st);
   const double E1 = s.material.E1, E2 = s.material.E2, h = s.plate.thickness, d = s.horizon();
-  // The kernel is applied once (MODEL.md: Eq. 22 prints it twice).
+  // The kernel is applied once (docs/model.md section 4: Eq. 22 prints it twice).
   EXPECT_DOUBLE_EQ(law.c0, 35 * E1 * E2 / ((E1 - E2 / 9) * pi * h * d * d * d));
   EXPECT_EQ(law.fiber_offsets, 6u);  // +-1, +-2, +-3 along x
   double S = 0;
