@@ -6,20 +6,19 @@ Exit status 1 when one did, so a script or CI job can stop on a regression.
     python3 tools/bench_compare.py bench/baseline bench/results/<revision> [--threshold 0.10]
 """
 import argparse
-import json
 import sys
 from pathlib import Path
 
+from orthopd_tools.bench import TO_MS, medians
+
 
 def load(path):
+    """Plain benchmark name -> median time in ms, over a folder's JSON files or one file."""
     files = [path] if path.is_file() else sorted(path.glob("*.json"))
     out = {}
     for f in files:
-        for b in json.loads(f.read_text())["benchmarks"]:
-            if b.get("aggregate_name") == "median":
-                name = "/".join(p for p in b["run_name"].split("/")
-                                if not p.startswith("iterations:") and not p.endswith("_time"))
-                out[name] = b["real_time"] * {"s": 1e3, "ms": 1.0, "us": 1e-3, "ns": 1e-6}[b["time_unit"]]
+        for name, b in medians(f)[1].items():
+            out[name] = b["real_time"] * TO_MS[b["time_unit"]]
     return out
 
 

@@ -3,24 +3,10 @@
 tools/bench.sh: whole-scene throughput with ratios to the scalar reference of the same
 run, kernel variants, scaling with the number of points, the pair layout's strip width,
 and memory per bond."""
-import json
 import sys
 from pathlib import Path
 
-
-def medians(path):
-    """name (without the _median suffix) -> benchmark entry, medians only."""
-    data = json.loads(Path(path).read_text())
-    out = {}
-    for b in data["benchmarks"]:
-        if b.get("aggregate_name") == "median":
-            out[normal(b["run_name"])] = b
-    return data["context"], out
-
-
-def normal(name):
-    """Scene/concrete-iso/avx512/pairs/row-major/2/iterations:1/manual_time -> .../row-major/2"""
-    return "/".join(p for p in name.split("/") if not p.startswith("iterations:") and not p.endswith("_time"))
+from orthopd_tools.bench import medians
 
 
 def split(name):

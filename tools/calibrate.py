@@ -4,7 +4,7 @@
 Runs one scene (default scenes/concrete-iso.toml) for each loading of a grid, with
 `--set loading.mode=... --set loading.velocity=... --set loading.ramp=...`, into
 runs/calibrate/<tag>/, and scores each run against the paper's concrete-iso numbers
-(initiation 8.8 us, failure 11.3 us, 1330 damage points at 11.3 us; tools/make_results.py PAPER):
+(initiation 8.8 us, failure 11.3 us, 1330 damage points at 11.3 us; PAPER in tools/orthopd_tools/paper.py):
 
     score = |t_init_flaw - 8.8 us| / 8.8 us + |t_fail - 11.3 us| / 11.3 us + |N - 1330| / 1330
 
@@ -28,14 +28,11 @@ import shlex
 import subprocess
 import sys
 import tomllib
-from pathlib import Path
 
-sys.dont_write_bytecode = True   # no __pycache__ in tools/
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import make_results  # noqa: E402  (the paper's numbers live there, once)
-
-REPO = make_results.REPO
-US = make_results.US
+from orthopd_tools.markdown import diff_count, diff_time, table, us, write_atomic
+from orthopd_tools.paper import DAMAGE_AT, DAMAGE_AT_TOLERANCE, PAPER, US, damage_points_at
+from orthopd_tools.repo import REPO, relative, repo_path, shown
+from orthopd_tools.runs import orthopd_binary, read_complete_metrics
 
 # The default grid: (loading.mode, loading.velocity in m/s, loading.ramp in s).
 GRID = [
@@ -54,31 +51,15 @@ GRID = [
 ]
 
 TARGET_SCENE = "concrete-iso"
-TARGET = make_results.PAPER[TARGET_SCENE]   # "start", "fail", "n_11_3": (value, source)
-DAMAGE_AT = make_results.DAMAGE_AT
+TARGET = PAPER[TARGET_SCENE]   # "start", "fail", "n_11_3": (value, source)
 GRID_KEYS = ("loading.mode", "loading.velocity", "loading.ramp")
-
-
-def repo_path(arg):
-    p = Path(arg)
-    return p if p.is_absolute() else REPO / p
-
-
-def for_run(path):
-    """A path as orthopd gets it (it runs in the repository root): relative when inside."""
-    try:
-        return path.resolve().relative_to(REPO).as_posix()
-    except ValueError:
-        return str(path)
 
 
 def in_doc(path, warn):
     """A path for the page: relative to the repository; outside it, absolute with a warning."""
-    try:
-        return path.resolve().relative_to(REPO).as_posix()
-    except ValueError:
+    if relative(path) is None:
         warn.add(str(path))
-        return str(path)
+    return shown(path)
 
 
 def parse_grid(text):
@@ -121,7 +102,7 @@ def damage_times(scene, user_sets):
     if not isinstance(end, (int, float)) or not isinstance(times, list):
         return None   # let orthopd name the problem
     wanted = [t for t in times if isinstance(t, (int, float)) and t <= end]
-    if DAMAGE_AT <= end and not any(abs(t - DAMAGE_AT) <= make_results.DAMAGE_AT_TOLERANCE
+    if DAMAGE_AT <= end and not any(abs(t - DAMAGE_AT) <= DAMAGE_AT_TOLERANCE
                                     for t in wanted):
         wanted = sorted(wanted + [DAMAGE_AT])
     return None if wanted == times else wanted
@@ -131,7 +112,7 @@ def score_of(metrics):
     """(score, terms) against the paper's concrete-iso numbers; a missing metric adds 1."""
     def term(value, target):
         return 1.0 if value is None else abs(value - target) / target
-    n = make_results.damage_points_at(metrics, DAMAGE_AT)
+    n = damage_points_at(metrics, DAMAGE_AT)
     terms = (term(metrics.get("t_init_flaw"), TARGET["start"][0]),
              term(metrics.get("t_fail"), TARGET["fail"][0]),
              term(n, TARGET["n_11_3"][0]))
@@ -139,15 +120,7 @@ def score_of(metrics):
 
 
 def with_unit(t):
-    return "never" if t is None else f"{make_results.us(t)} us"
-
-
-def read_metrics(folder):
-    try:
-        m = json.loads((folder / "metrics.json").read_text())
-    except (OSError, json.JSONDecodeError):
-        return None
-    return m if m.get("complete") is True else None
+    return "never" if t is None else f"{us(t)} us"
 
 
 def main(argv=None):
@@ -193,7 +166,7 @@ def main(argv=None):
         sys.exit(f"calibrate: {scene_file}: {e}")
     runs_dir = repo_path(args.runs)
     out_file = repo_path(args.out)
-    binary = Path(os.environ.get("ORTHOPD", REPO / "build" / "orthopd"))
+    binary = orthopd_binary()
     if not os.access(binary, os.X_OK):
         sys.exit(f"calibrate: {binary} is not built (cmake --build build --target orthopd)")
 
@@ -216,7 +189,7 @@ def main(argv=None):
                         f"loading.ramp={ramp!r}"]
         signature = {"scene": str(scene_file.resolve()), "sets": sets}
         stamp = folder / "calibrate.json"
-        metrics = read_metrics(folder) if args.reuse else None
+        metrics = read_complete_metrics(folder) if args.reuse else None
         if metrics is not None:
             try:
                 same = json.loads(stamp.read_text()) == signature
@@ -229,7 +202,7 @@ def main(argv=None):
         if not reused:
             folder.mkdir(parents=True, exist_ok=True)
             stamp.unlink(missing_ok=True)
-            cmd = [str(binary), "run", for_run(scene_file), "--out", for_run(folder)]
+            cmd = [str(binary), "run", shown(scene_file), "--out", shown(folder)]
             if args.threads:
                 cmd += ["--threads", str(args.threads)]
             for s in sets:
@@ -244,7 +217,7 @@ def main(argv=None):
                 for line in tail:
                     print(f"    {line}", file=sys.stderr)
                 return rc
-            metrics = read_metrics(folder)
+            metrics = read_complete_metrics(folder)
             if metrics is None:
                 print(f"[{k}/{len(grid)}] {tag}: the run wrote no complete metrics.json",
                       file=sys.stderr)
@@ -261,8 +234,7 @@ def main(argv=None):
 
     results.sort(key=lambda r: (r["score"], r["tag"]))
     lines = page(args, results, scene_shown, runs_dir, user_sets, damage_set, warn)
-    out_file.parent.mkdir(parents=True, exist_ok=True)
-    out_file.write_text("\n".join(lines).rstrip() + "\n")
+    write_atomic(out_file, "\n".join(lines).rstrip() + "\n")
     for path in sorted(warn):
         print(f"calibrate: warning: the page names {path}, outside the repository",
               file=sys.stderr)
@@ -272,8 +244,6 @@ def main(argv=None):
 
 
 def page(args, results, scene_shown, runs_dir, user_sets, damage_set, warn):
-    us = make_results.us
-    table = make_results.table
     regenerate = ["python3", "tools/calibrate.py"]
     if args.scene != "scenes/concrete-iso.toml":
         regenerate += ["--scene", scene_shown]
@@ -297,13 +267,13 @@ def page(args, results, scene_shown, runs_dir, user_sets, damage_set, warn):
            f"Scene `{scene_shown}`, revision {', '.join(revisions)}, runs to "
            f"{', '.join(ends)} us."]
     if user_sets or damage_set is not None:
-        shown = [f"`--set {k}={v}`" for k, v in user_sets]
+        sets = [f"`--set {k}={v}`" for k, v in user_sets]
         if damage_set is not None:
-            shown.append(f"`--set {damage_set}` (the damage times beyond time.end dropped, "
+            sets.append(f"`--set {damage_set}` (the damage times beyond time.end dropped, "
                          "11.3 us added within it)")
-        out.append("Every run also has " + ", ".join(shown) + ".")
+        out.append("Every run also has " + ", ".join(sets) + ".")
     out += ["", "## Targets", "",
-            f"The paper's {TARGET_SCENE} (tools/make_results.py `PAPER`):", ""]
+            f"The paper's {TARGET_SCENE} (`PAPER` in tools/orthopd_tools/paper.py):", ""]
     out += table(["quantity", "paper", "source", "OrthoPD metric"],
                  [("crack initiation", f"{TARGET['start'][0] / US:.2f} us", TARGET["start"][1],
                    "t_init_flaw"),
@@ -321,9 +291,9 @@ def page(args, results, scene_shown, runs_dir, user_sets, damage_set, warn):
     for rank, r in enumerate(results, 1):
         m = r["metrics"]
         rows.append((rank, r["mode"], f"{r['velocity']:g}", f"{r['ramp'] / US:g}",
-                     make_results.diff_time(m.get("t_init_flaw"), TARGET["start"][0]),
-                     make_results.diff_time(m.get("t_fail"), TARGET["fail"][0]),
-                     make_results.diff_count(r["n"], TARGET["n_11_3"][0]),
+                     diff_time(m.get("t_init_flaw"), TARGET["start"][0]),
+                     diff_time(m.get("t_fail"), TARGET["fail"][0]),
+                     diff_count(r["n"], TARGET["n_11_3"][0]),
                      " + ".join(f"{t:.3f}" for t in r["terms"]), f"{r['score']:.3f}",
                      f"`{r['tag']}`"))
     out += table(["rank", "mode", "velocity (m/s)", "ramp (us)", "t_init_flaw (us)",

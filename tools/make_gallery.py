@@ -8,29 +8,25 @@ Runs every scene in scenes/ (their [output] image_at holds the paper's figure ti
 RUNS/<scene> with small images and no field file, then makes one montage per paper figure
 in docs/gallery/ (tools/montage.py), Fig. 20 from the runs' series (tools/plot_runs.py),
 and the page. Every OrthoPD number on the page is read from the runs' metrics.json; the
-paper's numbers come from PAPER in tools/make_results.py. `bash tools/make-gallery.sh`
+paper's numbers come from PAPER in tools/orthopd_tools/paper.py. `bash tools/make-gallery.sh`
 builds the solver first and calls this with Debian's python3.
 """
 
 import argparse
-import json
-import os
 import subprocess
 import sys
 import time
 import tomllib
 from pathlib import Path
 
-TOOLS = Path(__file__).resolve().parent
-REPO = TOOLS.parent
-sys.path.insert(0, str(TOOLS))
+from PIL import Image
 
-import make_results  # noqa: E402  the paper's numbers (PAPER)
-import montage  # noqa: E402
-import plot_runs  # noqa: E402
-from PIL import Image  # noqa: E402
+from orthopd_tools import images as montages
+from orthopd_tools import paper, plotting, runs as run_files
+from orthopd_tools.markdown import table, write_atomic
+from orthopd_tools.repo import REPO, display_path as rel, repo_path
 
-US = 1e-6
+US = paper.US
 PLATE_PIXELS = 400  # width of a plate in the gallery: the pages stay a few hundred kB
 
 # The paper's figures: number, scenes (one frame per image time of each), the caption as
@@ -109,13 +105,6 @@ FIG20_TEXT = ("The number of damage points (local damage above 0.5) from the sta
               "with 0° fibers and m = 10 the plate fractures first, at 14.8 µs (sec. 6.4).")
 
 
-def rel(path):
-    try:
-        return Path(path).resolve().relative_to(REPO).as_posix()
-    except ValueError:
-        return Path(path).name
-
-
 def scene_scale(scene_file):
     """Pixels per lattice spacing that make the plate about PLATE_PIXELS wide."""
     s = tomllib.loads(Path(scene_file).read_text())
@@ -143,10 +132,10 @@ def run_scenes(names, runs, solver, threads):
 def load(runs, name):
     """metrics.json and scene.toml of a gallery run; a run that is missing or incomplete stops the page."""
     folder = runs / name
-    m = plot_runs.read_metrics(folder)
+    m = run_files.read_metrics(folder)
     if m is None or m.get("complete") is not True:
         raise SystemExit(f"make_gallery: {rel(folder)}: no complete run (run without --skip-runs)")
-    return m, tomllib.loads((folder / "scene.toml").read_text())
+    return m, run_files.read_scene(folder)
 
 
 def us(t):
@@ -165,29 +154,25 @@ FACT_HEADER = ["run", "starts at a flaw", "reaches an edge", "fails", "damage po
 
 def facts(name, m, scene):
     """One table row: what OrthoPD's run measured, the paper's number in brackets where it
-    gives one (make_results.PAPER)."""
-    paper = make_results.PAPER.get(name, {})
+    gives one (paper.PAPER)."""
+    paper_values = paper.PAPER.get(name, {})
 
     def versus(value, key):
         cell = us(value)
-        if key in paper:
-            cell += f" (paper {us(paper[key][0])})"
+        if key in paper_values:
+            cell += f" (paper {us(paper_values[key][0])})"
         return cell
 
-    n = make_results.damage_points_at(m, make_results.DAMAGE_AT)
+    n = paper.damage_points_at(m, paper.DAMAGE_AT)
     count = "not sampled" if n is None else str(n)
-    if n is not None and "n_11_3" in paper:
-        count += f" (paper {paper['n_11_3'][0]})"
+    if n is not None and "n_11_3" in paper_values:
+        count += f" (paper {paper_values['n_11_3'][0]})"
     path = m["crack_path"]
-    mat = scene["material"]
-    if mat["model"] == "improved-orthotropic":
-        want, what = float(mat["theta"]) % 180.0, "the fibers"
-    else:
-        want, what = (0.0, "perpendicular to the load") if scene["loading"]["grips"] == "top-bottom" else (90.0, "perpendicular to the load")
-    off = abs(path["direction_deg"] - want)
-    off = min(off, 180.0 - off)
+    _, want = paper.expectation(scene)
+    what = "perpendicular to the load" if paper.theta_of(scene) is None else "the fibers"
+    off = paper.angle_between(path["direction_deg"], want)
     verdict = ("along " if what == "the fibers" else "") + what
-    if off > make_results.ALONG_TOLERANCE_DEG:
+    if off > paper.ALONG_TOLERANCE_DEG:
         verdict = "not " + verdict
     direction = f"{path['direction_deg']:.0f}° from +x: {verdict} ({off:.0f}° off)"
     return [name, versus(m["t_init_flaw"], "start"), versus(m["t_edge"], "edge"), versus(m["t_fail"], "fail"),
@@ -249,7 +234,7 @@ def build_page(runs, out_dir, page):
         paths = [p for n in names for p in frames(runs, n)]
         image_name = f"fig{fig}-{names[0] if len(names) == 1 else names[0].rsplit('-', 1)[0] + '-m'}.png"
         images = [Image.open(p) for p in paths]
-        montage.save_atomic(montage.montage(images, 3), out_dir / image_name, optimize=True)
+        montages.save_atomic(montages.montage(images, 3), out_dir / image_name, optimize=True)
         times = {n: [float(t) for t in runs_of[n][1]["output"]["image_at"]] for n in names}
         lines += [f"## Fig. {fig}: {', '.join(names)}", "",
                   f"> **Figure {fig}.** {caption}", ">", f"> The paper: {text}", "",
@@ -257,7 +242,7 @@ def build_page(runs, out_dir, page):
                   f"({rel(out_dir / image_name).removeprefix('docs/')})", "",
                   "OrthoPD's runs (times of the metrics of MODEL.md section 8, crack direction when it fails "
                   "or at the end):", ""]
-        lines += make_results.table(FACT_HEADER, [facts(n, *runs_of[n]) for n in names])
+        lines += table(FACT_HEADER, [facts(n, *runs_of[n]) for n in names])
         lines.append("")
         for n in names:
             prefix = f"{n}: " if len(names) > 1 else ""
@@ -265,7 +250,7 @@ def build_page(runs, out_dir, page):
         lines.append("")
 
     fig20 = out_dir / "fig20-damage-points.png"
-    missing = plot_runs.plot_fig20(runs, fig20)
+    missing = plotting.plot_fig20(runs, fig20)
     if missing:
         raise SystemExit(f"make_gallery: Fig. 20: no runs for {', '.join(missing)}")
     lines += ["## Fig. 20: damage points against time", "",
@@ -278,9 +263,7 @@ def build_page(runs, out_dir, page):
     lines += ["## Source", "",
               f"Runs: revision {rev}; folders `{rel(runs)}/<scene>` (not committed). Images: "
               f"`{rel(out_dir)}/`, {sum(p.stat().st_size for p in out_dir.glob('*.png')) // 1024} kB in all.", ""]
-    part = page.with_name(page.name + ".part")
-    part.write_text("\n".join(lines))
-    part.replace(page)
+    write_atomic(page, "\n".join(lines))
 
 
 def main(argv=None):
@@ -292,15 +275,15 @@ def main(argv=None):
     p.add_argument("--out", default="docs/gallery.md")
     p.add_argument("--images", default="docs/gallery")
     a = p.parse_args(argv)
-    runs = Path(a.runs) if Path(a.runs).is_absolute() else REPO / a.runs
+    runs = repo_path(a.runs)
     names = [n for _, ns, _, _ in FIGURES for n in ns]
     if not a.skip_runs:
-        solver = Path(os.environ.get("ORTHOPD", REPO / "build" / "orthopd"))
+        solver = run_files.orthopd_binary()
         if not solver.is_file():
             raise SystemExit(f"make_gallery: {solver} is not built (bash tools/build.sh)")
         run_scenes(names, runs, solver, a.threads)
-    page = Path(a.out) if Path(a.out).is_absolute() else REPO / a.out
-    images = Path(a.images) if Path(a.images).is_absolute() else REPO / a.images
+    page = repo_path(a.out)
+    images = repo_path(a.images)
     build_page(runs, images, page)
     print(f"make_gallery: wrote {rel(page)} and {rel(images)}/")
     return 0

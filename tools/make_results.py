@@ -4,7 +4,8 @@
 Reads runs/<scene>/metrics.json and runs/<scene>/scene.toml for every scene in scenes/, plus
 the alternative fiber-angle readings runs/concrete-0-from-load and runs/concrete-45-from-load
 when they exist. Every OrthoPD number in the output comes from those files; the paper's
-numbers are in PAPER below, each with the section and figure it comes from.
+numbers are PAPER in tools/orthopd_tools/paper.py, each with the section and figure it
+comes from.
 
     python3 tools/make_results.py [--runs runs] [--out docs/results.md]
 
@@ -17,70 +18,12 @@ import json
 import math
 import sys
 import tomllib
-from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
-US = 1e-6
-
-# The paper's reported values (Zhou et al. 2022; MODEL.md section 9), in seconds and
-# damage-point counts. Keys: "start" = the crack starts at the flaw (initiation), "edge" = the
-# crack reaches the specimen boundary, "fail" = the specimen fails, "hole" = cracks start at
-# the hole, "n_11_3" = damage points (local damage > 0.5) at 11.3 us.
-PAPER = {
-    "plate-crack-0": {
-        "start": (5.5 * US, "sec. 5.2, Fig. 9a"),
-        "edge": (14.0 * US, "sec. 5.2, Fig. 9c"),
-    },
-    "plate-crack-45": {
-        "start": (11.0 * US, "sec. 5.2, Fig. 10a"),
-        "edge": (15.3 * US, "sec. 5.2, Fig. 10c"),
-    },
-    "plate-hole-0": {
-        "start": (5.5 * US, "sec. 5.2, Fig. 11a"),
-        "fail": (15.0 * US, "sec. 5.2, Fig. 11c"),
-    },
-    "plate-hole-45": {
-        "start": (12.0 * US, "sec. 5.2, Fig. 12a"),
-        "fail": (15.3 * US, "sec. 5.2, Fig. 12c"),
-    },
-    "concrete-iso": {
-        "start": (8.8 * US, "sec. 6.1, Fig. 14a"),
-        "fail": (11.3 * US, "sec. 6.1, Fig. 14e"),
-        "n_11_3": (1330, "sec. 6.4, Fig. 20a"),
-    },
-    "concrete-iso-m10": {
-        "fail": (10.1 * US, "sec. 6.1, Fig. 15a"),
-        "n_11_3": (3800, "sec. 6.4, Fig. 20a"),
-    },
-    "concrete-iso-m20": {
-        "fail": (11.3 * US, "sec. 6.1, Fig. 15b"),
-        "n_11_3": (1920, "sec. 6.4, Fig. 20a"),
-    },
-    "concrete-iso-m30": {
-        "fail": (11.3 * US, "sec. 6.1, Fig. 15c"),
-        "n_11_3": (1740, "sec. 6.4, Fig. 20a"),
-    },
-    "concrete-0": {
-        "start": (7.5 * US, "sec. 6.2, Fig. 16a"),
-        "hole": (13.5 * US, "sec. 6.2, Fig. 16b"),
-        "fail": (19.9 * US, "sec. 6.2, Fig. 16c"),
-        "n_11_3": (84, "sec. 6.4, Fig. 20b"),
-    },
-    "concrete-0-m10": {"fail": (14.8 * US, "sec. 6.2, Fig. 17a")},
-    "concrete-0-m20": {"fail": (18.8 * US, "sec. 6.2, Fig. 17b")},
-    "concrete-0-m30": {"fail": (19.6 * US, "sec. 6.2, Fig. 17c")},
-    "concrete-45": {
-        "start": (7.5 * US, "sec. 6.3, Fig. 18a"),
-        "fail": (12.8 * US, "sec. 6.3, Fig. 18c"),
-        "n_11_3": (168, "sec. 6.4, Fig. 20c"),
-    },
-    "concrete-45-m10": {"fail": (12.2 * US, "sec. 6.3, Fig. 19a")},
-    "concrete-45-m20": {"fail": (12.8 * US, "sec. 6.3, Fig. 19b")},
-    "concrete-45-m30": {"fail": (12.8 * US, "sec. 6.3, Fig. 19c")},
-}
-
-PAPER_LABELS = {"start": "crack starts at the flaw", "edge": "reaches the boundary",
-                "fail": "failure", "hole": "cracks start at the hole"}
+from orthopd_tools.markdown import diff_count, diff_time, table, us, write_atomic
+from orthopd_tools.paper import (ALONG_TOLERANCE_DEG, DAMAGE_AT, PAPER, PAPER_LABELS, US, angle_between,
+                                 damage_points_at, expectation, theta_of)
+from orthopd_tools.repo import display_path, repo_path, shown
+from orthopd_tools.runs import RunError
 
 # Scene groups of the report, in order; scenes in scenes/ that no group names go to "Other".
 GROUPS = [
@@ -100,35 +43,6 @@ ALT_READINGS = {
     "concrete-0": ("concrete-0-from-load", 90.0),
     "concrete-45": ("concrete-45-from-load", 135.0),
 }
-
-DAMAGE_AT = 11.3 * US        # the paper's damage-point time (sec. 6.4)
-DAMAGE_AT_TOLERANCE = 1e-9   # s, when matching metrics.damage_points_at[].t
-ALONG_TOLERANCE_DEG = 15.0   # a crack path "runs along" a direction within this angle
-
-
-class RunError(Exception):
-    pass
-
-
-def display_path(path):
-    """A path as the report may print it: relative to the repository, never a machine path."""
-    try:
-        return path.resolve().relative_to(REPO).as_posix()
-    except ValueError:
-        return path.name
-
-
-def shown(path):
-    """A path for messages: relative to the repository when inside it."""
-    try:
-        return path.resolve().relative_to(REPO).as_posix()
-    except ValueError:
-        return str(path)
-
-
-def repo_path(arg):
-    p = Path(arg)
-    return p if p.is_absolute() else REPO / p
 
 
 def load_run(runs, name):
@@ -159,35 +73,6 @@ def load_run(runs, name):
 
 # ---- formatting -----------------------------------------------------------------------------
 
-def us(t):
-    return "never" if t is None else f"{t / US:.2f}"
-
-
-def diff_time(t, paper):
-    if t is None:
-        return "never"
-    return f"{t / US:.2f} ({(t - paper) / US:+.2f} us)"
-
-
-def diff_count(n, paper):
-    if n is None:
-        return "not sampled"
-    return f"{n} ({(n - paper) / paper * 100:+.1f} %)"
-
-
-def damage_points_at(metrics, t):
-    for entry in metrics.get("damage_points_at", []):
-        if abs(entry["t"] - t) <= DAMAGE_AT_TOLERANCE:
-            return entry["damage_points"]
-    return None
-
-
-def table(header, rows):
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return out
-
-
 def paper_cell(name, key, fmt):
     entry = PAPER.get(name, {}).get(key)
     return "—" if entry is None else fmt(entry[0])
@@ -207,40 +92,11 @@ def orthopd_cell(name, key, value, kind):
 
 # ---- the physics read from a run ------------------------------------------------------------
 
-def theta_of(run):
-    material = run["scene"].get("material", {})
-    if material.get("model") == "improved-orthotropic":
-        return float(material["theta"])
-    return None
-
-
-def load_axis_deg(run):
-    grips = run["scene"].get("loading", {}).get("grips")
-    return 90.0 if grips == "top-bottom" else 0.0
-
-
-def angle_between(a, b):
-    d = abs(a - b) % 180.0
-    return min(d, 180.0 - d)
-
-
-def expectation(run):
-    """(text, expected direction from +x in degrees) for the crack path of a run."""
-    theta = theta_of(run)
-    if theta is None:
-        across = (load_axis_deg(run) + 90.0) % 180.0
-        line = "y = 0" if across == 0.0 else "x = 0"
-        return (f"isotropic: along the centreline {line}, perpendicular to the load "
-                f"({across:g} deg)"), across
-    along = theta % 180.0
-    return f"along the fibers ({along:g} deg)", along
-
-
 def verdict(run):
     path = run["metrics"].get("crack_path", {})
     if not path.get("broken_by_stretch"):
         return "no crack"
-    _, expected = expectation(run)
+    _, expected = expectation(run["scene"])
     off = angle_between(path["direction_deg"], expected)
     word = "yes" if off <= ALONG_TOLERANCE_DEG else "no"
     return f"{word} ({off:.1f} deg off)"
@@ -262,8 +118,8 @@ def header_section(runs_shown, all_runs):
            "",
            "Generated by `tools/make_results.py` from the runs' `metrics.json` and `scene.toml` in "
            f"`{runs_shown}/`; regenerate (all runs, then this page) with "
-           "`bash tools/run-paper-scenes.sh`. The paper's numbers are the dict `PAPER` at the top "
-           "of the script, each with its section and figure of Zhou et al. (2022); every OrthoPD "
+           "`bash tools/run-paper-scenes.sh`. The paper's numbers are the dict `PAPER` of "
+           "`tools/orthopd_tools/paper.py`, each with its section and figure of Zhou et al. (2022); every OrthoPD "
            "number below is read from the run files.", ""]
     revisions = {}
     for run in all_runs:
@@ -353,8 +209,8 @@ def times_section(groups, runs_by_name):
 
 def path_row(run):
     p = run["metrics"].get("crack_path", {})
-    text, _ = expectation(run)
-    theta = theta_of(run)
+    text, _ = expectation(run["scene"])
+    theta = theta_of(run["scene"])
     return (run["name"], "—" if theta is None else f"{theta:g}", us(p.get("at")),
             p.get("broken_by_stretch"), f"{p.get('direction_deg', 0.0):.1f}",
             f"{p.get('alignment', 0.0):.2f}", f"{p.get('damage_y_rms_m', 0.0) * 1e3:.2f}",
@@ -410,7 +266,7 @@ def fiber_section(runs_by_name, alt_by_base, missing_alt):
             out.append("")
         runs = [runs_by_name[base]] + ([alt_by_base[base]] if base in alt_by_base else [])
         header = ["quantity", "paper"] + [
-            f"{r['name']}: theta = {theta_of(r):g} deg from +x" for r in runs]
+            f"{r['name']}: theta = {theta_of(r['scene']):g} deg from +x" for r in runs]
         rows = []
         m = [r["metrics"] for r in runs]
         rows.append(["crack starts at the flaw (t_init_flaw, us)", paper_cell(base, "start", us)]
@@ -492,9 +348,9 @@ def main(argv=None):
         except RunError as e:
             errors.append(str(e))
             continue
-        if theta_of(run) is None or not math.isclose(theta_of(run), theta):
+        if theta_of(run["scene"]) is None or not math.isclose(theta_of(run["scene"]), theta):
             errors.append(f"{shown(runs / alt / 'scene.toml')}: material.theta is "
-                          f"{theta_of(run)}, the reading from the load axis needs {theta:g}")
+                          f"{theta_of(run['scene'])}, the reading from the load axis needs {theta:g}")
             continue
         alt_by_base[base] = run
     if errors:
@@ -509,8 +365,7 @@ def main(argv=None):
     lines += paths_section(groups, runs_by_name, list(alt_by_base.values()))
     lines += fiber_section(runs_by_name, alt_by_base, missing_alt)
     lines += throughput_section(all_runs)
-    out_file.parent.mkdir(parents=True, exist_ok=True)
-    out_file.write_text("\n".join(lines).rstrip() + "\n")
+    write_atomic(out_file, "\n".join(lines).rstrip() + "\n")
     print(f"make_results: wrote {shown(out_file)} ({len(all_runs)} runs)")
     return 0
 

@@ -1,6 +1,5 @@
 #!/usr/bin/env python3
-"""Writes docs/stability.md (and the "## Stability" section of docs/accuracy.md) from the
-stability matrix: `orthopd stability` over E1/E2 x Weibull m x horizon ratio, each at
+"""Writes docs/stability.md from the stability matrix: `orthopd stability` over E1/E2 x Weibull m x horizon ratio, each at
 dt = 0.5, 0.9, 1.0, 1.1 x dt_crit, plus the bisected blow-up threshold of dt.
 
     python3 tools/make_stability.py [--orthopd build/orthopd] [--json FILE] [--out docs/stability.md]
@@ -8,37 +7,20 @@ dt = 0.5, 0.9, 1.0, 1.1 x dt_crit, plus the bisected blow-up threshold of dt.
 Without --json it runs `orthopd stability --threads 2` (the full factorial, 64 cases: a few
 minutes on 2 cores) and keeps its JSON in docs/stability.json; with --json it reads an
 earlier one. Every number in the output comes from that JSON. Relative paths are taken from
-the repository root, wherever the script is started from.
+the repository root, wherever the script is started from. The matrix's short section of
+docs/accuracy.md is orthopd_tools.stability.accuracy_section, which tools/study.py (the
+owner of that page) includes; this script says when the page's section is out of date.
 """
 
 import argparse
 import json
-import re
-import statistics
 import subprocess
 import sys
-from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
-COMMAND = "python3 tools/make_stability.py"
+from orthopd_tools.repo import REPO
+from orthopd_tools.stability import COMMAND, accuracy_section, headline, run_of, summarise
 
-
-def fmt_ratio(x):
-    return f"{x:.3f}"
-
-
-def by(cases, key):
-    out = {}
-    for c in cases:
-        out.setdefault(c[key], []).append(c)
-    return out
-
-
-def run_of(case, factor):
-    for r in case["runs"]:
-        if abs(r["dt_over_crit"] - factor) < 1e-12:
-            return r
-    raise KeyError(factor)
+ACCURACY = REPO / "docs" / "accuracy.md"
 
 
 def breaking_outcome(run):
@@ -47,36 +29,6 @@ def breaking_outcome(run):
     if run["breaking_blew_up"]:
         return "blow-up detected"
     return "non-finite"
-
-
-def summarise(data):
-    cases = data["cases"]
-    factors = sorted({r["dt_over_crit"] for c in cases for r in c["runs"]})
-    stable_factors = [f for f in factors if f <= 1.0]
-    s = {"cases": cases, "factors": factors}
-    s["thresholds"] = [c["stable_below"] for c in cases]
-    s["upper"] = [c["blows_up_at"] for c in cases]
-    s["safe"] = all(c["stable_below"] >= 1.0 for c in cases)
-    s["nonfinite_below"] = sum(
-        1 for c in cases for r in c["runs"] if r["dt_over_crit"] <= 1.0 and (not r["elastic_finite"] or not r["breaking_finite"])
-    )
-    s["blowup_below"] = sum(
-        1 for c in cases for r in c["runs"] if r["dt_over_crit"] <= 1.0 and (r["elastic_blew_up"] or r["breaking_error"])
-    )
-    s["drift"] = {f: max(run_of(c, f)["energy_drift"] for c in cases if not run_of(c, f)["elastic_blew_up"]) for f in factors
-                  if any(not run_of(c, f)["elastic_blew_up"] for c in cases)}
-    s["growth"] = {f: max(run_of(c, f)["energy_growth"] for c in cases if not run_of(c, f)["elastic_blew_up"]) for f in factors
-                   if any(not run_of(c, f)["elastic_blew_up"] for c in cases)}
-    s["energy_ratio"] = max(run_of(c, f)["max_energy_ratio"] for c in cases for f in stable_factors)
-    s["above"] = [f for f in factors if f > 1.0]
-    # Does the Weibull shape change anything in the elastic runs (it should not: no bond breaks)?
-    groups = {}
-    for c in cases:
-        groups.setdefault((c["stiffness_ratio"], c["horizon_ratio"]), set()).add(
-            (c["stable_below"], c["blows_up_at"], tuple(r["energy_drift"] for r in c["runs"])))
-    s["m_independent"] = all(len(v) == 1 for v in groups.values())
-    s["seconds"] = sum(c["seconds"] for c in cases)
-    return s
 
 
 def threshold_table(s):
@@ -114,12 +66,6 @@ def full_table(s):
                      " | ".join(drifts) + f" | {growth:.4f} | {ratio:.4f} | {above} | "
                      f"{c['stable_below']:.3f} .. {c['blows_up_at']:.3f} |")
     return "\n".join(lines)
-
-
-def headline(s):
-    lo, hi = min(s["thresholds"]), max(s["upper"])
-    med = statistics.median(s["thresholds"])
-    return lo, med, hi
 
 
 def write_stability(data, s, out):
@@ -242,37 +188,11 @@ energy ratio at dt <= dt_crit, the breaking runs above dt_crit, and the threshol
     return lo, med, hi
 
 
-def write_accuracy_section(data, s, path):
-    lo, med, hi = headline(s)
-    worst = max(s["drift"][f] for f in s["drift"] if f <= 1.0)
-    section = f"""## Stability
-
-The explicit step is stable at every dt up to dt_crit (paper Eq. 29) in all {len(s['cases'])}
-cases of the stability matrix (E1/E2 up to 1000, Weibull m from 1 to 100, horizon ratio
-2.015 to 5.015): no NaN, no Inf, no detected blow-up. The measured blow-up threshold is
-{lo:.3f} to {hi:.3f} dt_crit (median {med:.3f}): Eq. 29 is safe, and conservative by that factor,
-least for stiff fibers. The elastic energy error stays below {worst:.2f} of the energy with every
-mode excited, without growth. A dt above dt_crit runs only with `time.allow_unstable_dt = true`,
-with a warning; a run that blows up stops with exit code 3 and a partial result.
-Details, method and every case: [stability.md](stability.md) (`{COMMAND}`).
-"""
-    if path.exists():
-        text = path.read_text()
-        if "## Stability" in text:
-            text = re.sub(r"## Stability\n.*?(?=\n## |\Z)", section.rstrip("\n") + "\n", text, flags=re.S)
-        else:
-            text = text.rstrip("\n") + "\n\n" + section
-    else:
-        text = "# Accuracy\n\n" + section
-    path.write_text(text)
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--orthopd", default="build/orthopd")
     ap.add_argument("--json", help="read this stability JSON instead of running orthopd stability")
     ap.add_argument("--out", default="docs/stability.md")
-    ap.add_argument("--accuracy", default="docs/accuracy.md")
     a = ap.parse_args()
     out = REPO / a.out
     if a.json:
@@ -283,7 +203,10 @@ def main():
         data = json.loads(raw.read_text())
     s = summarise(data)
     lo, med, hi = write_stability(data, s, out)
-    write_accuracy_section(data, s, REPO / a.accuracy)
+    if ACCURACY.is_file() and accuracy_section(data) not in ACCURACY.read_text():
+        print("make_stability: the Stability section of docs/accuracy.md is out of date: tools/study.py "
+              "writes that page (nice -n 19 python3 tools/study.py --report-only, from the study's runs)",
+              file=sys.stderr)
     print(f"wrote {out}: threshold {lo:.3f} .. {hi:.3f} dt_crit (median {med:.3f}), "
           f"safe: {s['safe']}")
     return 0 if s["safe"] and s["nonfinite_below"] == 0 and s["blowup_below"] == 0 else 1

@@ -151,9 +151,7 @@ def markdown(strong, weak, comm, comm_morton, cmd, cores):
 
 
 def figure(strong, weak, comm, path, cores):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from orthopd_tools.plotting import plt  # matplotlib only for the figure
     fig, ax = plt.subplots(1, 3, figsize=(17, 4.2))
     strong = [r for r in strong if r["label"] in ("1x1", "1x2", "2x1", "4x1")]
     labels = [f"{r['ranks']}x{r['threads']}" for r in strong]

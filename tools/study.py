@@ -18,7 +18,9 @@ the measured wall time of the whole process). --reuse keeps a run whose folder h
 complete metrics.json and a study.json of the same command; --report-only runs nothing and
 writes the report from the folders there. Writes docs/accuracy.md, docs/accuracy/*.csv and
 docs/accuracy/*.png (and the Fig. 7 plot and the two curves' CSVs from runs/beam-classical,
-runs/beam-improved when those full runs, `orthopd run scenes/quasi-static/beam-*.toml`, exist). Wall times are of one process on --threads threads on a machine
+runs/beam-improved when those full runs, `orthopd run scenes/quasi-static/beam-*.toml`, exist);
+the page's Stability section is the stability matrix's, from docs/stability.json
+(tools/make_stability.py). Wall times are of one process on --threads threads on a machine
 that may be shared: compare them within one study.
 """
 
@@ -29,14 +31,15 @@ import math
 import subprocess
 import sys
 import time
-import tomllib
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import plot_runs  # noqa: E402
-from plot_runs import plt  # noqa: E402
+from orthopd_tools import paper, plotting
+from orthopd_tools.markdown import write_atomic
+from orthopd_tools.plotting import plt
+from orthopd_tools.repo import REPO
+from orthopd_tools.runs import RunError, read_scene
+from orthopd_tools.stability import accuracy_section
 
-REPO = Path(__file__).resolve().parent.parent
 BEAM_DX_MM = [10, 6, 4, 3, 2]
 BEAM_RATIOS = [2, 3, 4]
 BEAM_MODELS = ["classical", "improved"]
@@ -46,6 +49,7 @@ SOLVERS = ["conjugate-gradient", "dynamic-relaxation"]
 CONCRETE_DX_MM = [0.5, 0.4, 0.3, 0.25, 0.2, 0.15]
 CONCRETE_DAMAGE_T = 11.3e-6
 BUDGETS = [0.2, 0.1, 0.05, 0.02, 0.01, 0.005]
+STABILITY = REPO / "docs" / "stability.json"  # the stability matrix (tools/make_stability.py)
 
 
 class StudyError(Exception):
@@ -78,9 +82,7 @@ def run(orthopd, scene, out, sets, threads, reuse):
     wall = time.monotonic() - t0
     if r.returncode != 0:
         raise StudyError(f"{' '.join(cmd)} failed ({r.returncode}):\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
-    part = record.with_name("study.json.part")
-    part.write_text(json.dumps({"command": cmd[1:], "wall_s": wall, "threads": threads}, indent=2) + "\n")
-    part.replace(record)
+    write_atomic(record, json.dumps({"command": cmd[1:], "wall_s": wall, "threads": threads}, indent=2) + "\n")
     print(f"study: {out}: {wall:.2f} s", flush=True)
     return wall
 
@@ -89,7 +91,7 @@ def read_run(out):
     out = Path(out)
     record = json.loads((out / "study.json").read_text())
     metrics = json.loads((out / "metrics.json").read_text())
-    scene = tomllib.loads((out / "scene.toml").read_text())
+    scene = read_scene(out)
     derived = json.loads((out / "derived.json").read_text())
     if not metrics.get("complete"):
         raise StudyError(f"{out}: the run is partial")
@@ -119,8 +121,8 @@ def beam_row(out, model, ratio, dx_mm, solver=None):
     # Eq. 30 over the free span: from the face of the clamped layer (delta from the end)
     # to the loaded column's centre, a diagnostic of how much of the error is the clamp.
     span = plate["width"] - scene["lattice"]["horizon_ratio"] * dx - dx / 2
-    free = plot_runs.beam_deflection_eq30(metrics["load_N"], span, plate["height"], plate["thickness"],
-                                          scene["material"]["E"])
+    free = paper.beam_deflection_eq30(metrics["load_N"], span, plate["height"], plate["thickness"],
+                                      scene["material"]["E"])
     return {"model": model, "ratio": ratio, "dx_mm": dx_mm, "solver": solver or metrics["solver"],
             "points": metrics["points"], "deflection_m": metrics["deflection_m"], "eq30_m": metrics["eq30_m"],
             "error": metrics["relative_error"], "error_free_span": (metrics["deflection_m"] - free) / free,
@@ -185,7 +187,7 @@ def finish(fig, ax, ylabel, title, out):
     ax.set_title(title)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    plot_runs.save(fig, out)
+    plotting.save(fig, out)
 
 
 def plot_beam(rows, out):
@@ -197,8 +199,8 @@ def plot_beam(rows, out):
             series = [{"label": f"{r['dx_mm']:g}", "wall_s": r["wall_s"], "error": abs(r["error"])}
                       for r in rows if r["model"] == model and r["ratio"] == ratio]
             if series:
-                plot_runs.plot_error_vs_wall_time(ax, series, label=f"{model}, delta = {ratio} dx",
-                                                  marker=markers[ratio], color=colours[model])
+                plotting.plot_error_vs_wall_time(ax, series, label=f"{model}, delta = {ratio} dx",
+                                                 marker=markers[ratio], color=colours[model])
     finish(fig, ax, "|relative error| of the deflection at 10 kN vs Eq. 30",
            "beam: error against wall time (labels: dx in mm)", out)
 
@@ -210,7 +212,7 @@ def plot_concrete(rows, out):
         pts = [{"label": f"{r['dx_mm']:.3g}", "wall_s": r["wall_s"], "error": r["error_" + key]}
                for r in rows if r["error_" + key]]
         if pts:
-            plot_runs.plot_error_vs_wall_time(ax, pts, label=label, marker=marker)
+            plotting.plot_error_vs_wall_time(ax, pts, label=label, marker=marker)
     finish(fig, ax, "relative difference from the finest run",
            "concrete-iso: error against wall time (labels: dx in mm)", out)
 
@@ -337,7 +339,7 @@ def report(beam, solvers, concrete, threads, docs, fig7):
         # Eq. 30's own shear factor: kappa = 2/3 against Cowper's 10 (1 + nu) / (12 + 11 nu).
         nu = 1.0 / 3.0
         cowper = 10 * (1 + nu) / (12 + 11 * nu)
-        e30 = plot_runs.beam_deflection_eq30(BEAM_LOAD, 1.2, 0.3, 1.0, 19e9)
+        e30 = paper.beam_deflection_eq30(BEAM_LOAD, 1.2, 0.3, 1.0, 19e9)
         bend = BEAM_LOAD * 1.2 ** 3 / (3 * 19e9 * 0.3 ** 3 / 12)
         shear = e30 - bend
         kappa_effect = (bend + shear * (2.0 / 3.0) / cowper - e30) / e30
@@ -408,11 +410,8 @@ def report(beam, solvers, concrete, threads, docs, fig7):
             lines.append(f"| {100 * b:g} % | {' | '.join(cells)} |")
         lines.append("")
     lines += advice(beam, concrete)
-    lines += ["## Stability", "", "See docs/stability.md.", ""]
-    docs.mkdir(parents=True, exist_ok=True)
-    part = docs / "accuracy.md.part"
-    part.write_text("\n".join(lines))
-    part.replace(docs / "accuracy.md")
+    lines += accuracy_section(json.loads(STABILITY.read_text())).split("\n")
+    write_atomic(docs / "accuracy.md", "\n".join(lines))
 
 
 def main(argv=None):
@@ -460,17 +459,14 @@ def main(argv=None):
                    for r in fig7_runs)
         if fig7:
             fig, ax = plt.subplots(figsize=(6.4, 4.4), dpi=100)
-            plot_runs.plot_beam_runs(ax, fig7_runs)
+            plotting.plot_beam_runs(ax, fig7_runs)
             fig.tight_layout()
-            plot_runs.save(fig, out / "fig7-beam.png")
+            plotting.save(fig, out / "fig7-beam.png")
             for r in fig7_runs:  # the curves beside the plot, as the runs wrote them
-                text = (r / "load_deflection.csv").read_text()
-                part = out / f"{r.name}-load-deflection.csv.part"
-                part.write_text(text)
-                part.replace(out / f"{r.name}-load-deflection.csv")
+                write_atomic(out / f"{r.name}-load-deflection.csv", (r / "load_deflection.csv").read_text())
         threads = sorted({r["threads"] for r in beam + solvers + concrete})
         report(beam, solvers, concrete, " or ".join(map(str, threads)), docs, fig7)
-    except (StudyError, plot_runs.RunError, OSError, KeyError, ValueError) as e:
+    except (StudyError, RunError, OSError, KeyError, ValueError) as e:
         print(f"study: {e}", file=sys.stderr)
         return 1
     print(f"study: wrote {docs / 'accuracy.md'}")

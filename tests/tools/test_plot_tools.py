@@ -1,6 +1,7 @@
 """tools/plot_runs.py and tools/montage.py on a run of the fixture: the files they write,
 the montage's pixels (pasted, not resampled), the GIF's frames, the MP4 when ffmpeg is
-there (else the message), and the hooks' arguments and Eq. 30.
+there (else the message), and the plots' arguments (orthopd_tools.plotting) and Eq. 30
+(orthopd_tools.paper).
 
     python3 test_plot_tools.py ORTHOPD FIXTURE REPO
 """
@@ -26,10 +27,8 @@ def tool(repo, name, *args):
 def main(orthopd, fixture, repo):
     c = Checks()
     sys.path.insert(0, str(Path(repo) / "tools"))
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import plot_runs
+    from orthopd_tools import paper, plotting, runs
+    from orthopd_tools.plotting import plt
 
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -45,8 +44,8 @@ def main(orthopd, fixture, repo):
         c.check(rc == 1 and "series.csv: missing" in out and not (tmp / "x.png").exists(), f"missing run: {out}")
         # Curves are the runs' own series: the plotted points are series.csv's.
         fig, ax = plt.subplots()
-        plot_runs.plot_damage_points(ax, [run])
-        s = plot_runs.read_series(run)
+        plotting.plot_damage_points(ax, [run])
+        s = runs.read_series(run)
         c.check(list(ax.lines[0].get_ydata()) == s["damage_points"], "damage curve = series.csv")
         plt.close(fig)
 
@@ -71,16 +70,16 @@ def main(orthopd, fixture, repo):
     # Hooks. Eq. 30 for the paper's beam (L = 1.2 m, H = 0.3 m, h = 1 m, E = 19 GPa, nu = 1/3)
     # at F = 1 kN, by hand: I = 2.25e-3 m^4, L^3/(3EI) = 1.3474e-8 m/N; G = 7.125 GPa,
     # L/(kappa G A) = 1.2/(2/3 * 7.125e9 * 0.3) = 8.421e-10 m/N; sum * 1e3 N = 1.4316e-5 m.
-    u = plot_runs.beam_deflection_eq30(1e3, 1.2, 0.3, 1.0, 19e9)
+    u = paper.beam_deflection_eq30(1e3, 1.2, 0.3, 1.0, 19e9)
     c.check(math.isclose(u, 1.4316e-5, rel_tol=1e-4), f"Eq. 30 deflection {u}")
     fig, ax = plt.subplots()
     try:
-        plot_runs.plot_beam_load_deflection(ax, [], [], "empty")
+        plotting.plot_beam_load_deflection(ax, [], [], "empty")
         c.check(False, "the beam hook refuses empty data")
     except ValueError:
         c.check(True, "")
     try:
-        plot_runs.plot_error_vs_wall_time(ax, [{"label": "x", "wall_s": 1.0, "error": 0.0}])
+        plotting.plot_error_vs_wall_time(ax, [{"label": "x", "wall_s": 1.0, "error": 0.0}])
         c.check(False, "the error hook refuses a zero error on log axes")
     except ValueError:
         c.check(True, "")
@@ -97,13 +96,13 @@ def main(orthopd, fixture, repo):
         c.check(r.returncode == 0, f"beam run: {r.stdout}{r.stderr}")
         rc, out = tool(repo, "plot_runs.py", "beam", tmp / "beam", "--out", tmp / "fig7.png")
         c.check(rc == 0 and (tmp / "fig7.png").is_file(), f"plot_runs beam: {out}")
-        cols, _ = plot_runs.read_load_deflection(tmp / "beam")
+        cols, _ = runs.read_load_deflection(tmp / "beam")
         c.check(cols["load_N"] == [5e3, 1e4], f"two increments: {cols['load_N']}")
         for f, eq in zip(cols["load_N"], cols["eq30_m"]):
-            u = plot_runs.beam_deflection_eq30(f, 1.2, 0.3, 1.0, 19e9)
+            u = paper.beam_deflection_eq30(f, 1.2, 0.3, 1.0, 19e9)
             c.check(math.isclose(eq, u, rel_tol=1e-9), f"Eq. 30 in the CSV {eq} against {u}")
         fig, ax = plt.subplots()
-        plot_runs.plot_beam_runs(ax, [tmp / "beam"])
+        plotting.plot_beam_runs(ax, [tmp / "beam"])
         c.check(list(ax.lines[0].get_xdata()) == [d * 1e3 for d in cols["deflection_m"]], "beam curve = CSV")
         plt.close(fig)
         rc, out = tool(repo, "plot_runs.py", "beam", tmp / "nothing", "--out", tmp / "x.png")

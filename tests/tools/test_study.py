@@ -1,11 +1,13 @@
 """tools/study.py: the concrete series' substitute dx tiles the plate and keeps the scene's
 dt/dx or below with a dt that divides the sampling interval; the cheapest-run choice; and a
 quasi-static run read back as a row of the beam table (its error as metrics.json says, Eq. 30
-over the free span as this file computes it).
+over the free span as this file computes it); and the page it writes ends with the stability
+matrix's section, from docs/stability.json (the page's one generator is this script).
 
     python3 test_study.py ORTHOPD FIXTURE REPO
 """
 
+import json
 import math
 import subprocess
 import sys
@@ -53,6 +55,11 @@ def main(orthopd, fixture, repo):
         bad = subprocess.run([sys.executable, str(Path(repo) / "tools" / "study.py"), "--report-only", "--runs",
                               str(Path(tmp) / "none"), "--docs", str(Path(tmp) / "docs")], capture_output=True, text=True)
         c.check(bad.returncode == 0 and "left out of the report" in bad.stderr, f"empty study: {bad.stderr}")
+        from orthopd_tools.stability import accuracy_section
+        page = (Path(tmp) / "docs" / "accuracy.md").read_text()
+        section = accuracy_section(json.loads((Path(repo) / "docs" / "stability.json").read_text()))
+        c.check(page.endswith("\n\n" + section) and page.count("## Stability") == 1,
+                "accuracy.md ends with the stability matrix's section")
     return c.done()
 
 

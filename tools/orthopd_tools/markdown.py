@@ -1,0 +1,40 @@
+"""The formatting shared by the generated pages, and writing a file whole."""
+
+from pathlib import Path
+
+from orthopd_tools.paper import US
+
+
+def us(t):
+    """A time in microseconds, two decimals; None: "never"."""
+    return "never" if t is None else f"{t / US:.2f}"
+
+
+def diff_time(t, paper):
+    """OrthoPD's time and its difference from the paper's, in us."""
+    if t is None:
+        return "never"
+    return f"{t / US:.2f} ({(t - paper) / US:+.2f} us)"
+
+
+def diff_count(n, paper):
+    """OrthoPD's count and its difference from the paper's, in percent."""
+    if n is None:
+        return "not sampled"
+    return f"{n} ({(n - paper) / paper * 100:+.1f} %)"
+
+
+def table(header, rows):
+    """A Markdown table as a list of lines."""
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return out
+
+
+def write_atomic(path, text):
+    """Writes text under a temporary name and renames it: a reader never sees half a page."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    part = path.with_name(path.name + ".part")
+    part.write_text(text)
+    part.replace(path)
