@@ -105,10 +105,13 @@ def one_build(args):
 
 
 def main(argv):
-    if argv and argv[0] == "--binary":
-        one_build(argv[1:])
-    else:
-        revisions(argv)
+    try:
+        if argv and argv[0] == "--binary":
+            one_build(argv[1:])
+        else:
+            revisions(argv)
+    except subprocess.CalledProcessError as e:
+        sys.exit(f"bench_ab: {' '.join(map(str, e.cmd))} failed (exit {e.returncode})")
     return 0
 
 
