@@ -200,19 +200,20 @@ def main(argv=None):
                 metrics = None
         reused = metrics is not None
         if not reused:
-            folder.mkdir(parents=True, exist_ok=True)
+            folder.parent.mkdir(parents=True, exist_ok=True)
             stamp.unlink(missing_ok=True)
+            log_path = folder.parent / (folder.name + ".log")  # OrthoPD writes only into a folder of its own
             cmd = [str(binary), "run", shown(scene_file), "--out", shown(folder)]
             if args.threads:
                 cmd += ["--threads", str(args.threads)]
             for s in sets:
                 cmd += ["--set", s]
-            with open(folder / "run.log", "w") as log:
+            with open(log_path, "w") as log:
                 rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT,
                                     cwd=REPO).returncode
             if rc != 0:
-                tail = (folder / "run.log").read_text().strip().splitlines()[-5:]
-                print(f"[{k}/{len(grid)}] {tag}: FAILED (exit {rc}); {folder / 'run.log'}:",
+                tail = log_path.read_text().strip().splitlines()[-5:]
+                print(f"[{k}/{len(grid)}] {tag}: FAILED (exit {rc}); {log_path}:",
                       file=sys.stderr)
                 for line in tail:
                     print(f"    {line}", file=sys.stderr)

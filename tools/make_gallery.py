@@ -116,16 +116,17 @@ def run_scenes(names, runs, solver, threads):
     for k, name in enumerate(names, 1):
         scene = REPO / "scenes" / f"{name}.toml"
         out = runs / name
-        out.mkdir(parents=True, exist_ok=True)
+        log_path = runs / f"{name}.log"  # beside the run folder: OrthoPD writes only into a folder of its own
+        runs.mkdir(parents=True, exist_ok=True)
         cmd = [str(solver), "run", str(scene), "--out", str(out), "--no-fields",
                "--set", f"output.image_scale={scene_scale(scene)}"]
         if threads:
             cmd += ["--threads", str(threads)]
         start = time.time()
-        with (out / "run.log").open("w") as log:
+        with log_path.open("w") as log:
             rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT).returncode
         if rc != 0:
-            raise SystemExit(f"make_gallery: {name} failed (exit {rc}), see {rel(out / 'run.log')}")
+            raise SystemExit(f"make_gallery: {name} failed (exit {rc}), see {rel(log_path)}")
         print(f"[{k}/{len(names)}] {name}: {time.time() - start:.0f} s", flush=True)
 
 

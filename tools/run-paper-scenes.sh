@@ -8,7 +8,7 @@
 # concrete-0 with material.theta = 90 into runs/concrete-0-from-load and concrete-45 with
 # material.theta = 135 into runs/concrete-45-from-load; then tools/make_results.py.
 # Builds nothing (build first: cmake --build build --target orthopd). Stops at the first
-# failing run with its exit code; each run's output is in runs/<name>/run.log.
+# failing run with its exit code; each run's output is in runs/<name>.log.
 #
 #   --only PATTERN   only the runs whose name matches the shell glob PATTERN
 #                    ('concrete-iso*', plate-crack-0, concrete-45-from-load)
@@ -85,17 +85,18 @@ for job in "${selected[@]}"; do
   IFS='|' read -r name scene extra <<<"$job"
   i=$((i + 1))
   out="$runs/$name"
-  mkdir -p "$out"
+  log="$runs/$name.log"  # beside the run folder: OrthoPD writes only into a folder of its own
+  mkdir -p "$runs"
   cmd=("$bin" run "$scene" --out "$out")
   [[ -n "$threads" ]] && cmd+=(--threads "$threads")
   [[ -n "$extra" ]] && cmd+=(--set "$extra")
   ((${#sets[@]})) && cmd+=("${sets[@]}")
   start=$SECONDS
   rc=0
-  "${cmd[@]}" >"$out/run.log" 2>&1 || rc=$?
+  "${cmd[@]}" >"$log" 2>&1 || rc=$?
   if ((rc != 0)); then
-    echo "[$i/$count] $name: FAILED (exit $rc) after $((SECONDS - start)) s; $out/run.log:" >&2
-    tail -n 5 "$out/run.log" | sed 's/^/    /' >&2
+    echo "[$i/$count] $name: FAILED (exit $rc) after $((SECONDS - start)) s; $log:" >&2
+    tail -n 5 "$log" | sed 's/^/    /' >&2
     exit "$rc"
   fi
   echo "[$i/$count] $name: ok in $((SECONDS - start)) s: $(summary "$out/metrics.json")"

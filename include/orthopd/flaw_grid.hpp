@@ -1,7 +1,7 @@
 #pragma once
 // The cracks or holes near each part of the plate, so that cutting bonds and finding the
 // points near a flaw test the few flaws close by instead of every flaw of the scene
-// (docs/model-notes.md, "Pre-existing cracks").
+// (docs/model-notes.md, "Crack cutting on a grid"; the rule is docs/model.md section 8).
 //
 // The lattice sites are grouped in square cells of m x m sites, m = ceil(reach / dx) + 1,
 // and each cell lists, in increasing order, the flaws that come within reach + dx of it: a
