@@ -401,8 +401,7 @@ std::int64_t simd_pair_loop(const ForceArgs& a) {
     const bool copy_bits = a.backward_bits;
     const OffsetTables o(a);
     // Each forward offset's bits after this step. A local buffer: kept in the thread_local
-    // ring, the compiler must assume its stores may alias the ring's other members, and the
-    // kernel measured 12 % slower.
+    // ring, the compiler must assume its stores may alias the ring's other members.
     std::vector<unsigned> tile_intact(forward_count);
     unsigned* const after = tile_intact.data();
 

@@ -5,7 +5,7 @@
 # Medians of 3 repetitions; the scalar reference runs in the same process, so the
 # speed-ups in the summary are ratios measured in one run. The repetitions of all the
 # benchmarks are interleaved in random order, so that a phase of the machine's drifting
-# speed (README, "Speed") slows every configuration a little rather than one a lot.
+# speed (docs/performance.md) slows every configuration a little rather than one a lot.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Interleaved A/B benchmarks on this machine, for a VM whose speed drifts within minutes
-(README, "Speed"): A and B run alternately, ROUNDS times, each run one repetition and each
+(docs/performance.md): A and B run alternately, ROUNDS times, each run one repetition and each
 round in the opposite order to the last, so that the two runs of a round are seconds apart
 and see the same speed. Prints every round's times and, per benchmark, the median and
 quartiles of the rounds' B/A time ratios, their range and the median times.

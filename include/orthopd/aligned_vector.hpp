@@ -9,8 +9,7 @@ namespace orthopd {
 
 // 64-byte aligned: a tile's 8 doubles are then one cache line, not two. std::vector's
 // allocations of these sizes start 16 bytes past a page, so every load of 8 split two
-// lines; aligned, the force kernel measured 11 % faster on 2 threads and the same on 1
-// (tools/bench_ab.py, 4 rounds).
+// lines.
 template <class T>
 using AlignedVector = std::vector<T, xsimd::aligned_allocator<T, 64>>;
 

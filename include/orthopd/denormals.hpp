@@ -1,6 +1,6 @@
 #pragma once
 // Peridynamic waves have dispersive tails that decay through the subnormal range ahead
-// of the front; arithmetic on subnormals is ~100x slower on x86. Every thread that runs
+// of the front; arithmetic on subnormals is far slower on x86. Every thread that runs
 // a kernel flushes them to zero (FTZ/DAZ), always, so results stay reproducible.
 
 namespace orthopd {

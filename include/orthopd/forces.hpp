@@ -32,8 +32,8 @@ struct KernelOptions {
 };
 
 // How the vector builds visit the bonds. Per point (the default): each bond from both of
-// its ends, in any storage order; it measured faster than pairs on the paper's plate and
-// at every size up to 1.1 million points (README, "Speed"). Pairs: each pair once, at
+// its ends, in any storage order; it is faster than pairs on the paper's plate and at
+// every size the benchmarks measure (docs/performance.md). Pairs: each pair once, at
 // its forward end, into a ring of the last rows' pair terms; it needs every backward
 // neighbour stored before its point (column strips or row-major order, not Morton).
 enum class BondLayout { per_point, pairs };

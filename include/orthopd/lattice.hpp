@@ -48,7 +48,7 @@ bool inside(const Hole& hole, const Vec2& p);
 // displacements of a horizon's rows for the per-point layout, one strip (row-major
 // order) on any plate up to about 4,680 columns; the ring of pair terms for the pair
 // layout. Row-major and Morton order are kept for comparison: the benchmarks (bench/,
-// README "Speed") measure them, and results do not depend on the order.
+// docs/performance.md) measure them, and results do not depend on the order.
 constexpr PointOrder default_point_order = PointOrder::column_strips;
 
 // "column strips" (row-major order being one strip) or "morton": what derived.json says.

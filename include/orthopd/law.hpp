@@ -109,14 +109,14 @@ struct DeformedBond {
 // offset) and one Newton step takes that below 1e-16 (3/2 of its square): 10
 // multiplications and a chain of 9 operations from q, where inverse_sqrt takes 13 and 18
 // from the bit guess. The quartic is in Estrin's form, 2 multiplications more than
-// Horner's but 3 operations shorter: the kernels measured faster with it (README,
-// "Speed"). A bond outside the band (broken and gone, or in contact) takes
-// inverse_sqrt(q). The path depends on the bond's own q only, so every build gives the
-// same bits. Always inlined: GCC called it out of line from the AVX-512 kernels, passing
-// and returning its vectors through the stack, which took a fifth of the kernel's time.
+// Horner's but a chain 3 operations shorter, and the chain is what a bond waits on. A bond
+// outside the band (broken and gone, or in contact) takes inverse_sqrt(q). The path
+// depends on the bond's own q only, so every build gives the same bits. Always inlined: GCC
+// called it out of line from the AVX-512 kernels, passing and returning its vectors
+// through the stack.
 // It fills a named result member by member: returned as a braced list, the result lived
 // in a stack temporary in the AVX-512 kernels, ex, ey and q stored and loaded again on
-// every bond (the kernel measured 7 % faster without: README, "Speed").
+// every bond.
 template <class T>
 [[gnu::always_inline]] inline DeformedBond<T> deform(const ReferenceBond<T>& r, T du_x, T du_y) {
   using Lanes = LaneSelect<T>;

@@ -1,5 +1,5 @@
 """tools/bench_table.py and tools/bench_compare.py on the committed baseline: the table
-script rewrites bench/baseline/summary.md exactly (the README quotes it), and the compare
+script rewrites bench/baseline/summary.md exactly (docs/performance.md quotes it), and the compare
 script passes the baseline against itself and flags a benchmark made 20 % slower. The A/B
 statistics of orthopd_tools.stats on a small known sample, and tools/bench_ab.py --binary
 on a stand-in benchmark binary: the order of its runs (each round the opposite of the last)

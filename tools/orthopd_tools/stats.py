@@ -1,5 +1,5 @@
 """The A/B statistics of alternated benchmark runs: each round's ratio of the two times, and
-the median, quartiles and range of those ratios (README, "Speed": the VM's speed drifts, so
+the median, quartiles and range of those ratios (docs/performance.md: the VM's speed drifts, so
 a claim rests on the ratios of runs seconds apart, not on two medians an hour apart)."""
 
 import statistics
