@@ -24,6 +24,11 @@ target_link_libraries(crash_run PRIVATE orthopd_core)
 add_dependencies(physics_tests crash_run)
 target_compile_definitions(physics_tests PRIVATE ORTHOPD_CRASH_RUN="$<TARGET_FILE:crash_run>")
 
+# Writes docs/scene-format.md's key reference from the scene schema (the unit test
+# SceneKeyReference.CommittedPageIsCurrent says when to run it).
+add_executable(scene_keys_doc helpers/scene_keys_doc.cpp)
+target_link_libraries(scene_keys_doc PRIVATE orthopd_core)
+
 # Tools tier: the output files read by Debian's python3-h5py, the plot and montage tools,
 # and ParaView opening the XDMF sidecar (skipped, exit 77, without pvpython). Debian's
 # python3 is the one with python3-h5py and python3-matplotlib; a python3 earlier on PATH

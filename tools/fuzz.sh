@@ -20,7 +20,8 @@ mkdir -p build-fuzz/corpus
 flags=(-std=c++20 -O1 -g -DNDEBUG -fsanitize=fuzzer,address,undefined -fno-sanitize=unreachable
        -fno-sanitize-recover=all -DTOML_HEADER_ONLY=1 -Iinclude)
 objects=()
-for src in tests/fuzz/fuzz_scene_loader.cpp src/scene_loader.cpp src/law.cpp src/stencil.cpp; do
+for src in tests/fuzz/fuzz_scene_loader.cpp src/scene_reader.cpp src/scene_overrides.cpp src/scene_schema.cpp \
+           src/scene_writer.cpp src/law.cpp src/stencil.cpp; do
   obj=build-fuzz/$(basename "$src" .cpp).o
   if [ ! -e "$obj" ] || [ "$src" -nt "$obj" ] || [ tools/fuzz.sh -nt "$obj" ] ||
      [ -n "$(find include -newer "$obj" -name '*.hpp')" ]; then

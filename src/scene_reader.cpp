@@ -1,11 +1,10 @@
-// Scene file (TOML) -> validated Scene, and back (docs/scene-format.md).
-// Every message starts with the scene file and names the dotted key, the value, its
-// unit and the allowed range; where the value came from follows in parentheses:
-// "(line 12)" for the file, "(--set time.dt)" for a command-line override.
+// Scene file (TOML) -> validated Scene (docs/scene-format.md). The keys, their types,
+// units, ranges and defaults come from the schema (scene_schema.hpp); the rules between
+// keys are here. Every message starts with the scene file and names the dotted key, the
+// value, its unit and the allowed range; where the value came from follows in
+// parentheses: "(line 12)" for the file, "(--set time.dt)" for a command-line override.
 
 #include "orthopd/scene_loader.hpp"
-
-#include "orthopd/law.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -15,109 +14,36 @@
 #include <fstream>
 #include <limits>
 #include <numbers>
-#include <set>
+#include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string_view>
 
-#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
 #include "did_you_mean.hpp"
 #include "format_g.hpp"
 #include "orthopd/errors.hpp"
+#include "orthopd/law.hpp"
+#include "orthopd/scene_schema.hpp"
+#include "scene_enums.hpp"
+#include "scene_overrides.hpp"
+#include "scene_text.hpp"
 
 namespace orthopd {
 
-namespace {
-
-template <class E>
-struct EnumName {
-  E value;
-  const char* name;
-};
-
-constexpr EnumName<MaterialModel> model_names[] = {
-    {MaterialModel::classical_isotropic, "classical-isotropic"},
-    {MaterialModel::improved_isotropic, "improved-isotropic"},
-    {MaterialModel::improved_orthotropic, "improved-orthotropic"},
-};
-constexpr EnumName<Grips> grips_names[] = {
-    {Grips::top_bottom, "top-bottom"},
-    {Grips::left_right, "left-right"},
-};
-constexpr EnumName<LoadMode> mode_names[] = {
-    {LoadMode::edge_velocity, "edge-velocity"},
-    {LoadMode::strain_rate, "strain-rate"},
-};
-constexpr EnumName<ClampedEnd> clamp_names[] = {
-    {ClampedEnd::left, "left"},
-    {ClampedEnd::right, "right"},
-};
-constexpr EnumName<StaticSolver> solver_names[] = {
-    {StaticSolver::dynamic_relaxation, "dynamic-relaxation"},
-    {StaticSolver::conjugate_gradient, "conjugate-gradient"},
-};
-
-template <class E, std::size_t N>
-const char* name_of(E value, const EnumName<E> (&names)[N]) {
-  for (const auto& n : names)
-    if (n.value == value) return n.name;
-  return "?";
-}
-
-}  // namespace
-
-const char* to_string(MaterialModel m) { return name_of(m, model_names); }
-const char* to_string(Grips g) { return name_of(g, grips_names); }
-const char* to_string(LoadMode m) { return name_of(m, mode_names); }
-const char* to_string(ClampedEnd c) { return name_of(c, clamp_names); }
-const char* to_string(StaticSolver s) { return name_of(s, solver_names); }
-
-std::int64_t QuasiStatic::increments() const { return std::llround(load_max / load_step); }
+using detail::EnumName;
+using detail::fmt;
+using detail::toml_string;
+using detail::model_names;
+using detail::grips_names;
+using detail::mode_names;
+using detail::clamp_names;
+using detail::solver_names;
 
 namespace {
 
 using Node = toml::node;
-constexpr double inf = std::numeric_limits<double>::infinity();
-
-// Shortest text that reads back as the same double ("8.6e+09", "0.02", "nan").
-std::string fmt(double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
-
-std::string fmt(const Vec2& p) {
-  std::string out = "[";  // appends, not "[" + temporary: that trips GCC 12's -Wrestrict
-  out += fmt(p[0]);
-  out += ", ";
-  out += fmt(p[1]);
-  return out + "]";
-}
-
-// A TOML basic string; also used to quote string values in messages.
-std::string toml_string(std::string_view s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (c < 0x20 || c == 0x7f) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04X", static_cast<unsigned>(c));
-          out += buf;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  return out + "\"";
-}
 
 const char* type_name(const Node& n) {
   switch (n.type()) {
@@ -151,40 +77,43 @@ std::string text_of(const Node& n) {
   return os.str();
 }
 
-// An allowed interval for a number, and how messages state it.
+// An allowed interval for a number: the schema's, or one that depends on the scene
+// (times within time.end); `note` may be longer than the schema's.
 struct Range {
-  double lo = -inf, hi = inf;
-  bool lo_open = false, hi_open = false;
-  std::string note;  // appended, e.g. "(delta/dx)"
+  Bounds bounds;
+  std::string note;
 
-  bool contains(double v) const {
-    return std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
-  }
-  std::string text() const {
-    std::string t;
-    if (std::isinf(lo) && std::isinf(hi)) t = "must be finite";
-    else if (std::isinf(hi)) t = std::string("must be ") + (lo_open ? "> " : ">= ") + fmt(lo);
-    else if (std::isinf(lo)) t = std::string("must be ") + (hi_open ? "< " : "<= ") + fmt(hi);
-    else
-      t = std::string("must be in ") + (lo_open ? "(" : "[") + fmt(lo) + ", " + fmt(hi) +
-          (hi_open ? ")" : "]");
-    return note.empty() ? t : t + " " + note;
+  Range(const Bounds& b) : bounds(b), note(b.note) {}  // NOLINT: a schema range is a Range
+  Range(double lo, double hi, bool lo_open, bool hi_open, std::string n)
+      : bounds{lo, hi, lo_open, hi_open, {}}, note(std::move(n)) {}
+
+  bool contains(double v) const { return bounds.contains(v); }
+  std::string text(bool integer = false) const {
+    Bounds b = bounds;
+    b.note = note;
+    return b.rule(integer);
   }
 };
-
-Range above(double lo) { return {lo, inf, true, false, {}}; }
-Range at_least(double lo) { return {lo, inf, false, false, {}}; }
-Range any_finite() { return {}; }
 
 // A table being read and its dotted name ("material", "holes[0]"; "" for the root).
 struct Section {
   const toml::table* table = nullptr;
   std::string path;
+  std::string schema;  // its keys' path in the schema: "holes[]" for every entry
+
 
   std::string key(std::string_view k) const {
     return path.empty() ? std::string(k) : path + "." + std::string(k);
   }
   const Node* get(std::string_view k) const { return table ? table->get(k) : nullptr; }
+
+  // The schema's entry for key k of this table; every key the reader asks for is there.
+  const KeySpec& spec(std::string_view k) const {
+    const std::string dotted = schema.empty() ? std::string(k) : schema + "." + std::string(k);
+    const KeySpec* s = find_key(dotted);
+    if (!s) throw std::logic_error("scene key '" + dotted + "' is not in the schema");
+    return *s;
+  }
 };
 
 // A scene's name names its default run folder (runs/<name>), so it must be one plain
@@ -205,14 +134,22 @@ bool is_listed(std::string_view k, const std::vector<std::string>& list) {
   return std::find(list.begin(), list.end(), k) != list.end();
 }
 
+// A key's default, from the schema's TOML text ("1e-3", "false", "\"edge-velocity\"").
+double default_number(const KeySpec& k) {
+  double v = 0;
+  std::from_chars(k.fallback.data(), k.fallback.data() + k.fallback.size(), v);
+  return v;
+}
+bool default_bool(const KeySpec& k) { return k.fallback == "true"; }
+std::string default_string(const KeySpec& k) { return std::string(k.fallback.substr(1, k.fallback.size() - 2)); }
+
 class Reader {
  public:
   Reader(std::string origin, const OutputSwitches& switches) : origin_(std::move(origin)), switches_(switches) {}
 
   Scene read(const toml::table& root) {
-    const Section top{&root, ""};
-    check_keys(top, {"name", "description", "plate", "holes", "cracks", "lattice", "material",
-                     "loading", "time", "contact", "metrics", "output", "quasi_static"});
+    const Section top{&root, "", ""};
+    check_keys(top);
     Scene s;
     s.source_path = origin_;
     const std::string stem = std::filesystem::path(origin_).stem().string();
@@ -223,11 +160,11 @@ class Reader {
       fail(nullptr, "the file's name gives the scene name " + toml_string(s.name) + ", which" + rule +
                         "; give the scene a name = \"...\"");
     }
-    s.description = opt_string(top, "description").value_or("");
-    read_plate(table(top, "plate", true), s.plate);
-    read_lattice(table(top, "lattice", true), s);
-    read_material(table(top, "material", true), s);
-    const Section qs = table(top, "quasi_static", false);
+    s.description = opt_string(top, "description").value_or(default_string(top.spec("description")));
+    read_plate(table(top, "plate"), s.plate);
+    read_lattice(table(top, "lattice"), s);
+    read_material(table(top, "material"), s);
+    const Section qs = table(top, "quasi_static");
     if (qs.table) {
       // A quasi-static scene has no grips, no time and no time series: their tables are
       // refused rather than ignored.
@@ -235,14 +172,14 @@ class Reader {
         if (const Node* n = top.get(k))
           fail(n, std::string("[") + k + "] is not used by a quasi-static scene ([quasi_static] is given): remove it");
       read_quasi_static(qs, s);
-      read_contact(table(top, "contact", false), s.contact);
+      read_contact(table(top, "contact"), s.contact);
     } else {
-      read_loading(table(top, "loading", true), s.loading);
-      time_ = table(top, "time", true);
+      read_loading(table(top, "loading"), s.loading);
+      time_ = table(top, "time");
       read_time(time_, s.time);
-      read_contact(table(top, "contact", false), s.contact);
-      read_metrics(table(top, "metrics", false), s);
-      read_output(table(top, "output", false), s);
+      read_contact(table(top, "contact"), s.contact);
+      read_metrics(table(top, "metrics"), s);
+      read_output(table(top, "output"), s);
     }
     read_holes(top, s);
     read_cracks(top, s);
@@ -283,20 +220,16 @@ class Reader {
                  ", got " + type_name(n));
   }
 
-  // Strict keys: anything not allowed here is an error with the nearest allowed key,
-  // looked up first among `preferred` (the keys of the chosen model).
-  void check_keys(const Section& s, const std::vector<std::string>& allowed,
-                  const std::vector<std::string>& preferred = {}) const {
+  // Strict keys: anything the schema does not list for this table is an error with the
+  // nearest allowed key, looked up first among the keys of `preferred` (the chosen model).
+  void check_keys(const Section& s, ForModel preferred = ForModel::any) const {
     if (!s.table) return;
+    const std::vector<std::string> allowed = keys_of(s.schema);
     for (const auto& [k, v] : *s.table) {
       if (is_listed(k.str(), allowed)) continue;
       const bool is_table = v.is_table() || (v.is_array() && v.as_array()->is_array_of_tables() &&
                                              !v.as_array()->empty());
-      std::string msg = std::string("unknown ") + (is_table ? "table" : "key") + " '" + s.key(k.str()) + "'";
-      auto hint = detail::did_you_mean(k.str(), preferred);
-      if (!hint) hint = detail::did_you_mean(k.str(), allowed);
-      if (hint) msg += " (did you mean '" + *hint + "'?)";
-      fail(&v, msg);
+      fail(&v, unknown_key_message(s.schema, k.str(), s.key(k.str()), is_table, preferred));
     }
   }
 
@@ -305,19 +238,22 @@ class Reader {
     fail(s.table, "missing required key '" + s.key(k) + "'");
   }
 
-  Section table(const Section& parent, std::string_view k, bool required) const {
+  Section table(const Section& parent, std::string_view k) const {
+    const KeySpec& spec = parent.spec(k);
+    const bool required = spec.need == Need::required;
     const Node* n = parent.get(k);
     if (!n) {
       // No position for the root: its "line 1" would point nowhere useful.
       if (required)
         fail(parent.path.empty() ? nullptr : parent.table, "missing required table [" + parent.key(k) + "]");
-      return {nullptr, parent.key(k)};
+      return {nullptr, parent.key(k), spec.child_path()};
     }
     if (!n->is_table()) wrong_type(*n, parent.key(k), "a table");
-    return {n->as_table(), parent.key(k)};
+    return {n->as_table(), parent.key(k), spec.child_path()};
   }
 
   std::vector<Section> table_array(const Section& parent, std::string_view k) const {
+    const std::string schema = parent.spec(k).child_path();
     std::vector<Section> out;
     const Node* n = parent.get(k);
     if (!n) return out;
@@ -327,7 +263,7 @@ class Reader {
       const std::string key = parent.key(k) + "[" + std::to_string(i) + "]";
       const Node& e = *arr->get(i);
       if (!e.is_table()) wrong_type(e, key, "a table");
-      out.push_back({e.as_table(), key});
+      out.push_back({e.as_table(), key, schema});
     }
     return out;
   }
@@ -344,24 +280,31 @@ class Reader {
     return v;
   }
 
-  double number(const Section& s, std::string_view k, std::string_view unit, const Range& r) const {
+  // A required number within the schema's range, or `r` when the range depends on the scene.
+  double number(const Section& s, std::string_view k, std::optional<Range> r = std::nullopt) const {
+    const KeySpec& spec = s.spec(k);
     const Node& n = need(s, k);
-    return checked(&n, s.key(k), as_number(n, s.key(k)), unit, r);
+    return checked(&n, s.key(k), as_number(n, s.key(k)), spec.unit, r.value_or(Range(spec.range)));
   }
 
-  double opt_number(const Section& s, std::string_view k, std::string_view unit, const Range& r,
-                    double fallback) const {
+  // A number that may be left out: the schema's default.
+  double opt_number(const Section& s, std::string_view k) const {
+    const KeySpec& spec = s.spec(k);
     const Node* n = s.get(k);
-    return n ? checked(n, s.key(k), as_number(*n, s.key(k)), unit, r) : fallback;
+    return n ? checked(n, s.key(k), as_number(*n, s.key(k)), spec.unit, spec.range) : default_number(spec);
   }
 
-  std::uint64_t count(const Section& s, std::string_view k) const {
-    const Node& n = need(s, k);
+  // An integer within the schema's range (printed as whole numbers).
+  std::int64_t integer(const Node& n, const Section& s, std::string_view k) const {
+    const KeySpec& spec = s.spec(k);
     const auto* i = n.as_integer();
     if (!i) wrong_type(n, s.key(k), "an integer");
-    if (i->get() < 0) out_of_range(&n, s.key(k), std::to_string(i->get()), "", "must be >= 0");
-    return static_cast<std::uint64_t>(i->get());
+    if (!spec.range.contains(static_cast<double>(i->get())))
+      out_of_range(&n, s.key(k), std::to_string(i->get()), spec.unit, spec.range.rule(true));
+    return i->get();
   }
+
+  bool opt_bool(const Section& s, std::string_view k) const { return opt_bool(s, k, default_bool(s.spec(k))); }
 
   bool opt_bool(const Section& s, std::string_view k, bool fallback) const {
     const Node* n = s.get(k);
@@ -377,10 +320,15 @@ class Reader {
     return n->as_string()->get();
   }
 
+  // One of `names`; a key that may be left out takes the schema's default.
   template <class E, std::size_t N>
-  E choice(const Section& s, std::string_view k, const EnumName<E> (&names)[N],
-           std::optional<E> fallback = std::nullopt) const {
-    if (fallback && !s.get(k)) return *fallback;
+  E choice(const Section& s, std::string_view k, const EnumName<E> (&names)[N]) const {
+    const KeySpec& spec = s.spec(k);
+    const Node* given = s.get(k);
+    if (!given && spec.need == Need::defaulted) {
+      for (const auto& e : names)
+        if (default_string(spec) == e.name) return e.value;
+    }
     const Node& n = need(s, k);
     if (!n.is_string()) wrong_type(n, s.key(k), "a string");
     const std::string& v = n.as_string()->get();
@@ -402,33 +350,34 @@ class Reader {
     if (!arr || arr->size() != 2 || !arr->get(0)->is_number() || !arr->get(1)->is_number())
       wrong_type(n, key, "[x, y] (two numbers)");
     const Vec2 p{as_number(*arr->get(0), key), as_number(*arr->get(1), key)};
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1])) out_of_range(&n, key, fmt(p), "m", "must be finite");
+    const KeySpec& spec = s.spec(k);
+    if (!spec.range.contains(p[0]) || !spec.range.contains(p[1]))
+      out_of_range(&n, key, fmt(p), spec.unit, spec.range.rule());
     return p;
   }
 
   void read_plate(const Section& p, Plate& plate) {
     plate_ = p;
-    check_keys(p, {"width", "height", "thickness"});
-    plate.width = number(p, "width", "m", above(0));
-    plate.height = number(p, "height", "m", above(0));
-    plate.thickness = opt_number(p, "thickness", "m", above(0), 1e-3);
+    check_keys(p);
+    plate.width = number(p, "width");
+    plate.height = number(p, "height");
+    plate.thickness = opt_number(p, "thickness");
   }
 
   void read_lattice(const Section& l, Scene& s) const {
-    check_keys(l, {"dx", "horizon_ratio"});
-    s.lattice.dx = number(l, "dx", "m", above(0));
+    check_keys(l);
+    s.lattice.dx = number(l, "dx");
     // Below sqrt(2) the family is the 4 nearest neighbours: a square lattice of axial bonds
     // has no shear stiffness. 1.5 keeps the diagonal bonds well inside the horizon; above 20
     // a point has over 1,200 bonds.
     const Node* h = l.get("horizon_ratio");
     const double ratio = h ? as_number(*h, l.key("horizon_ratio")) : 0.0;
     const bool too_small = h && std::isfinite(ratio) && ratio < 1.5;
-    s.lattice.horizon_ratio = number(
-        l, "horizon_ratio", "",
-        {1.5, 20, false, false,
-         too_small ? "(delta/dx): below 1.5 the family has too few bonds for a solid (below sqrt(2) only the 4 "
-                     "nearest neighbours, and a lattice of axial bonds has no shear stiffness)"
-                   : "(delta/dx)"});
+    Range ratio_range = l.spec("horizon_ratio").range;
+    if (too_small)
+      ratio_range.note = "(delta/dx): below 1.5 the family has too few bonds for a solid (below sqrt(2) only the 4 "
+                         "nearest neighbours, and a lattice of axial bonds has no shear stiffness)";
+    s.lattice.horizon_ratio = number(l, "horizon_ratio", ratio_range);
     // Points sit at cell centres, so the cells must tile the plate exactly.
     whole_multiple(s, "width", s.plate.width);
     whole_multiple(s, "height", s.plate.height);
@@ -452,24 +401,19 @@ class Reader {
   }
 
   void read_material(const Section& m, Scene& s) const {
-    static const std::vector<std::string> iso_keys = {"model", "rho", "E", "s0", "G0", "nu", "G12", "weibull"};
-    static const std::vector<std::string> ortho_keys = {"model", "rho", "E1", "E2", "theta", "s_m0",
-                                                        "s_a0", "nu", "G12", "weibull"};
-    std::vector<std::string> all = iso_keys;
-    for (const auto& k : ortho_keys)
-      if (!is_listed(k, all)) all.push_back(k);
-
     // The model first, so that a typo is matched against that model's keys.
     std::optional<MaterialModel> model;
     if (m.get("model")) model = choice(m, "model", model_names);
     const bool ortho = model == MaterialModel::improved_orthotropic;
-    check_keys(m, all, model ? (ortho ? ortho_keys : iso_keys) : std::vector<std::string>{});
+    const ForModel keys_for = ortho ? ForModel::orthotropic : ForModel::isotropic;
+    check_keys(m, model ? keys_for : ForModel::any);
     if (!model) need(m, "model");
 
     Material& mat = s.material;
     mat.model = *model;
+    const std::vector<std::string> model_keys = keys_of(m.schema, keys_for);
     for (const auto& [k, v] : *m.table) {
-      if (is_listed(k.str(), ortho ? ortho_keys : iso_keys)) continue;
+      if (is_listed(k.str(), model_keys)) continue;
       const std::string key = m.key(k.str());
       if (ortho) {
         const char* use = k == "E" ? "use material.E1 (fiber) and material.E2 (matrix)"
@@ -492,51 +436,47 @@ class Reader {
                      "must be 1/3: the bond-based plate model fixes nu12 = 1/3 (omit the key)");
     }
 
-    mat.rho = number(m, "rho", "kg/m^3", above(0));
-    // Above 1 a bond practically never breaks: elastic studies use that.
-    const Range stretch{0, 1000, true, false, {}};
+    mat.rho = number(m, "rho");
     if (ortho) {
-      mat.E1 = number(m, "E1", "Pa", above(0));
-      mat.E2 = number(m, "E2", "Pa", above(0));
+      mat.E1 = number(m, "E1");
+      mat.E2 = number(m, "E2");
       if (!(mat.E1 > mat.E2))
         out_of_range(m.get("E1"), m.key("E1"), fmt(mat.E1), "Pa",
                      "must be > material.E2 = " + fmt(mat.E2) + " Pa" + if_override(m.get("E2")) +
                          ": E1 is the fiber direction, and the fiber micromodulus c_a is proportional to "
                          "E1 - E2, zero or negative for E1 <= E2 (fibers no stiffer than the matrix); use "
                          "'improved-isotropic' for E1 = E2");
-      mat.theta_deg = number(m, "theta", "deg", {-180, 180, false, false, {}});
+      mat.theta_deg = number(m, "theta");
       check_theta(m, s);
-      mat.s_m0 = number(m, "s_m0", "", stretch);
-      mat.s_a0 = number(m, "s_a0", "", stretch);
+      mat.s_m0 = number(m, "s_m0");
+      mat.s_a0 = number(m, "s_a0");
     } else {
-      const double E = number(m, "E", "Pa", above(0));
+      const double E = number(m, "E");
       mat.E1 = mat.E2 = E;
       const Node* s0 = m.get("s0");
       const Node* G0 = m.get("G0");
       if (s0 && G0) fail(G0, "material.s0 and material.G0 are both given: give one (s0 is derived from G0)");
       if (!s0 && !G0) fail(m.table, "missing required key 'material.s0' (or 'material.G0')");
       if (s0) {
-        mat.s_m0 = number(m, "s0", "", stretch);
+        mat.s_m0 = number(m, "s0");
       } else {
-        mat.G0 = number(m, "G0", "J/m^2", above(0));
+        mat.G0 = number(m, "G0");
         mat.s_m0 = stretch_from_energy(mat.model, E, *mat.G0, s.plate.thickness, s.horizon());
+        const Bounds& stretch = m.spec("s0").range;
         if (!stretch.contains(mat.s_m0))
-          out_of_range(G0, m.key("G0"), fmt(*mat.G0), "J/m^2",
-                       "it gives s0 = " + fmt(mat.s_m0) + ", which " + stretch.text());
+          out_of_range(G0, m.key("G0"), fmt(*mat.G0), m.spec("G0").unit,
+                       "it gives s0 = " + fmt(mat.s_m0) + ", which " + stretch.rule());
       }
       mat.s_a0 = mat.s_m0;
       mat.theta_deg = 0;
     }
 
-    const Section w = table(m, "weibull", false);
+    const Section w = table(m, "weibull");
     if (w.table) {
-      check_keys(w, {"m", "seed"});
+      check_keys(w);
       Weibull wb;
-      Range shape = above(0);
-      shape.note = "(the Weibull shape: the draw (-ln u)^(1/m) / Gamma(1 + 1/m) is undefined at m = 0, and "
-                   "m < 0 is not a Weibull law)";
-      wb.m = number(w, "m", "", shape);
-      wb.seed = count(w, "seed");
+      wb.m = number(w, "m");
+      wb.seed = static_cast<std::uint64_t>(integer(need(w, "seed"), w, "seed"));
       mat.weibull = wb;
     }
   }
@@ -607,23 +547,23 @@ class Reader {
   }
 
   void read_loading(const Section& l, Loading& load) const {
-    check_keys(l, {"grips", "mode", "velocity", "ramp", "clamp_transverse"});
+    check_keys(l);
     load.grips = choice(l, "grips", grips_names);
-    load.mode = choice(l, "mode", mode_names, std::optional{LoadMode::edge_velocity});
-    load.velocity = number(l, "velocity", "m/s", at_least(0));
-    load.ramp = opt_number(l, "ramp", "s", at_least(0), 0);
-    load.clamp_transverse = opt_bool(l, "clamp_transverse", false);
+    load.mode = choice(l, "mode", mode_names);
+    load.velocity = number(l, "velocity");
+    load.ramp = opt_number(l, "ramp");
+    load.clamp_transverse = opt_bool(l, "clamp_transverse");
     if (load.mode == LoadMode::strain_rate && load.ramp > 0)
       out_of_range(l.get("ramp"), l.key("ramp"), fmt(load.ramp), "s",
                    "must be 0 with mode 'strain-rate' (the plate starts at full speed)");
   }
 
   void read_quasi_static(const Section& q, Scene& s) const {
-    check_keys(q, {"clamp", "load_step", "load_max", "solver", "tolerance", "max_iterations"});
+    check_keys(q);
     QuasiStatic qs;
     qs.clamp = choice(q, "clamp", clamp_names);
-    qs.load_step = number(q, "load_step", "N", above(0));
-    qs.load_max = number(q, "load_max", "N", above(0));
+    qs.load_step = number(q, "load_step");
+    qs.load_max = number(q, "load_max");
     const double n = qs.load_max / qs.load_step;
     const double whole = std::round(n);
     if (!(whole >= 1 && std::abs(n - whole) <= 1e-9 * whole && whole <= 10000))
@@ -631,16 +571,11 @@ class Reader {
                    "must be a whole multiple of quasi_static.load_step = " + fmt(qs.load_step) + " N" +
                        if_override(q.get("load_step")) + ", from 1 to 10000 increments (load_max/load_step = " +
                        fmt(n) + ")");
-    qs.solver = choice(q, "solver", solver_names, std::optional{StaticSolver::conjugate_gradient});
-    qs.tolerance = opt_number(q, "tolerance", "", {1e-14, 1e-1, false, false, "(residual force / applied load)"}, 1e-6);
-    if (const Node* m = q.get("max_iterations")) {
-      const auto* i = m->as_integer();
-      if (!i) wrong_type(*m, q.key("max_iterations"), "an integer");
-      if (i->get() < 1 || i->get() > 1000000000)
-        out_of_range(m, q.key("max_iterations"), std::to_string(i->get()), "",
-                     "must be in [1, 1000000000] (force evaluations per load increment)");
-      qs.max_iterations = i->get();
-    }
+    qs.solver = choice(q, "solver", solver_names);
+    qs.tolerance = opt_number(q, "tolerance");
+    const Node* iterations = q.get("max_iterations");
+    qs.max_iterations = iterations ? integer(*iterations, q, "max_iterations")
+                                   : std::llround(default_number(q.spec("max_iterations")));
     // The clamped layer (within delta of one end) and the loaded column must not meet.
     const double delta = s.horizon();
     if (!(s.plate.width > delta + s.lattice.dx))
@@ -652,27 +587,27 @@ class Reader {
   }
 
   void read_time(const Section& t, TimeControl& time) const {
-    check_keys(t, {"end", "dt", "dt_fraction", "allow_unstable_dt"});
-    time.end = number(t, "end", "s", above(0));
+    check_keys(t);
+    time.end = number(t, "end");
     if (t.get("dt")) {
-      time.dt = number(t, "dt", "s", above(0));
+      time.dt = number(t, "dt");
       if (!(*time.dt < time.end))
         out_of_range(t.get("dt"), t.key("dt"), fmt(*time.dt), "s",
                      "must be < time.end = " + fmt(time.end) + " s" + if_override(t.get("end")));
     }
-    time.dt_fraction = opt_number(t, "dt_fraction", "", {0, 1, true, false, {}}, 0.8);
-    time.allow_unstable_dt = opt_bool(t, "allow_unstable_dt", false);
+    time.dt_fraction = opt_number(t, "dt_fraction");
+    time.allow_unstable_dt = opt_bool(t, "allow_unstable_dt");
   }
 
   void read_contact(const Section& c, Contact& contact) const {
-    check_keys(c, {"enabled"});
-    contact.enabled = opt_bool(c, "enabled", true);
+    check_keys(c);
+    contact.enabled = opt_bool(c, "enabled");
   }
 
   void read_metrics(const Section& m, Scene& s) const {
-    check_keys(m, {"interval", "damage_at"});
+    check_keys(m);
     MetricsSpec& metrics = s.metrics;
-    metrics.interval = opt_number(m, "interval", "s", above(0), 1e-7);
+    metrics.interval = opt_number(m, "interval");
     if (s.time.dt && metrics.interval < *s.time.dt)
       out_of_range(m.get("interval"), m.key("interval"), fmt(metrics.interval), "s",
                    "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
@@ -684,7 +619,7 @@ class Reader {
       for (std::size_t i = 0; i < arr->size(); ++i) {
         const std::string key = m.key("damage_at") + "[" + std::to_string(i) + "]";
         const Node& e = *arr->get(i);
-        metrics.damage_at.push_back(checked(&e, key, as_number(e, key), "s", r));
+        metrics.damage_at.push_back(checked(&e, key, as_number(e, key), m.spec("damage_at").unit, r));
       }
     }
   }
@@ -697,11 +632,12 @@ class Reader {
     if (!n) return out;
     const auto* arr = n->as_array();
     if (!arr) wrong_type(*n, t.key(k), "an array of times");
-    const Range r = used ? Range{0, s.time.end, false, false, "(time.end)"} : at_least(0);
+    const KeySpec& spec = t.spec(k);
+    const Range r = used ? Range{0, s.time.end, false, false, "(time.end)"} : Range(spec.range);
     for (std::size_t i = 0; i < arr->size(); ++i) {
       const std::string key = t.key(k) + "[" + std::to_string(i) + "]";
       const Node& e = *arr->get(i);
-      out.push_back(checked(&e, key, as_number(e, key), "s", r));
+      out.push_back(checked(&e, key, as_number(e, key), spec.unit, r));
     }
     return out;
   }
@@ -711,16 +647,16 @@ class Reader {
   double interval(const Section& o, std::string_view k, const Scene& s, bool used) const {
     const Node* n = o.get(k);
     const std::string key = o.key(k);
-    if (!used) return checked(n, key, as_number(*n, key), "s", above(0));
-    const double v = checked(n, key, as_number(*n, key), "s", {0, s.time.end, true, false, "(time.end)"});
+    const KeySpec& spec = o.spec(k);
+    if (!used) return checked(n, key, as_number(*n, key), spec.unit, spec.range);
+    const double v = checked(n, key, as_number(*n, key), spec.unit, {0, s.time.end, true, false, "(time.end)"});
     if (s.time.dt && v < *s.time.dt)
       out_of_range(n, key, fmt(v), "s", "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
     return v;
   }
 
   void read_output(const Section& o, Scene& s) const {
-    check_keys(o, {"fields", "snapshot_at", "snapshot_interval", "images", "image_at", "image_scale",
-                   "checkpoint_interval"});
+    check_keys(o);
     OutputSpec& out = s.output;
     out = OutputSpec{};
     read_fields(o, s);
@@ -737,7 +673,7 @@ class Reader {
     if (const Node* n = o.get("fields")) {
       const auto* arr = n->as_array();
       if (!arr) wrong_type(*n, o.key("fields"), "an array of field names");
-      const std::vector<std::string> names{"displacement", "damage", "velocity"};
+      const std::vector<std::string> names = o.spec("fields").choices();
       for (std::size_t i = 0; i < arr->size(); ++i) {
         const std::string key = o.key("fields") + "[" + std::to_string(i) + "]";
         const Node& e = *arr->get(i);
@@ -797,14 +733,7 @@ class Reader {
     // lattice sites than a 64-bit integer holds (build_model refuses it for its size).
     const double nx = std::round(s.plate.width / s.lattice.dx);
     out.image_scale = nx >= 600 ? 1 : static_cast<int>(std::clamp(std::ceil(600 / nx), 1.0, 16.0));
-    if (const Node* n = o.get("image_scale")) {
-      const std::string key = o.key("image_scale");
-      const auto* i = n->as_integer();
-      if (!i) wrong_type(*n, key, "an integer");
-      if (i->get() < 1 || i->get() > 16)
-        out_of_range(n, key, std::to_string(i->get()), "", "must be in [1, 16] (pixels per lattice spacing)");
-      out.image_scale = static_cast<int>(i->get());
-    }
+    if (const Node* n = o.get("image_scale")) out.image_scale = static_cast<int>(integer(*n, o, "image_scale"));
     constexpr double max_pixels = 8192;
     if (out.wants_images() && nx * out.image_scale > max_pixels)
       out_of_range(o.get("image_scale"), o.key("image_scale"), std::to_string(out.image_scale), "",
@@ -826,10 +755,10 @@ class Reader {
     const Plate& p = s.plate;
     const double tol = 1e-9 * std::max(p.width, p.height);
     for (const Section& h : table_array(top, "holes")) {
-      check_keys(h, {"center", "radius"});
+      check_keys(h);
       Hole hole;
       hole.center = point(h, "center");
-      hole.radius = number(h, "radius", "m", above(0));
+      hole.radius = number(h, "radius");
       const Vec2& c = hole.center;
       if (!on_plate(p, c))
         out_of_range(h.get("center"), h.key("center"), fmt(c), "m",
@@ -868,7 +797,7 @@ class Reader {
                                    " m: a crack shorter than the lattice spacing would cut no or "
                                    "ill-defined bonds";
     for (const Section& c : table_array(top, "cracks")) {
-      check_keys(c, {"center", "length", "angle", "a", "b"});
+      check_keys(c);
       const bool polar = c.get("center") || c.get("length") || c.get("angle");
       const bool ends = c.get("a") || c.get("b");
       if (polar && ends)
@@ -878,8 +807,8 @@ class Reader {
       Crack crack;
       if (polar) {
         const Vec2 centre = point(c, "center");
-        const double length = number(c, "length", "m", any_finite());
-        const double angle = number(c, "angle", "deg", any_finite());
+        const double length = number(c, "length");
+        const double angle = number(c, "angle");
         if (!(length >= dx * (1 - 1e-9))) out_of_range(c.get("length"), c.key("length"), fmt(length), "m", short_rule);
         const double rad = angle * std::numbers::pi / 180;
         const double hx = 0.5 * length * std::cos(rad), hy = 0.5 * length * std::sin(rad);
@@ -910,247 +839,7 @@ class Reader {
   Section plate_, time_;  // for messages that name their keys
 };
 
-// --- overrides ------------------------------------------------------------------------
-
-struct KeyPart {
-  std::string name;
-  std::optional<std::size_t> index;  // holes[0]
-};
-
-[[noreturn]] void override_error(const std::string& origin, const Override& o, const std::string& what) {
-  throw InputError(origin + ": --set " + o.key + ": " + what);
-}
-
-std::vector<KeyPart> split_key(const std::string& origin, const Override& o) {
-  std::vector<KeyPart> parts;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t dot = o.key.find('.', start);
-    std::string piece = o.key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    KeyPart part;
-    if (const auto open = piece.find('['); open != std::string::npos) {
-      const std::string digits = piece.substr(open + 1, piece.size() - open - 2);
-      if (piece.back() != ']' || digits.empty() || digits.size() > 9 ||
-          digits.find_first_not_of("0123456789") != std::string::npos)
-        override_error(origin, o, "bad index in '" + piece + "' (write e.g. holes[0].radius)");
-      part.index = std::stoul(digits);
-      piece.erase(open);
-    }
-    if (piece.empty() || piece.find_first_of("[] =\"'") != std::string::npos)
-      override_error(origin, o, "bad key: every dotted part must be a plain name");
-    part.name = piece;
-    parts.push_back(part);
-    if (dot == std::string::npos) return parts;
-    start = dot + 1;
-  }
-}
-
-// The override value as a TOML value, else as a plain string; its nodes carry the
-// source "--set <key>" so that later messages point at the override.
-toml::table parse_override_value(const std::string& origin, const Override& o) {
-  const std::string src = "--set " + o.key;
-  try {
-    toml::table t = toml::parse("v = " + o.value, src);
-    if (t.size() == 1 && t.get("v")) return t;
-  } catch (const toml::parse_error&) {
-  }
-  try {
-    return toml::parse("v = " + toml_string(o.value), src);
-  } catch (const toml::parse_error& e) {
-    override_error(origin, o, "the value is not valid text: " + std::string(e.description()));
-  }
-}
-
-toml::table new_table(const std::string& src) {
-  toml::table holder = toml::parse("t = {}", src);
-  toml::table t = std::move(*holder.get_as<toml::table>("t"));
-  t.is_inline(false);
-  return t;
-}
-
-void apply_override(toml::table& root, const Override& o, const std::string& origin) {
-  const std::vector<KeyPart> parts = split_key(origin, o);
-  toml::table holder = parse_override_value(origin, o);
-  Node& value = *holder.get("v");
-  toml::table* cur = &root;
-  std::string path;
-  for (std::size_t i = 0; i < parts.size(); ++i) {
-    const KeyPart& part = parts[i];
-    path += (i ? "." : "") + part.name;
-    const bool last = i + 1 == parts.size();
-    if (last && !part.index) {
-      cur->insert_or_assign(part.name, std::move(value));
-      return;
-    }
-    Node* child = cur->get(part.name);
-    if (!child) {
-      if (part.index) override_error(origin, o, "'" + path + "' does not exist");
-      child = &cur->insert(part.name, new_table("--set " + o.key)).first->second;
-    }
-    if (part.index) {
-      auto* arr = child->as_array();
-      if (!arr) override_error(origin, o, "'" + path + "' is not an array");
-      if (*part.index >= arr->size())
-        override_error(origin, o, "'" + path + "' has " + std::to_string(arr->size()) + " entries");
-      path += '[' + std::to_string(*part.index) + ']';
-      if (last) {
-        arr->replace(arr->cbegin() + static_cast<std::ptrdiff_t>(*part.index), std::move(value));
-        return;
-      }
-      child = arr->get(*part.index);
-    }
-    cur = child->as_table();
-    if (!cur) override_error(origin, o, "'" + path + "' is not a table");
-  }
-}
-
-// --- writing --------------------------------------------------------------------------
-
-using ojson = nlohmann::ordered_json;
-
-ojson point_json(const Vec2& p) { return ojson::array({p[0], p[1]}); }
-
-// The resolved scene in file order; to_toml and to_json both write this.
-ojson scene_json(const Scene& s) {
-  ojson j;
-  j["name"] = s.name;
-  j["description"] = s.description;
-  j["plate"]["width"] = s.plate.width;
-  j["plate"]["height"] = s.plate.height;
-  j["plate"]["thickness"] = s.plate.thickness;
-  j["holes"] = ojson::array();
-  for (const Hole& h : s.holes) {
-    ojson e;
-    e["center"] = point_json(h.center);
-    e["radius"] = h.radius;
-    j["holes"].push_back(e);
-  }
-  j["cracks"] = ojson::array();
-  for (const Crack& c : s.cracks) {
-    ojson e;
-    e["a"] = point_json(c.a);
-    e["b"] = point_json(c.b);
-    j["cracks"].push_back(e);
-  }
-  j["lattice"]["dx"] = s.lattice.dx;
-  j["lattice"]["horizon_ratio"] = s.lattice.horizon_ratio;
-  const Material& m = s.material;
-  ojson& jm = j["material"];
-  jm["model"] = to_string(m.model);
-  jm["rho"] = m.rho;
-  if (s.has_fibers()) {
-    jm["E1"] = m.E1;
-    jm["E2"] = m.E2;
-    jm["theta"] = m.theta_deg;
-    jm["s_m0"] = m.s_m0;
-    jm["s_a0"] = m.s_a0;
-  } else {
-    jm["E"] = m.E1;
-    if (m.G0) jm["G0"] = *m.G0;
-    else jm["s0"] = m.s_m0;
-  }
-  if (m.weibull) {
-    jm["weibull"]["m"] = m.weibull->m;
-    jm["weibull"]["seed"] = m.weibull->seed;
-  }
-  if (s.quasi_static) {
-    const QuasiStatic& q = *s.quasi_static;
-    j["quasi_static"]["clamp"] = to_string(q.clamp);
-    j["quasi_static"]["load_step"] = q.load_step;
-    j["quasi_static"]["load_max"] = q.load_max;
-    j["quasi_static"]["solver"] = to_string(q.solver);
-    j["quasi_static"]["tolerance"] = q.tolerance;
-    j["quasi_static"]["max_iterations"] = q.max_iterations;
-    j["contact"]["enabled"] = s.contact.enabled;
-    return j;
-  }
-  j["loading"]["grips"] = to_string(s.loading.grips);
-  j["loading"]["mode"] = to_string(s.loading.mode);
-  j["loading"]["velocity"] = s.loading.velocity;
-  j["loading"]["ramp"] = s.loading.ramp;
-  j["loading"]["clamp_transverse"] = s.loading.clamp_transverse;
-  j["time"]["end"] = s.time.end;
-  if (s.time.dt) j["time"]["dt"] = *s.time.dt;
-  j["time"]["dt_fraction"] = s.time.dt_fraction;
-  j["time"]["allow_unstable_dt"] = s.time.allow_unstable_dt;
-  j["contact"]["enabled"] = s.contact.enabled;
-  j["metrics"]["interval"] = s.metrics.interval;
-  j["metrics"]["damage_at"] = s.metrics.damage_at;
-  return j;
-}
-
-ojson output_json(const OutputSpec& o) {
-  ojson j;
-  ojson fields = ojson::array();
-  if (o.displacement) fields.push_back("displacement");
-  if (o.damage) fields.push_back("damage");
-  if (o.velocity) fields.push_back("velocity");
-  j["fields"] = fields;
-  j["snapshot_at"] = o.snapshot_at;
-  if (o.snapshot_interval) j["snapshot_interval"] = *o.snapshot_interval;
-  j["images"] = o.images;
-  j["image_at"] = o.image_at;
-  j["image_scale"] = o.image_scale;
-  if (o.checkpoint_interval) j["checkpoint_interval"] = *o.checkpoint_interval;
-  return j;
-}
-
-std::string toml_value(const ojson& v) {
-  switch (v.type()) {
-    case ojson::value_t::string: return toml_string(v.get<std::string>());
-    case ojson::value_t::boolean: return v.get<bool>() ? "true" : "false";
-    case ojson::value_t::number_integer: return std::to_string(v.get<std::int64_t>());
-    case ojson::value_t::number_unsigned: return std::to_string(v.get<std::uint64_t>());
-    case ojson::value_t::number_float: {
-      // Shortest round-trip text; ".0" keeps integral values floats.
-      std::string t = fmt(v.get<double>());
-      if (t.find_first_of(".en") == std::string::npos) t += ".0";
-      return t;
-    }
-    case ojson::value_t::array: {
-      std::string out = "[";
-      for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + toml_value(v[i]);
-      return out + "]";
-    }
-    default: return "{}";  // not produced by scene_json
-  }
-}
-
-bool is_table_array(const ojson& v) {
-  return v.is_array() && !v.empty() && std::all_of(v.begin(), v.end(), [](const ojson& e) { return e.is_object(); });
-}
-
-void write_toml(std::string& out, const ojson& table, const std::string& path) {
-  for (const auto& [k, v] : table.items())
-    if (!v.is_object() && !is_table_array(v)) out += k + " = " + toml_value(v) + "\n";
-  for (const auto& [k, v] : table.items()) {
-    const std::string sub = path.empty() ? k : path + "." + k;
-    if (v.is_object()) {
-      out += "\n[" + sub + "]\n";
-      write_toml(out, v, sub);
-    } else if (is_table_array(v)) {
-      for (const auto& e : v) {
-        out += "\n[[" + sub + "]]\n";
-        write_toml(out, e, sub);
-      }
-    }
-  }
-}
-
 }  // namespace
-
-Override parse_override(const std::string& text) {
-  const std::size_t eq = text.find('=');
-  if (eq == std::string::npos)
-    throw InputError("--set " + text + ": expected key=value, e.g. --set time.dt=5e-9");
-  auto trim = [](std::string s) {
-    const auto b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
-    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-  };
-  Override o{trim(text.substr(0, eq)), trim(text.substr(eq + 1))};
-  if (o.key.empty()) throw InputError("--set " + text + ": the key before '=' is empty");
-  return o;
-}
 
 Scene parse_scene(const std::string& toml_text, const std::string& origin,
                   const std::vector<Override>& overrides, const OutputSwitches& switches) {
@@ -1162,7 +851,7 @@ Scene parse_scene(const std::string& toml_text, const std::string& origin,
                      ", column " + std::to_string(e.source().begin.column) + ": " +
                      std::string(e.description()));
   }
-  for (const Override& o : overrides) apply_override(root, o, origin);
+  apply_overrides(root, overrides, origin);
   return Reader(origin, switches).read(root);
 }
 
@@ -1182,27 +871,6 @@ Scene load_scene(const std::string& path, const std::vector<Override>& overrides
   text << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot read the scene file");
   return parse_scene(text.str(), path, overrides, switches);
-}
-
-std::string physics_toml(const Scene& scene) {
-  std::string out = "# Resolved scene: every default written out; it loads again as it is.\n";
-  write_toml(out, scene_json(scene), "");
-  return out;
-}
-
-std::string to_toml(const Scene& scene) {
-  std::string out = physics_toml(scene);
-  if (scene.quasi_static) return out;  // no [output] table
-  ojson output;
-  output["output"] = output_json(scene.output);
-  write_toml(out, output, "");
-  return out;
-}
-
-std::string to_json(const Scene& scene) {
-  ojson j = scene_json(scene);
-  if (!scene.quasi_static) j["output"] = output_json(scene.output);
-  return j.dump(2);
 }
 
 }  // namespace orthopd
