@@ -1,7 +1,8 @@
 #pragma once
 // Scene file (TOML) -> validated Scene. Strict: an unknown key is an error with a
 // "did you mean", a value out of range names the file, the key, the value, the allowed
-// range and the unit. Nothing is clamped, nothing is ignored.
+// range and the unit. Nothing is clamped, nothing is ignored. The keys, their ranges,
+// units and defaults are the table of scene_schema.hpp.
 
 #include <cstdint>
 #include <string>
