@@ -14,6 +14,8 @@
 
 #include "orthopd/atomic_file.hpp"
 #include "orthopd/errors.hpp"
+#include "orthopd/bonds.hpp"
+#include "orthopd/provenance.hpp"
 #include "orthopd/scene_loader.hpp"
 
 namespace orthopd {
@@ -21,7 +23,7 @@ namespace orthopd {
 namespace {
 
 constexpr char magic[] = "ORTHOPD-CHECKPOINT\n";
-constexpr std::uint32_t format_version = 1;
+constexpr std::uint32_t format_version = 2;
 
 // Sections are written and read through buffers of this size: a checkpoint takes no more
 // memory than that beyond the run's own state, whatever the plate.
@@ -210,76 +212,159 @@ void get_canonical(Reader& r, const Lattice& lat, std::size_t n, V& out) {
   r.get_values<typename V::value_type>(n, [&](std::size_t k, auto v) { out[lat.canonical[k]] = v; });
 }
 
-void put_times(Writer& w, const CrackTimes& t) {
-  w.put(t.t_break);
-  w.put(t.break_where);
-  w.put(t.t_init);
-  w.put(t.t_init_flaw);
-  w.put(t.t_edge);
-  w.put(t.t_fail);
-}
-void get_times(Reader& r, CrackTimes& t) {
-  r.get(t.t_break);
-  r.get(t.break_where);
-  r.get(t.t_init);
-  r.get(t.t_init_flaw);
-  r.get(t.t_edge);
-  r.get(t.t_fail);
+
+// The tags of archive.hpp's fields.
+enum class Tag : std::uint8_t { integer = 1, real, flag, optional_real, text, reals, bytes, bond_states, group, end, list };
+
+const char* tag_name(Tag t) {
+  static const char* const names[] = {"?", "integer", "real", "flag", "optional real", "text", "reals",
+                                      "bytes", "bond states", "group", "end of group", "list"};
+  const auto k = static_cast<std::size_t>(t);
+  return k < std::size(names) ? names[k] : "unknown";
 }
 
-}  // namespace
+class ArchiveWriter final : public Archive {
+ public:
+  ArchiveWriter(Writer& w, const Lattice& lat) : w_(w), lat_(lat) {}
+  bool reading() const override { return false; }
 
-void write_checkpoint(const std::string& path, const Model& m, const RunCheckpoint& c, const Fields& fields,
-                      const std::vector<double>& phi) {
-  const Lattice& lat = m.lattice;
-  const Bonds& bonds = m.bonds;
-  try {
-    Writer w(path);
-    w.bytes(magic, sizeof magic - 1);
-    w.put(format_version);
-    w.put(c.version);
-    w.put(c.revision);
-    w.put(c.scene_hash);
-    w.put(c.scene_toml);
-    w.put(std::uint64_t{lat.size()});
-    w.put(std::uint64_t{bonds.family});
-
-    w.put(c.step);
-    for (const FieldArray* v : {&fields.ux, &fields.uy, &fields.vx, &fields.vy, &fields.fx, &fields.fy})
-      put_canonical(w, lat, *v);
-    put_canonical(w, lat, phi);
-    put_bond_states(w, lat, bonds);
-    w.put(c.verlet);
-
-    const CrackObserver::State& o = c.observer;
-    put_times(w, o.times);
-    w.put(o.first_sample);
-    put_canonical(w, lat, o.initially_damaged);
-    w.put(o.initial_all);
-    w.put(o.initial_flaw);
-    w.put(o.last_cluster_count);
-    w.put(o.last_damage_count);
-
-    w.put(c.broken_bonds);
-    w.put(c.next_damage_time);
-    w.put(c.damage_points_initial);
-    w.put(c.path_taken);
-    w.put(c.path);
-    w.put(c.damage_at);
-    w.put(c.series);
-    w.put(c.snapshots);
-    w.put(c.phases);
-    w.put(c.max_energy_ratio);
-    w.put(c.loop_s);
-    w.put(c.wall_s);
-    w.finish();
-  } catch (...) {
-    std::remove((path + ".part").c_str());  // a failed write leaves the previous checkpoint alone
-    throw;
+  void field(std::string_view name, std::int64_t& v) override { value(name, Tag::integer, v); }
+  void field(std::string_view name, double& v) override { value(name, Tag::real, v); }
+  void field(std::string_view name, bool& v) override { value(name, Tag::flag, std::uint8_t{v}); }
+  void field(std::string_view name, std::optional<double>& v) override {
+    head(name, Tag::optional_real);
+    w_.put(std::uint8_t{v.has_value()});
+    w_.put(v.value_or(0.0));
   }
-}
+  void field(std::string_view name, std::string& v) override { value(name, Tag::text, v); }
+  void per_point(std::string_view name, AlignedVector<double>& v) override { canonical(name, Tag::reals, v); }
+  void per_point(std::string_view name, std::vector<double>& v, bool) override { canonical(name, Tag::reals, v); }
+  void per_point(std::string_view name, std::vector<std::uint8_t>& v, bool) override { canonical(name, Tag::bytes, v); }
+  void bond_states(std::string_view name, Bonds& bonds) override {
+    head(name, Tag::bond_states);
+    put_bond_states(w_, lat_, bonds);
+  }
 
-namespace {
+ protected:
+  void begin_group(std::string_view name) override { head(name, Tag::group); }
+  void end_group() override { w_.put(static_cast<std::uint8_t>(Tag::end)); }
+  void begin_list(std::string_view name, std::size_t& n) override { value(name, Tag::list, std::uint64_t{n}); }
+
+ private:
+  void head(std::string_view name, Tag tag) {
+    w_.put(static_cast<std::uint8_t>(name.size()));
+    w_.bytes(name.data(), name.size());
+    w_.put(static_cast<std::uint8_t>(tag));
+  }
+  template <class T>
+  void value(std::string_view name, Tag tag, const T& v) {
+    head(name, tag);
+    w_.put(v);
+  }
+  template <class V>
+  void canonical(std::string_view name, Tag tag, const V& v) {
+    head(name, tag);
+    put_canonical(w_, lat_, v);
+  }
+
+  Writer& w_;
+  const Lattice& lat_;
+};
+
+class ArchiveReader final : public Archive {
+ public:
+  ArchiveReader(Reader& r, const Lattice& lat) : r_(r), lat_(lat) {}
+  bool reading() const override { return true; }
+
+  void field(std::string_view name, std::int64_t& v) override { value(name, Tag::integer, v); }
+  void field(std::string_view name, double& v) override { value(name, Tag::real, v); }
+  void field(std::string_view name, bool& v) override {
+    head(name, Tag::flag);
+    v = r_.get<std::uint8_t>() != 0;
+  }
+  void field(std::string_view name, std::optional<double>& v) override {
+    head(name, Tag::optional_real);
+    const bool has = r_.get<std::uint8_t>() != 0;
+    const double value = r_.get<double>();
+    v = has ? std::optional<double>(value) : std::nullopt;
+  }
+  void field(std::string_view name, std::string& v) override { value(name, Tag::text, v); }
+  void per_point(std::string_view name, AlignedVector<double>& v) override { canonical(name, Tag::reals, v, false); }
+  void per_point(std::string_view name, std::vector<double>& v, bool may_be_empty) override {
+    canonical(name, Tag::reals, v, may_be_empty);
+  }
+  void per_point(std::string_view name, std::vector<std::uint8_t>& v, bool may_be_empty) override {
+    canonical(name, Tag::bytes, v, may_be_empty);
+  }
+  void bond_states(std::string_view name, Bonds& bonds) override {
+    head(name, Tag::bond_states);
+    const std::size_t family = bonds.family, n = r_.length(1);
+    if (n != lat_.size() * family) r_.damaged("'" + std::string(name) + "' has the wrong length");
+    r_.get_values<std::uint8_t>(n, [&](std::size_t k, std::uint8_t intact) {
+      bonds.set_intact(static_cast<std::size_t>(lat_.canonical[k / family]), k % family, intact != 0);
+    });
+  }
+
+ protected:
+  void begin_group(std::string_view name) override { head(name, Tag::group); }
+  void end_group() override {
+    if (static_cast<Tag>(r_.get<std::uint8_t>()) != Tag::end) r_.damaged("a group has fields after its last one");
+  }
+  void begin_list(std::string_view name, std::size_t& n) override {
+    head(name, Tag::list);
+    n = r_.length(1);  // each item takes at least a byte
+  }
+
+ private:
+  // The next field must be `name` of this type: anything else is a damaged file.
+  void head(std::string_view name, Tag tag) {
+    std::string found(r_.get<std::uint8_t>(), '\0');
+    r_.bytes(found.data(), found.size());
+    const auto found_tag = static_cast<Tag>(r_.get<std::uint8_t>());
+    if (found != name || found_tag != tag)
+      r_.damaged("it has the field '" + found + "' (" + tag_name(found_tag) + ") where '" + std::string(name) +
+                 "' (" + tag_name(tag) + ") belongs");
+  }
+  template <class T>
+  void value(std::string_view name, Tag tag, T& v) {
+    head(name, tag);
+    r_.get(v);
+  }
+  template <class V>
+  void canonical(std::string_view name, Tag tag, V& v, bool may_be_empty) {
+    head(name, tag);
+    const std::size_t n = r_.length(sizeof(typename V::value_type));
+    if (n != lat_.size() && !(may_be_empty && n == 0))
+      r_.damaged("'" + std::string(name) + "' has " + std::to_string(n) + " values for " +
+                 std::to_string(lat_.size()) + " points");
+    get_canonical(r_, lat_, n, v);
+  }
+
+  Reader& r_;
+  const Lattice& lat_;
+};
+
+// Who wrote a checkpoint, for what, and after which step.
+struct Header {
+  std::string version, revision, scene_hash, scene_toml;
+  std::int64_t points = 0, family = 0, step = 0;
+
+  void visit(Archive& a) {
+    a.field("version", version);
+    a.field("revision", revision);
+    a.field("scene_hash", scene_hash);
+    a.field("scene_toml", scene_toml);
+    a.field("points", points);
+    a.field("bond_slots_per_point", family);
+    a.field("step", step);
+  }
+};
+
+// The run's state as one group: CheckpointState through the archive's group().
+struct StateGroup {
+  const CheckpointState& visit_state;
+  void visit(Archive& a) { visit_state(a); }
+};
 
 // Reads exactly size bytes, or says why not (a file shortened while being read is truncated).
 void read_exactly(std::FILE* f, void* out, std::size_t size, const std::string& path) {
@@ -313,94 +398,80 @@ std::size_t check_file(std::FILE* f, const std::string& path) {
   return size - magic_size - sizeof stored_crc;
 }
 
-RunCheckpoint read_sections(Reader& r, const std::string& path, const Model& m) {
-  const auto version = r.get<std::uint32_t>();
-  if (version != format_version)
-    throw InputError("checkpoint '" + path + "' has format version " + std::to_string(version) +
-                     ", this OrthoPD reads version " + std::to_string(format_version));
-  RunCheckpoint c;
-  r.get(c.version);
-  r.get(c.revision);
-  r.get(c.scene_hash);
-  r.get(c.scene_toml);
-  if (c.version != ORTHOPD_VERSION || c.revision != revision())
-    throw InputError("checkpoint '" + path + "' was written by OrthoPD " + c.version + " (revision " + c.revision +
-                     "), this is OrthoPD " + ORTHOPD_VERSION + " (revision " + revision() +
+
+// A checkpoint that does not belong to this run: another build, scene or lattice.
+void check_header(const Header& h, const Model& m, const std::string& path) {
+  if (h.version != version() || h.revision != revision())
+    throw InputError("checkpoint '" + path + "' was written by OrthoPD " + h.version + " (revision " + h.revision +
+                     "), this is OrthoPD " + version() + " (revision " + revision() +
                      "): resume with the build that wrote it, or start the run again");
   const std::string hash = scene_hash(m.scene);
-  if (c.scene_hash != hash)
-    throw InputError("checkpoint '" + path + "' is of scene hash " + c.scene_hash + ", the scene to resume has hash " +
+  if (h.scene_hash != hash)
+    throw InputError("checkpoint '" + path + "' is of scene hash " + h.scene_hash + ", the scene to resume has hash " +
                      hash + ": the run folder's scene.toml was changed since the checkpoint");
-  if (c.scene_toml != to_toml(m.scene))
+  if (h.scene_toml != to_toml(m.scene))
     throw InputError("checkpoint '" + path + "' was written with another [output] table than the scene to resume: "
                      "the run folder's scene.toml was changed since the checkpoint");
-  const Lattice& lat = m.lattice;
-  const std::size_t family = m.bonds.family;
-  const auto points = r.get<std::uint64_t>();
-  const auto stored_family = r.get<std::uint64_t>();
-  if (points != lat.size() || stored_family != family)
-    throw InputError("checkpoint '" + path + "' has " + std::to_string(points) + " points and " +
-                     std::to_string(stored_family) + " bonds per point, the scene builds " +
-                     std::to_string(lat.size()) + " and " + std::to_string(family));
-
-  auto per_point = [&](auto& out, bool may_be_empty) {
-    const std::size_t n = r.length(sizeof(double));
-    if (n != lat.size() && !(may_be_empty && n == 0)) r.damaged("a field has the wrong length");
-    get_canonical(r, lat, n, out);
-  };
-  r.get(c.step);
-  if (c.step < 0 || c.step > m.steps) r.damaged("its step is outside the run");
-  c.fields = Fields(lat.size());
-  for (FieldArray* v : {&c.fields.ux, &c.fields.uy, &c.fields.vx, &c.fields.vy, &c.fields.fx, &c.fields.fy})
-    per_point(*v, false);
-  per_point(c.phi, true);
-  const std::size_t states = r.length(1);
-  if (states != lat.size() * family) r.damaged("the bond states have the wrong length");
-  c.intact = m.bonds.intact;  // the layout to restore into
-  r.get_values<std::uint8_t>(states, [&](std::size_t k, std::uint8_t intact) {
-    const std::size_t i = static_cast<std::size_t>(lat.canonical[k / family]), b = k % family;
-    std::uint8_t& byte = c.intact[m.bonds.flag_byte(i, b)];
-    byte = intact ? std::uint8_t(byte | m.bonds.flag_bit(i)) : std::uint8_t(byte & ~m.bonds.flag_bit(i));
-  });
-  r.get(c.verlet);
-
-  CrackObserver::State& o = c.observer;
-  get_times(r, o.times);
-  r.get(o.first_sample);
-  const std::size_t damaged = r.length(1);
-  if (damaged != 0 && damaged != lat.size()) r.damaged("the initial damage has the wrong length");
-  get_canonical(r, lat, damaged, o.initially_damaged);
-  r.get(o.initial_all);
-  r.get(o.initial_flaw);
-  r.get(o.last_cluster_count);
-  r.get(o.last_damage_count);
-
-  r.get(c.broken_bonds);
-  r.get(c.next_damage_time);
-  r.get(c.damage_points_initial);
-  r.get(c.path_taken);
-  r.get(c.path);
-  r.get(c.damage_at);
-  r.get(c.series);
-  r.get(c.snapshots);
-  r.get(c.phases);
-  r.get(c.max_energy_ratio);
-  r.get(c.loop_s);
-  r.get(c.wall_s);
-  if (!r.at_end()) r.damaged("it has bytes after its last section");
-  return c;
+  const auto points = static_cast<std::int64_t>(m.lattice.size()), family = static_cast<std::int64_t>(m.bonds.family);
+  if (h.points != points || h.family != family)
+    throw InputError("checkpoint '" + path + "' has " + std::to_string(h.points) + " points and " +
+                     std::to_string(h.family) + " bonds per point, the scene builds " + std::to_string(points) +
+                     " and " + std::to_string(family));
+  if (h.step < 0 || h.step > m.steps) Reader::damaged_file(path, "its step is outside the run");
 }
 
 }  // namespace
 
-RunCheckpoint read_checkpoint(const std::string& path, const Model& m) {
+void Archive::field(std::string_view name, std::size_t& v) {
+  auto wide = static_cast<std::int64_t>(v);
+  field(name, wide);
+  if (wide < 0) throw IoError("checkpoint: the count '" + std::string(name) + "' is negative");
+  v = static_cast<std::size_t>(wide);
+}
+
+void Archive::field(std::string_view name, Vec2& v) {
+  begin_group(name);
+  field("x", v[0]);
+  field("y", v[1]);
+  end_group();
+}
+
+void write_checkpoint(const std::string& path, const Model& m, std::int64_t step, const CheckpointState& state) {
+  try {
+    Writer w(path);
+    w.bytes(magic, sizeof magic - 1);
+    w.put(format_version);
+    ArchiveWriter a(w, m.lattice);
+    Header h{version(), revision(), scene_hash(m.scene), to_toml(m.scene),
+             static_cast<std::int64_t>(m.lattice.size()), static_cast<std::int64_t>(m.bonds.family), step};
+    a.group("header", h);
+    StateGroup s{state};
+    a.group("state", s);
+    w.finish();
+  } catch (...) {
+    std::remove((path + ".part").c_str());  // a failed write leaves the previous checkpoint alone
+    throw;
+  }
+}
+
+std::int64_t read_checkpoint(const std::string& path, Model& m, const CheckpointState& state) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) Reader::unreadable(path);
   try {
     Reader r(f, check_file(f, path), path);
-    RunCheckpoint c = read_sections(r, path, m);
+    const auto stored_version = r.get<std::uint32_t>();
+    if (stored_version != format_version)
+      throw InputError("checkpoint '" + path + "' has format version " + std::to_string(stored_version) +
+                       ", this OrthoPD reads version " + std::to_string(format_version) + ": start the run again");
+    ArchiveReader a(r, m.lattice);
+    Header h;
+    a.group("header", h);
+    check_header(h, m, path);
+    StateGroup s{state};
+    a.group("state", s);
+    if (!r.at_end()) r.damaged("it has bytes after its last section");
     std::fclose(f);
-    return c;
+    return h.step;
   } catch (...) {
     std::fclose(f);
     throw;

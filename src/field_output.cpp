@@ -6,7 +6,7 @@
 
 #include "orthopd/atomic_file.hpp"
 #include "orthopd/errors.hpp"
-#include "orthopd/run.hpp"
+#include "orthopd/provenance.hpp"
 #include "orthopd/scene_loader.hpp"
 
 namespace orthopd {
@@ -225,5 +225,15 @@ void FieldFile::finish(bool complete, const std::string& error, const std::strin
 }
 
 void FieldFile::write_xdmf() const { write_file_atomic(dir_ + "/" + xdmf_name, xdmf_text(layout_, snapshots_)); }
+
+void SeriesRow::visit(Archive& a) {
+  a.field("t", t);
+  a.field("broken_bonds", broken_bonds);
+  a.field("damage_points", damage_points);
+  a.field("grip_force", grip_force);
+  a.field("kinetic_energy", kinetic_energy);
+  a.field("strain_energy", strain_energy);
+  a.field("grip_work", grip_work);
+}
 
 }  // namespace orthopd

@@ -3,19 +3,17 @@
 #include <chrono>
 #include <cmath>
 
+#include "orthopd/archive.hpp"
 #include "orthopd/communicator.hpp"
 #include "orthopd/denormals.hpp"
 #include "orthopd/energy.hpp"
 #include "orthopd/forces.hpp"
 #include "orthopd/step_opening.hpp"
+#include "stopwatch.hpp"
 
 namespace orthopd {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // The loops run over the points [begin, n) this process computes (all, or a rank's).
 // The kick is v += (dt / 2 rho) f: one multiplication, since a division costs as much as
@@ -104,7 +102,7 @@ std::int64_t VelocityVerlet::forces(bool with_energy, SlotBits bits, StepOpening
     if (energy) world.gather_points(d, energy);
     communication_seconds += seconds_since(t0);
   }
-  if (energy) strain_energy_ = canonical_sum(model_.lattice, point_energy_);
+  if (energy) state_.strain_energy = canonical_sum(model_.lattice, point_energy_);
   return broke;
 }
 
@@ -126,20 +124,20 @@ std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
     // velocity fails the pending step, as below, but this pass's forces and breaks are
     // done by then (the run stops at that step all the same).
     const GripLoading& grips = model_.grips;
-    const double t_new = double(step_ + 1) * dt;
+    const double t_new = double(state_.step + 1) * dt;
     StepOpening opening{0.5 * dt / rho, dt, kick_pending_, opening_reach_, &grips, &grip_points_,
                         grips.displacement(t_new), grips.speed(t_new)};
     broke = forces(with_energy, bits, &opening);
     force_seconds += seconds_since(t0);
     if (kick_pending_) {
       kick_pending_ = false;
-      finite_ = all_finite(opening.not_finite == 0.0);
-      if (!finite_) return 0;
+      state_.finite = all_finite(opening.not_finite == 0.0);
+      if (!state_.finite) return 0;
     }
-    ++step_;
+    ++state_.step;
   } else {
     broke = open_and_compute_forces(with_energy, bits);
-    if (!finite_) return 0;
+    if (!state_.finite) return 0;
   }
   close_step(observed);
   return broke;
@@ -152,15 +150,15 @@ std::int64_t VelocityVerlet::open_and_compute_forces(bool with_energy, SlotBits 
   const std::int64_t begin = std::int64_t(d.point_begin), end = std::int64_t(d.point_end);
   if (kick_pending_) {
     kick_pending_ = false;
-    finite_ = all_finite(close_and_open_step(f_, dt, rho, begin, end));
-    if (!finite_) {
+    state_.finite = all_finite(close_and_open_step(f_, dt, rho, begin, end));
+    if (!state_.finite) {
       integration_seconds += seconds_since(t0);
       return 0;
     }
   } else {
     open_step(f_, dt, rho, begin, end);
   }
-  ++step_;
+  ++state_.step;
   const double t = time();
   model_.grips.apply(t, f_);
   integration_seconds += seconds_since(t0);
@@ -187,14 +185,14 @@ void VelocityVerlet::close_step(bool observed) {
   const double t = time();
   const auto t0 = Clock::now();
   if (observed) {
-    finite_ = all_finite(half_kick(f_, dt, rho, begin, end));
+    state_.finite = all_finite(half_kick(f_, dt, rho, begin, end));
     model_.grips.apply(t, f_);
   } else {
     kick_pending_ = true;
   }
-  const double previous_power = grip_power_;
+  const double previous_power = state_.grip_power;
   update_grip_power();
-  grip_work_ += 0.5 * dt * (previous_power + grip_power_);  // trapezoid rule
+  state_.grip_work += 0.5 * dt * (previous_power + state_.grip_power);  // trapezoid rule
   integration_seconds += seconds_since(t0);
 }
 
@@ -203,12 +201,12 @@ bool VelocityVerlet::complete_step() {
     const auto t0 = Clock::now();
     kick_pending_ = false;
     const Decomposition& d = model_.domain;
-    finite_ = all_finite(half_kick(f_, model_.dt, model_.scene.material.rho, std::int64_t(d.point_begin),
+    state_.finite = all_finite(half_kick(f_, model_.dt, model_.scene.material.rho, std::int64_t(d.point_begin),
                                    std::int64_t(d.point_end)));
     model_.grips.apply(time(), f_);
     integration_seconds += seconds_since(t0);
   }
-  return finite_;
+  return state_.finite;
 }
 
 void VelocityVerlet::sync_bond_bits() {
@@ -230,8 +228,17 @@ void VelocityVerlet::update_grip_power() {
   double positive = 0, negative = 0;  // external force on each grip along +axis
   for (std::int32_t i : g.positive) positive += mass * accel - fa[i] * volume;
   for (std::int32_t i : g.negative) negative += -mass * accel - fa[i] * volume;
-  grip_force_ = positive;
-  grip_power_ = g.speed(t) * (positive - negative);
+  state_.grip_force = positive;
+  state_.grip_power = g.speed(t) * (positive - negative);
+}
+
+void VelocityVerlet::State::visit(Archive& a) {
+  a.field("step", step);
+  a.field("strain_energy", strain_energy);
+  a.field("grip_force", grip_force);
+  a.field("grip_power", grip_power);
+  a.field("grip_work", grip_work);
+  a.field("finite", finite);
 }
 
 }  // namespace orthopd

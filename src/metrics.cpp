@@ -1,5 +1,6 @@
 #include "orthopd/metrics.hpp"
 
+#include "orthopd/archive.hpp"
 #include "orthopd/damage.hpp"
 
 #include <cmath>
@@ -26,15 +27,15 @@ std::int64_t CrackObserver::damage_points(const std::vector<double>& phi) const 
 }
 
 void CrackObserver::bonds_broke(double t, const Bonds& bonds) {
-  if (times_.t_break) return;
-  times_.t_break = t;
+  if (state_.times.t_break) return;
+  state_.times.t_break = t;
   // Where: the first newly broken bond in canonical order of its first point.
   const Lattice& lat = model_.lattice;
   for (std::int32_t i : lat.canonical) {
     for (std::size_t k = 0; k < bonds.family; ++k) {
       if (broke_since_start(bonds, i, k)) {
         const std::int32_t j = bonds.neighbor[bonds.slot(i, k)];
-        times_.break_where = {0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j])};
+        state_.times.break_where = {0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j])};
         return;
       }
     }
@@ -49,23 +50,23 @@ void CrackObserver::sample(double t, const std::vector<double>& phi) {
     flaw += damaged && model_.near_flaw[i];
     cluster += phi[i] > cluster_threshold;
   }
-  if (first_sample_) {
-    first_sample_ = false;
-    initially_damaged_.resize(phi.size());
-    for (std::size_t i = 0; i < phi.size(); ++i) initially_damaged_[i] = phi[i] > damage_point_threshold;
-    initial_all_ = all;
-    initial_flaw_ = flaw;
+  if (state_.first_sample) {
+    state_.first_sample = false;
+    state_.initially_damaged.resize(phi.size());
+    for (std::size_t i = 0; i < phi.size(); ++i) state_.initially_damaged[i] = phi[i] > damage_point_threshold;
+    state_.initial_all = all;
+    state_.initial_flaw = flaw;
   }
-  if (!times_.t_init && all > initial_all_) times_.t_init = t;
-  if (!times_.t_init_flaw && model_.scene.has_flaws() && flaw > initial_flaw_) times_.t_init_flaw = t;
+  if (!state_.times.t_init && all > state_.initial_all) state_.times.t_init = t;
+  if (!state_.times.t_init_flaw && model_.scene.has_flaws() && flaw > state_.initial_flaw) state_.times.t_init_flaw = t;
   // The graph searches run only while their metric is open and the damage has changed.
-  if (!times_.t_edge && model_.scene.has_flaws() && cluster != last_cluster_count_) {
-    last_cluster_count_ = cluster;
-    if (cluster_reaches_edge(phi)) times_.t_edge = t;
+  if (!state_.times.t_edge && model_.scene.has_flaws() && cluster != state_.last_cluster_count) {
+    state_.last_cluster_count = cluster;
+    if (cluster_reaches_edge(phi)) state_.times.t_edge = t;
   }
-  if (!times_.t_fail && all != last_damage_count_) {
-    last_damage_count_ = all;
-    if (all > 0 && grips_disconnected(phi)) times_.t_fail = t;
+  if (!state_.times.t_fail && all != state_.last_damage_count) {
+    state_.last_damage_count = all;
+    if (all > 0 && grips_disconnected(phi)) state_.times.t_fail = t;
   }
 }
 
@@ -157,7 +158,7 @@ CrackPath CrackObserver::path(const std::vector<double>& phi) const {
   std::size_t n = 0;
   for (const std::int32_t point : canonical) {
     const std::size_t i = std::size_t(point);
-    if (phi[i] > damage_point_threshold && !(i < initially_damaged_.size() && initially_damaged_[i])) {
+    if (phi[i] > damage_point_threshold && !(i < state_.initially_damaged.size() && state_.initially_damaged[i])) {
       sx += model_.lattice.x[i] * model_.lattice.x[i];
       sy += model_.lattice.y[i] * model_.lattice.y[i];
       ++n;
@@ -168,6 +169,39 @@ CrackPath CrackObserver::path(const std::vector<double>& phi) const {
     p.damage_y_rms = std::sqrt(sy / n);
   }
   return p;
+}
+
+void CrackTimes::visit(Archive& a) {
+  a.field("t_break", t_break);
+  a.field("break_where", break_where);
+  a.field("t_init", t_init);
+  a.field("t_init_flaw", t_init_flaw);
+  a.field("t_edge", t_edge);
+  a.field("t_fail", t_fail);
+}
+
+void CrackPath::visit(Archive& a) {
+  a.field("at", at);
+  a.field("broken_by_stretch", broken_by_stretch);
+  a.field("direction_deg", direction_deg);
+  a.field("alignment", alignment);
+  a.field("damage_y_rms", damage_y_rms);
+  a.field("damage_x_rms", damage_x_rms);
+}
+
+void DamageCount::visit(Archive& a) {
+  a.field("t", t);
+  a.field("count", count);
+}
+
+void CrackObserver::State::visit(Archive& a) {
+  a.group("times", times);
+  a.field("first_sample", first_sample);
+  a.per_point("initially_damaged", initially_damaged, /*may_be_empty=*/true);
+  a.field("initial_all", initial_all);
+  a.field("initial_flaw", initial_flaw);
+  a.field("last_cluster_count", last_cluster_count);
+  a.field("last_damage_count", last_damage_count);
 }
 
 }  // namespace orthopd

@@ -18,15 +18,12 @@
 #include "orthopd/forces.hpp"
 #include "orthopd/scene_loader.hpp"
 #include "format_g.hpp"
+#include "stopwatch.hpp"
 
 namespace orthopd {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // The state of one solve: the fields, the body force of the load and the free points.
 class Equilibrium {
@@ -427,7 +424,7 @@ StaticResult run_quasi_static(Model& m, const RunOptions& opt) {
     j["scene"] = m.scene.name;
     j["scene_hash"] = scene_hash(m.scene);
     j["revision"] = revision();
-    j["version"] = ORTHOPD_VERSION;
+    j["version"] = version();
     j["problem"] = "quasi-static";
     j["solver"] = to_string(q.solver);
     j["tolerance"] = q.tolerance;

@@ -83,7 +83,7 @@ const std::vector<std::string>& run_folder_outputs() {
   static const std::vector<std::string> names = {
       "scene.toml", "derived.json", "series.csv", "metrics.json", "load_deflection.csv",
       FieldFile::file_name, std::string(FieldFile::file_name) + ".previous", FieldFile::xdmf_name,
-      RunCheckpoint::file_name};
+      checkpoint_file_name};
   return names;
 }
 

@@ -13,12 +13,11 @@
 #include "orthopd/model.hpp"
 #include "orthopd/run.hpp"
 #include "orthopd/stability.hpp"
+#include "stopwatch.hpp"
 
 namespace orthopd {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 // Energy of the free vibration is sampled every this many steps.
 constexpr int energy_every = 10;

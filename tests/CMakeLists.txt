@@ -23,6 +23,8 @@ add_executable(crash_run helpers/crash_run.cpp)
 target_link_libraries(crash_run PRIVATE orthopd_core)
 add_dependencies(physics_tests crash_run)
 target_compile_definitions(physics_tests PRIVATE ORTHOPD_CRASH_RUN="$<TARGET_FILE:crash_run>")
+# The resume tests rewrite a checkpoint's CRC-32 (zlib) to show what else refuses it.
+target_link_libraries(physics_tests PRIVATE ZLIB::ZLIB)
 
 # Tools tier: the output files read by Debian's python3-h5py, the plot and montage tools,
 # and ParaView opening the XDMF sidecar (skipped, exit 77, without pvpython). Debian's

@@ -52,7 +52,7 @@ void check_resumable(const std::string& dir) {
   orthopd::check_run_folder(dir);
   if (!fs::exists(fs::path(dir) / "scene.toml"))
     throw orthopd::InputError("cannot resume '" + dir + "': it has no scene.toml, so it is not a run folder");
-  if (!fs::exists(fs::path(dir) / orthopd::RunCheckpoint::file_name)) {
+  if (!fs::exists(fs::path(dir) / orthopd::checkpoint_file_name)) {
     std::ifstream metrics(fs::path(dir) / "metrics.json");
     std::string text((std::istreambuf_iterator<char>(metrics)), std::istreambuf_iterator<char>());
     if (text.find("\"complete\": true") != std::string::npos)
@@ -63,7 +63,7 @@ void check_resumable(const std::string& dir) {
                                 "': it holds a quasi-static run, and quasi-static runs write no checkpoint; "
                                 "run its scene.toml again (orthopd run " + (fs::path(dir) / "scene.toml").string() +
                                 " --out DIR)");
-    throw orthopd::InputError("cannot resume '" + dir + "': it has no " + orthopd::RunCheckpoint::file_name +
+    throw orthopd::InputError("cannot resume '" + dir + "': it has no " + orthopd::checkpoint_file_name +
                               " (a run writes one every output.checkpoint_interval, or --checkpoint-interval, "
                               "and when stopped by SIGINT or SIGTERM)");
   }

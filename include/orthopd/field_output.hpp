@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "orthopd/archive.hpp"
 #include "orthopd/fields.hpp"
 #include "orthopd/hdf5_file.hpp"
 #include "orthopd/model.hpp"
@@ -36,6 +37,7 @@ struct SeriesRow {
   double t = 0;
   std::int64_t broken_bonds = 0, damage_points = 0;
   double grip_force = 0, kinetic_energy = 0, strain_energy = 0, grip_work = 0;
+  void visit(Archive& a);  // for checkpoints
 };
 
 class FieldFile {

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "orthopd/archive.hpp"
 #include "orthopd/fields.hpp"
 #include "orthopd/model.hpp"
 
@@ -47,35 +48,28 @@ class VelocityVerlet {
   bool complete_step();
 
   // Strain energy (J) at the last step computed with energy, or at t = 0.
-  double strain_energy() const { return strain_energy_; }
+  double strain_energy() const { return state_.strain_energy; }
 
-  double time() const { return double(step_) * model_.dt; }
-  std::int64_t steps_done() const { return step_; }
-  double grip_force() const { return grip_force_; }  // N, applied by the +axis grip
-  double grip_work() const { return grip_work_; }    // J, by both grips since t = 0
-  bool finite() const { return finite_; }            // every velocity finite after the last step
+  double time() const { return double(state_.step) * model_.dt; }
+  std::int64_t steps_done() const { return state_.step; }
+  double grip_force() const { return state_.grip_force; }  // N, applied by the +axis grip
+  double grip_work() const { return state_.grip_work; }    // J, by both grips since t = 0
+  bool finite() const { return state_.finite; }            // every velocity finite after the last step
 
   double force_seconds = 0, integration_seconds = 0;  // phase times
   double communication_seconds = 0;                   // MPI ranks' exchanges, in neither
   double halo_seconds = 0;                            // of which the ghosts' displacements
 
   // What the integrator keeps between steps besides the fields (forces included) and the
-  // bonds: a checkpoint (checkpoint.hpp) saves it, and restore() after the fields and bonds
-  // are back continues the run bit for bit.
+  // bonds: a checkpoint saves it through visit() (archive.hpp), and with the fields and
+  // bonds back the run continues bit for bit.
   struct State {
     std::int64_t step = 0;
     double strain_energy = 0, grip_force = 0, grip_power = 0, grip_work = 0;
     bool finite = true;
+    void visit(Archive& a);
   };
-  State state() const { return {step_, strain_energy_, grip_force_, grip_power_, grip_work_, finite_}; }
-  void restore(const State& s) {
-    step_ = s.step;
-    strain_energy_ = s.strain_energy;
-    grip_force_ = s.grip_force;
-    grip_power_ = s.grip_power;
-    grip_work_ = s.grip_work;
-    finite_ = s.finite;
-  }
+  State& state() { return state_; }
 
  private:
   void update_grip_power();
@@ -90,12 +84,9 @@ class VelocityVerlet {
   Model& model_;
   Fields& f_;
   FieldArray point_energy_;  // allocated only when the run tracks energy
-  double strain_energy_ = 0;
-  std::int64_t step_ = 0;
-  bool finite_ = true;
+  State state_;
   bool kick_pending_ = false;  // the last step's closing half kick is not done yet
   bool backward_bits_stale_ = false;  // a step since the last sync left backward slots' bits
-  double grip_force_ = 0, grip_power_ = 0, grip_work_ = 0;
   // Whether the force kernel opens each step in its own pass (forces.hpp: StepOpening),
   // and only then, the bonds' reach and the grips in storage order.
   bool opens_in_force_pass_ = false;

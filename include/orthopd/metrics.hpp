@@ -5,6 +5,7 @@
 #include <optional>
 #include <vector>
 
+#include "orthopd/archive.hpp"
 #include "orthopd/model.hpp"
 
 namespace orthopd {
@@ -16,6 +17,7 @@ struct CrackTimes {
   std::optional<double> t_init_flaw; // same, counting points within delta of a flaw
   std::optional<double> t_edge;      // a damaged cluster from a flaw comes within delta of an edge
   std::optional<double> t_fail;      // no path of undamaged points joins the grips
+  void visit(Archive& a);  // for checkpoints
 };
 
 // Where the cracks run, from the bonds broken by stretch: a bond breaks across its crack,
@@ -27,11 +29,13 @@ struct CrackPath {
   double alignment = 0;      // 0: broken bonds in all directions, 1: all parallel
   double damage_y_rms = 0;   // m, rms distance from y = 0 of the new damage points
   double damage_x_rms = 0;   // m, the same from x = 0
+  void visit(Archive& a);    // for checkpoints
 };
 
 struct DamageCount {
-  double t;
-  std::int64_t count;
+  double t = 0;
+  std::int64_t count = 0;
+  void visit(Archive& a);  // for checkpoints
 };
 
 class CrackObserver {
@@ -43,32 +47,22 @@ class CrackObserver {
   // Call at every sampling step with the current damage field.
   void sample(double t, const std::vector<double>& phi);
 
-  const CrackTimes& times() const { return times_; }
+  const CrackTimes& times() const { return state_.times; }
   std::int64_t damage_points(const std::vector<double>& phi) const;
-  std::int64_t initial_damage_points() const { return initial_all_; }
+  std::int64_t initial_damage_points() const { return state_.initial_all; }
   CrackPath path(const std::vector<double>& phi) const;
 
   // What the observer has learned so far (its state at t = 0 comes from the model): a
-  // checkpoint saves it and restore() continues the observation bit for bit.
+  // checkpoint saves it through visit() (archive.hpp) and the observation continues bit
+  // for bit.
   struct State {
     CrackTimes times;
     bool first_sample = true;
     std::vector<std::uint8_t> initially_damaged;  // per stored point
     std::int64_t initial_all = 0, initial_flaw = 0, last_cluster_count = -1, last_damage_count = -1;
+    void visit(Archive& a);
   };
-  State state() const {
-    return {times_, first_sample_, initially_damaged_, initial_all_, initial_flaw_, last_cluster_count_,
-            last_damage_count_};
-  }
-  void restore(const State& s) {
-    times_ = s.times;
-    first_sample_ = s.first_sample;
-    initially_damaged_ = s.initially_damaged;
-    initial_all_ = s.initial_all;
-    initial_flaw_ = s.initial_flaw;
-    last_cluster_count_ = s.last_cluster_count;
-    last_damage_count_ = s.last_damage_count;
-  }
+  State& state() { return state_; }
 
  private:
   bool cluster_reaches_edge(const std::vector<double>& phi) const;
@@ -77,11 +71,7 @@ class CrackObserver {
   const Model& model_;
   std::vector<std::uint8_t> initially_intact_;  // Bonds::intact at t = 0 (bit per slot)
   bool broke_since_start(const Bonds& bonds, std::size_t i, std::size_t k) const;
-  std::vector<std::uint8_t> initially_damaged_;
-  CrackTimes times_;
-  bool first_sample_ = true;
-  std::int64_t initial_all_ = 0, initial_flaw_ = 0;
-  std::int64_t last_cluster_count_ = -1, last_damage_count_ = -1;
+  State state_;
 };
 
 }  // namespace orthopd

@@ -16,9 +16,11 @@
 #include <functional>
 #include <string>
 
+#include "orthopd/archive.hpp"
 #include "orthopd/fields.hpp"
 #include "orthopd/metrics.hpp"
 #include "orthopd/model.hpp"
+#include "orthopd/provenance.hpp"
 
 namespace orthopd {
 
@@ -40,6 +42,7 @@ struct PhaseTimes {
   double forces = 0, integration = 0, damage = 0, output = 0;  // s
   double communication = 0;  // s, MPI exchanges and gathers (runs on several ranks only)
   double halo = 0;           // s, of which the ghosts' displacements every step
+  void visit(Archive& a);    // for checkpoints
 };
 
 struct RunResult {
@@ -79,12 +82,6 @@ std::string decomposition_json(const Model& model, int ranks);
 std::string metrics_json(const Model& model, const RunResult& result, bool complete,
                          const std::string& error);
 
-// Stable hash of the resolved scene text without its [output] table (FNV-1a, hex),
-// recorded with results.
-std::string scene_hash(const Scene& scene);
-
-const char* revision();  // the git commit the build was made from
-const char* version();   // the project's version (CMakeLists.txt)
 
 // The name of a stop signal in messages: "SIGINT", "SIGTERM", "SIGHUP", else "a signal".
 const char* signal_name(int signal);

@@ -105,7 +105,7 @@ TEST(Memory, EstimatedPeakIsWithinTenPercentOfTheMeasuredPeakOfARunThatWritesACh
     const fs::path dir = fresh_dir(std::string("memory-") + c.name);
     const Measured r = stopped_run(dir, c.threads, c.sets);
     ASSERT_EQ(r.code, orthopd::exit_stopped) << r.output;
-    ASSERT_TRUE(fs::exists(dir / orthopd::RunCheckpoint::file_name)) << r.output;
+    ASSERT_TRUE(fs::exists(dir / orthopd::checkpoint_file_name)) << r.output;
     const nlohmann::json derived = nlohmann::json::parse(read_text(dir / "derived.json"));
     ASSERT_EQ(derived["points"], 2400000);
     ASSERT_TRUE(derived.contains("peak_memory_bytes_estimate")) << derived.dump(2);

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -16,6 +17,7 @@
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
+#include <zlib.h>
 
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
@@ -138,7 +140,7 @@ void expect_same_run_folders(const fs::path& reference, const fs::path& resumed)
   for (const char* image : {"images/damage-001.000us.png", "images/damage-003.000us.png"})
     EXPECT_EQ(read_text(reference / image), read_text(resumed / image)) << image;
   expect_same_field_files(reference / "fields.h5", resumed / "fields.h5");
-  for (const char* left : {RunCheckpoint::file_name, "checkpoint.bin.part", "fields.h5.previous", "series.csv.part",
+  for (const char* left : {checkpoint_file_name, "checkpoint.bin.part", "fields.h5.previous", "series.csv.part",
                            "metrics.json.part"})
     EXPECT_FALSE(fs::exists(resumed / left)) << left;
 }
@@ -168,9 +170,9 @@ TEST(Resume, KilledAtRandomMomentsAndResumedGivesTheUninterruptedRunBitForBit) {
   std::uniform_real_distribution<double> delay(0.0, 0.002);
   int resumed_from_checkpoint = 0, killed = 0;
   for (int attempt = 0; attempt < 5 && !complete(dir); ++attempt) {
-    const bool resume = fs::exists(dir / RunCheckpoint::file_name);
+    const bool resume = fs::exists(dir / checkpoint_file_name);
     const pid_t pid = start(resume ? resume_args(dir) : run_args(dir));
-    const int code = kill_after(pid, dir / RunCheckpoint::file_name, checkpoints(rng), delay(rng));
+    const int code = kill_after(pid, dir / checkpoint_file_name, checkpoints(rng), delay(rng));
     resumed_from_checkpoint += resume;
     killed += code == -SIGKILL;
     ASSERT_TRUE(code == -SIGKILL || code == 0) << "attempt " << attempt << ": exit " << code;
@@ -179,7 +181,7 @@ TEST(Resume, KilledAtRandomMomentsAndResumedGivesTheUninterruptedRunBitForBit) {
     // rename nothing may look complete; expect_same_run_folders checks every file.
   }
   while (!complete(dir)) {
-    const bool resume = fs::exists(dir / RunCheckpoint::file_name);
+    const bool resume = fs::exists(dir / checkpoint_file_name);
     resumed_from_checkpoint += resume;
     ASSERT_EQ(run_to_end(resume ? resume_args(dir) : run_args(dir)), 0);
   }
@@ -202,7 +204,7 @@ void expect_stop_and_resume(int signal, const std::string& name) {
   while (!fs::exists(dir / "derived.json")) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ::kill(pid, signal);
   ASSERT_EQ(finish(pid), exit_stopped);
-  ASSERT_TRUE(fs::exists(dir / RunCheckpoint::file_name));
+  ASSERT_TRUE(fs::exists(dir / checkpoint_file_name));
   const nlohmann::json m = nlohmann::json::parse(read_text(dir / "metrics.json"));
   EXPECT_EQ(m["complete"], false);
   EXPECT_EQ(m["status"], "partial");
@@ -218,7 +220,7 @@ void expect_stop_and_resume(int signal, const std::string& name) {
   const test_cli::Outcome resumed = test_cli::run_cli(resume_args(dir));
   ASSERT_EQ(resumed.code, 0) << resumed.output;
   // The resumed run says where it continues from.
-  const std::string from = "resuming from " + (dir / RunCheckpoint::file_name).string() + " after step " +
+  const std::string from = "resuming from " + (dir / checkpoint_file_name).string() + " after step " +
                            std::to_string(m["steps"].get<int>()) + " of 200";
   EXPECT_NE(resumed.output.find(from), std::string::npos) << resumed.output;
   expect_same_run_folders(reference, dir);
@@ -295,19 +297,59 @@ TEST(Resume, RefusesAChangedScene) {
 
 TEST(Resume, RefusesADamagedCheckpoint) {
   const fs::path dir = stopped_run("damaged");
-  const std::string good = read_text(dir / RunCheckpoint::file_name);
+  const std::string good = read_text(dir / checkpoint_file_name);
   std::string bad = good;
   bad[bad.size() / 2] ^= 0x10;
-  std::ofstream(dir / RunCheckpoint::file_name, std::ios::binary) << bad;
+  std::ofstream(dir / checkpoint_file_name, std::ios::binary) << bad;
   std::string out;
   EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_io);
   EXPECT_NE(out.find("CRC-32 does not match"), std::string::npos) << out;
-  std::ofstream(dir / RunCheckpoint::file_name, std::ios::binary) << good.substr(0, good.size() / 3);
+  std::ofstream(dir / checkpoint_file_name, std::ios::binary) << good.substr(0, good.size() / 3);
   EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_io);
   EXPECT_NE(out.find("is damaged"), std::string::npos) << out;
-  std::ofstream(dir / RunCheckpoint::file_name, std::ios::binary) << "not a checkpoint";
+  std::ofstream(dir / checkpoint_file_name, std::ios::binary) << "not a checkpoint";
   EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_bad_input);
   EXPECT_NE(out.find("is not an OrthoPD checkpoint"), std::string::npos) << out;
+  fs::remove_all(dir);
+}
+
+// A checkpoint of the earlier format (version 1: the sections as raw bytes, in the order of
+// a struct) is refused by its version, whatever its content, with both versions named. The
+// file is today's with its version field set to 1 and its CRC made anew, so only the
+// version can refuse it.
+TEST(Resume, RefusesACheckpointOfAnEarlierFormat) {
+  const fs::path dir = stopped_run("format-1");
+  std::string old = read_text(dir / checkpoint_file_name);
+  const std::size_t version_at = std::string("ORTHOPD-CHECKPOINT\n").size();
+  const std::uint32_t one = 1;
+  std::memcpy(old.data() + version_at, &one, sizeof one);
+  const std::size_t body = old.size() - sizeof(std::uint32_t);
+  const auto crc = static_cast<std::uint32_t>(crc32_z(0, reinterpret_cast<const Bytef*>(old.data()), body));
+  std::memcpy(old.data() + body, &crc, sizeof crc);
+  std::ofstream(dir / checkpoint_file_name, std::ios::binary) << old;
+  std::string out;
+  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_bad_input);
+  EXPECT_NE(out.find("has format version 1, this OrthoPD reads version 2: start the run again"), std::string::npos)
+      << out;
+  fs::remove_all(dir);
+}
+
+// A field out of its place (here the integrator's step renamed) is found, not read as another.
+TEST(Resume, RefusesACheckpointWhoseFieldsAreOutOfPlace) {
+  const fs::path dir = stopped_run("renamed-field");
+  std::string text = read_text(dir / checkpoint_file_name);
+  const std::string field = std::string("\x0agrip_power", 11);
+  const std::size_t at = text.find(field);
+  ASSERT_NE(at, std::string::npos);
+  text[at + 1] = 'G';  // "Grip_power"
+  const std::size_t body = text.size() - sizeof(std::uint32_t);
+  const auto crc = static_cast<std::uint32_t>(crc32_z(0, reinterpret_cast<const Bytef*>(text.data()), body));
+  std::memcpy(text.data() + body, &crc, sizeof crc);
+  std::ofstream(dir / checkpoint_file_name, std::ios::binary) << text;
+  std::string out;
+  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_io);
+  EXPECT_NE(out.find("has the field 'Grip_power' (real) where 'grip_power' (real) belongs"), std::string::npos)
+      << out;
   fs::remove_all(dir);
 }
 
@@ -326,7 +368,7 @@ TEST(Resume, RefusesWhatItCannotResume) {
 
   // Resumed to its end, the checkpoint goes: a complete run has nothing to resume.
   ASSERT_EQ(cli("run --resume " + dir.string(), &out), exit_ok) << out;
-  EXPECT_FALSE(fs::exists(dir / RunCheckpoint::file_name));
+  EXPECT_FALSE(fs::exists(dir / checkpoint_file_name));
   EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_bad_input);
   EXPECT_NE(out.find("its run is complete"), std::string::npos) << out;
 
