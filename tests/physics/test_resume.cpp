@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -313,44 +314,50 @@ TEST(Resume, RefusesADamagedCheckpoint) {
   fs::remove_all(dir);
 }
 
-// A checkpoint of the earlier format (version 1: the sections as raw bytes, in the order of
-// a struct) is refused by its version, whatever its content, with both versions named. The
-// file is today's with its version field set to 1 and its CRC made anew, so only the
-// version can refuse it.
-TEST(Resume, RefusesACheckpointOfAnEarlierFormat) {
-  const fs::path dir = stopped_run("format-1");
-  std::string old = read_text(dir / checkpoint_file_name);
-  const std::size_t version_at = std::string("ORTHOPD-CHECKPOINT\n").size();
-  const std::uint32_t one = 1;
-  std::memcpy(old.data() + version_at, &one, sizeof one);
-  const std::size_t body = old.size() - sizeof(std::uint32_t);
-  const auto crc = static_cast<std::uint32_t>(crc32_z(0, reinterpret_cast<const Bytef*>(old.data()), body));
-  std::memcpy(old.data() + body, &crc, sizeof crc);
-  std::ofstream(dir / checkpoint_file_name, std::ios::binary) << old;
-  std::string out;
-  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_bad_input);
-  EXPECT_NE(out.find("has format version 1, this OrthoPD reads version 2: start the run again"), std::string::npos)
-      << out;
-  fs::remove_all(dir);
-}
+namespace {
 
-// A field out of its place (here the integrator's step renamed) is found, not read as another.
-TEST(Resume, RefusesACheckpointWhoseFieldsAreOutOfPlace) {
-  const fs::path dir = stopped_run("renamed-field");
+// A stopped run's checkpoint changed by `edit` with its CRC-32 made anew, so that only
+// what the edit changed can refuse it; returns what resuming it prints, and its exit code.
+int resume_edited(const std::string& name, const std::function<void(std::string&)>& edit, std::string& out) {
+  const fs::path dir = stopped_run(name);
   std::string text = read_text(dir / checkpoint_file_name);
-  const std::string field = std::string("\x0agrip_power", 11);
-  const std::size_t at = text.find(field);
-  ASSERT_NE(at, std::string::npos);
-  text[at + 1] = 'G';  // "Grip_power"
+  edit(text);
   const std::size_t body = text.size() - sizeof(std::uint32_t);
   const auto crc = static_cast<std::uint32_t>(crc32_z(0, reinterpret_cast<const Bytef*>(text.data()), body));
   std::memcpy(text.data() + body, &crc, sizeof crc);
   std::ofstream(dir / checkpoint_file_name, std::ios::binary) << text;
+  const int code = cli("run --resume " + dir.string(), &out);
+  fs::remove_all(dir);
+  return code;
+}
+
+}  // namespace
+
+// A checkpoint of the earlier format (version 1: the sections as raw bytes, in the order of
+// a struct) is refused by its version, whatever its content, with both versions named.
+TEST(Resume, RefusesACheckpointOfAnEarlierFormat) {
   std::string out;
-  EXPECT_EQ(cli("run --resume " + dir.string(), &out), exit_io);
+  const int code = resume_edited("format-1", [](std::string& text) {
+    const std::uint32_t one = 1;
+    std::memcpy(text.data() + std::string("ORTHOPD-CHECKPOINT\n").size(), &one, sizeof one);
+  }, out);
+  EXPECT_EQ(code, exit_bad_input);
+  EXPECT_NE(out.find("has format version 1, this OrthoPD reads version 2: start the run again"), std::string::npos)
+      << out;
+}
+
+// A field out of its place (here the integrator's grip power renamed) is found, not read as
+// another.
+TEST(Resume, RefusesACheckpointWhoseFieldsAreOutOfPlace) {
+  std::string out;
+  const int code = resume_edited("renamed-field", [](std::string& text) {
+    const std::size_t at = text.find(std::string("\x0agrip_power", 11));
+    ASSERT_NE(at, std::string::npos);
+    text[at + 1] = 'G';
+  }, out);
+  EXPECT_EQ(code, exit_io);
   EXPECT_NE(out.find("has the field 'Grip_power' (real) where 'grip_power' (real) belongs"), std::string::npos)
       << out;
-  fs::remove_all(dir);
 }
 
 TEST(Resume, RefusesWhatItCannotResume) {
