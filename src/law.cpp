@@ -82,10 +82,4 @@ BondLaw build_law(const Scene& scene, const Stencil& st) {
   return law;
 }
 
-double interior_dt_crit(const BondLaw& law, const Stencil& st, double rho) {
-  double sum = 0;
-  for (std::size_t k = 0; k < st.size(); ++k) sum += law.force_coef[k] / st.length[k];
-  return std::sqrt(2.0 * rho / sum);
-}
-
 }  // namespace orthopd

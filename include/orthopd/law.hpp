@@ -197,7 +197,4 @@ inline double kernel_g(double L, double delta) {
 // G0 = h c0 s0^2 delta^4 / 4 (classical, Eq. 11) or / 24 (improved kernel).
 double crit_stretch_from_energy(double G0, double c0, double h, double delta, bool improved);
 
-// Stable time step of paper Eq. 29 for an interior point: sqrt(2 rho / sum_j w V c / |xi|).
-double interior_dt_crit(const BondLaw& law, const Stencil& stencil, double rho);
-
 }  // namespace orthopd
