@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -153,12 +152,11 @@ std::string gigabytes(double bytes) {
 // stay in double until they are known to fit: an absurd lattice.dx (1e-300) gives more
 // sites than any integer holds.
 void check_size(const Scene& scene, std::size_t family) {
-  const double sites = std::round(scene.plate.width / scene.lattice.dx) * std::round(scene.plate.height / scene.lattice.dx);
+  const double sites = scene.lattice_columns() * scene.lattice_rows();
   const std::string dx = "lattice.dx = " + format_g(scene.lattice.dx) + " m";
   const std::string count = format_g(sites, 3) + " lattice sites";
-  if (!(sites <= double(std::numeric_limits<std::int32_t>::max())))
-    throw InputError(scene.source_path + ": " + dx + " gives " + count +
-                     ": OrthoPD indexes points with 32-bit integers, at most 2147483647 points");
+  if (!(sites <= max_lattice_sites))  // a scene built in code, not checked by the loader
+    throw InputError(scene.source_path + ": " + dx + " gives " + count + ": " + max_lattice_sites_reason);
   const double bytes = estimated_peak_bytes(scene, sites, family);
   const double memory = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
   if (memory > 0 && bytes > memory)

@@ -57,9 +57,14 @@ void Recorder::attach(StreamingFile* series, RunOutput* output) {
 }
 
 bool Recorder::records(std::int64_t step, double t, bool sampling) const {
+  return sampling || damage_time_due(t) || (writes_ && schedule_.due(step));
+}
+
+// Whether the step that ends at t reaches the next of the scene's damage times (on the
+// nearest step).
+bool Recorder::damage_time_due(double t) const {
   const auto next = static_cast<std::size_t>(record_.next_damage_time);
-  const bool damage_time = next < damage_times_.size() && damage_times_[next] <= t + 0.5 * m_.dt;
-  return sampling || damage_time || (writes_ && schedule_.due(step));
+  return next < damage_times_.size() && damage_times_[next] <= t + 0.5 * m_.dt;
 }
 
 void Recorder::start() {
@@ -96,8 +101,7 @@ void Recorder::record(double t, bool sampling) {
 
 // The damage points at the scene's times (metrics.damage_at) this step reaches.
 void Recorder::count_damage(double t, std::int64_t count) {
-  while (static_cast<std::size_t>(record_.next_damage_time) < damage_times_.size() &&
-         damage_times_[static_cast<std::size_t>(record_.next_damage_time)] <= t + 0.5 * m_.dt) {
+  while (damage_time_due(t)) {
     record_.damage_at.push_back({t, count});
     ++record_.next_damage_time;
   }

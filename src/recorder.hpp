@@ -45,6 +45,7 @@ class Recorder {
   std::vector<double>& damage() { return phi_; }
 
  private:
+  bool damage_time_due(double t) const;
   void count_damage(double t, std::int64_t count);
   void write_sample(double t, std::int64_t count, double kinetic);
   void check_blow_up(double t, double kinetic);

@@ -12,7 +12,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -381,14 +380,11 @@ class Reader {
     // Points sit at cell centres, so the cells must tile the plate exactly.
     whole_multiple(s, "width", s.plate.width);
     whole_multiple(s, "height", s.plate.height);
-    // Counted in double before any integer holds a count (the holes, the image scale): an
-    // absurd dx (1e-300) gives more sites than any integer holds.
-    const double sites = std::round(s.plate.width / s.lattice.dx) * std::round(s.plate.height / s.lattice.dx);
-    if (!(sites <= double(std::numeric_limits<std::int32_t>::max())))
+    // Refused here, before any later check counts sites (the holes, the image scale).
+    if (!(s.lattice_columns() * s.lattice_rows() <= max_lattice_sites))
       out_of_range(l.get("dx"), l.key("dx"), fmt(s.lattice.dx), "m",
-                   "gives " + fmt(std::round(s.plate.width / s.lattice.dx)) + " x " +
-                       fmt(std::round(s.plate.height / s.lattice.dx)) +
-                       " lattice sites: OrthoPD indexes points with 32-bit integers, at most 2147483647 points");
+                   "gives " + fmt(s.lattice_columns()) + " x " + fmt(s.lattice_rows()) + " lattice sites: " +
+                       max_lattice_sites_reason);
   }
 
   void whole_multiple(const Scene& s, std::string_view k, double length) const {
@@ -729,9 +725,8 @@ class Reader {
     out.image_at = times(o, "image_at", s, out.images);
     if (out.images && out.image_at.empty())
       fail(o.get("images"), o.key("images") + " = true needs output.image_at: the times of the images");
-    // Default: the plate at least 600 pixels wide. In double: a plate may be far wider in
-    // lattice sites than a 64-bit integer holds (build_model refuses it for its size).
-    const double nx = std::round(s.plate.width / s.lattice.dx);
+    // Default: the plate at least 600 pixels wide.
+    const double nx = s.lattice_columns();
     out.image_scale = nx >= 600 ? 1 : static_cast<int>(std::clamp(std::ceil(600 / nx), 1.0, 16.0));
     if (const Node* n = o.get("image_scale")) out.image_scale = static_cast<int>(integer(*n, o, "image_scale"));
     constexpr double max_pixels = 8192;
@@ -771,10 +766,9 @@ class Reader {
     }
     if (s.holes.empty()) return;
 
-    // Same rule as the lattice builder: a point is removed when |p - c|^2 < r^2. The
-    // counts in double: a plate may have more sites than a 64-bit integer holds (the
+    // Same rule as the lattice builder: a point is removed when |p - c|^2 < r^2 (the
     // search ends at the first point kept, so it is short on any plate).
-    const double nx = std::round(p.width / s.lattice.dx), ny = std::round(p.height / s.lattice.dx);
+    const double nx = s.lattice_columns(), ny = s.lattice_rows();
     for (double j = 0; j < ny; ++j) {
       for (double i = 0; i < nx; ++i) {
         const double x = -p.width / 2 + (i + 0.5) * s.lattice.dx;

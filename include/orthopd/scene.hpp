@@ -4,6 +4,7 @@
 // docs/scene-format.md is the user-facing description of the keys.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -142,7 +143,15 @@ struct Scene {
   double horizon() const { return lattice.horizon_ratio * lattice.dx; }
   bool has_fibers() const { return material.model == MaterialModel::improved_orthotropic; }
   bool has_flaws() const { return !holes.empty() || !cracks.empty(); }
+  // The lattice's columns and rows (a point at the centre of each dx cell), in double: an
+  // absurd dx gives more than any integer holds, and such a scene is refused from these.
+  double lattice_columns() const { return std::round(plate.width / lattice.dx); }
+  double lattice_rows() const { return std::round(plate.height / lattice.dx); }
 };
+
+// Points are indexed with 32-bit integers; a lattice of more sites is refused, in these words.
+constexpr double max_lattice_sites = 2147483647.0;
+constexpr const char* max_lattice_sites_reason = "OrthoPD indexes points with 32-bit integers, at most 2147483647 points";
 
 const char* to_string(MaterialModel);
 const char* to_string(Grips);

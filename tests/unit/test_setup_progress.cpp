@@ -15,6 +15,7 @@
 
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
+#include "../common/test_scenes.hpp"
 #include "orthopd/setup_progress.hpp"
 
 using namespace orthopd;
@@ -43,36 +44,14 @@ std::string stderr_on_a_terminal(F&& body) {
 
 const std::regex bar(R"(\[[#-]{30}\] +[0-9]+ %)");
 
-// A 300 x 300 mm plate at dx = 0.2 mm, 2.25 million points (390 MB): its build takes over
+// The minimal scene on a 300 x 300 mm plate at dx = 0.2 mm, 2.25 million points (390 MB): its build takes over
 // a second (1.6 to 2.5 s measured, most of it the lattice).
 std::string big_plate_scene() {
   const auto file = std::filesystem::temp_directory_path() / ("orthopd-big-plate-" + std::to_string(::getpid()) + ".toml");
-  std::ofstream(file) << R"([plate]
-width = 0.3
-height = 0.3
-
-[lattice]
-dx = 2e-4
-horizon_ratio = 3.015
-
-[material]
-model = "improved-isotropic"
-rho = 1800
-E = 8.6e9
-s0 = 0.02
-
-[loading]
-grips = "top-bottom"
-velocity = 30
-
-[time]
-end = 2e-5
-
-[[cracks]]
-center = [0.0, 0.0]
-length = 0.02
-angle = 30.0
-)";
+  const std::string small_plate = "width = 4e-3\nheight = 2e-3";
+  std::string text = scenes::minimal_toml + "\n[[cracks]]\ncenter = [0.0, 0.0]\nlength = 0.02\nangle = 30.0\n";
+  text.replace(text.find(small_plate), small_plate.size(), "width = 0.3\nheight = 0.3");
+  std::ofstream(file) << text;
   return file.string();
 }
 
