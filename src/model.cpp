@@ -11,9 +11,9 @@
 #include "orthopd/communicator.hpp"
 #include "orthopd/crack_cut.hpp"
 #include "orthopd/errors.hpp"
-#include "format_g.hpp"
 #include "orthopd/flaw_grid.hpp"
 #include "orthopd/setup_progress.hpp"
+#include "format_g.hpp"
 
 namespace orthopd {
 
@@ -59,10 +59,10 @@ double run_peak_bytes(const Scene& scene, const RunSizes& z) {
                                  (out.displacement || out.velocity ? 16 : 0) + (out.damage ? 8 : 0)) +
                      z.slots / 8 + z.scratch;
   // Passing: the graph searches of the crack observer (two flags per point, metrics.cpp);
-  // a checkpoint (a copy of the observer's initial damage and its 1 MiB buffer,
+  // a checkpoint (its 1 MiB buffer: it is written from the run's own arrays,
   // checkpoint.hpp); a damage image (a byte per pixel).
   const double scale = out.image_scale;
-  const double passing = std::max({2 * z.points, z.points + double(1 << 20),
+  const double passing = std::max({2 * z.points, double(1 << 20),
                                    out.wants_images() ? z.sites * scale * scale : 0.0});
   return process_base_bytes + model + run + passing;
 }
