@@ -13,6 +13,7 @@ packages=(
   zlib1g-dev                             # checkpoint checksums (CRC-32)
   libgtest-dev libgmock-dev              # tests
   clang libclang-rt-14-dev               # fuzzing the scene loader (clang 14 and its libFuzzer)
+  clang-format-14                        # tools/format.sh: one pinned version, so CI's format check agrees everywhere
   libbenchmark-dev                       # benchmarks
   python3                                # tools/ report generators
   python3-matplotlib                     # tools/plot_runs.py, montage.py, make_gallery.py (brings Pillow: GIFs)
