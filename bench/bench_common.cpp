@@ -16,22 +16,19 @@ Scene paper_scene(const std::string& name, const std::vector<std::string>& overr
 }
 
 std::vector<Config> configs() {
-  std::vector<Config> out{{Isa::scalar, false, PointOrder::row_major, "scalar/reference/row-major"}};
+  std::vector<Config> out{{Isa::scalar, PointOrder::row_major, "scalar/reference/row-major"}};
   for (Isa isa : available_isas()) {
     if (isa == Isa::scalar) continue;
     const std::string n = to_string(isa);
-    out.push_back({isa, false, PointOrder::morton, n + "/per-point/morton"});
-    out.push_back({isa, false, PointOrder::row_major, n + "/per-point/row-major"});
-    out.push_back({isa, false, PointOrder::column_strips, n + "/per-point/strips"});
-    out.push_back({isa, true, PointOrder::row_major, n + "/pairs/row-major"});
-    out.push_back({isa, true, PointOrder::column_strips, n + "/pairs/strips"});
+    out.push_back({isa, PointOrder::morton, n + "/per-point/morton"});
+    out.push_back({isa, PointOrder::row_major, n + "/per-point/row-major"});
+    out.push_back({isa, PointOrder::column_strips, n + "/per-point/strips"});
   }
   return out;
 }
 
 Model build(const Scene& scene, const Config& config) {
-  return build_model(scene, config.order, config.isa, config.pairs ? BondLayout::pairs : BondLayout::per_point,
-                     config.max_strip_width);
+  return build_model(scene, config.order, config.isa, config.max_strip_width);
 }
 
 void add_context() {

@@ -12,19 +12,17 @@ namespace orthopd::bench {
 // A scene from scenes/, with overrides ("time.end=2e-5").
 Scene paper_scene(const std::string& name, const std::vector<std::string>& overrides = {});
 
-// A kernel configuration: instruction set, bond layout, storage order (and its strip
-// width in column-strip order).
+// A kernel configuration: instruction set, storage order (and its strip width in
+// column-strip order).
 struct Config {
   Isa isa;
-  bool pairs;
   PointOrder order;
-  std::string name;  // "avx512/pairs/strips"
-  std::int32_t max_strip_width = 0;  // 0: the model's choice (pair_strip_columns)
+  std::string name;  // "avx512/per-point/strips"
+  std::int32_t max_strip_width = 0;  // 0: the model's choice (per_point_strip_columns)
 };
 
-// Every configuration this CPU runs: the scalar reference, and each vector build in the
-// per-point layout (Morton and row-major order) and the pair layout (row-major and
-// column strips, the default).
+// Every configuration this CPU runs: the scalar reference, and each vector build in
+// Morton, row-major and column-strip order (the default, last).
 std::vector<Config> configs();
 
 Model build(const Scene& scene, const Config& config);

@@ -4,8 +4,8 @@
 // does the same work). Rate counter: bond updates per second (pairs per evaluation).
 //
 //   bench_kernels --benchmark_filter=Forces/iso    (tools/bench.sh runs them all)
-//   StripWidth/dx=<mm>/w=<columns>/...             the pair layout's strip width, on the
-//                                                  70k plate and the 1.1-million-point one
+//   StripWidth/dx=<mm>/w=<columns>/...             the column strips' width, on the 70k
+//                                                  plate and the 1.1-million-point one
 #include <benchmark/benchmark.h>
 
 #include <omp.h>
@@ -104,9 +104,9 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("Damage/iso/" + c.name).c_str(), damage, c)
         ->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
   }
-  // Strip widths for the widest build's pair layout (w=0: the model's choice): narrow
-  // strips keep the ring small but compute more bonds from both ends (those across strip
-  // edges). The 70k plate is 350 columns wide, the 1.1M one 1,400.
+  // Strip widths for the widest build in column strips (w=0: the model's choice): narrow
+  // strips break more neighbour runs at their edges, wide ones spread a horizon's rows
+  // past the cache. The 70k plate is 350 columns wide, the 1.1M one 1,400.
   const bench::Config widest = bench::configs().back();
   static const SceneVariant fine[] = {{"dx=0.2e-3", "concrete-iso", {}},
                                       {"dx=0.05e-3", "concrete-iso", {"lattice.dx=0.05e-3"}}};

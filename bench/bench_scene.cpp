@@ -49,9 +49,8 @@ void run_scene(benchmark::State& state, Scene scene, bench::Config c) {
 int main(int argc, char** argv) {
   bench::add_context();
   const Scene plate = bench::paper_scene("concrete-iso", {"time.end=2e-5"});
-  // The reference, every layout of the widest build, and both layouts in column strips
-  // (per point the default) of the others (bench_kernels compares every configuration
-  // kernel by kernel).
+  // The reference, every storage order of the widest build, and the default column strips
+  // of the others (bench_kernels compares every configuration kernel by kernel).
   const std::vector<bench::Config> all = bench::configs();
   const Isa widest = all.back().isa;
   for (const bench::Config& c : all) {
@@ -59,25 +58,23 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("Scene/concrete-iso/" + c.name).c_str(), run_scene, plate, c)
         ->Arg(1)->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
   }
-  // Scaling, for the widest build: both layouts in row-major order, and the default.
+  // Scaling, for the widest build: row-major order and the default column strips.
   for (const char* dx : {"0.5e-3", "0.2e-3", "0.1e-3", "0.05e-3"}) {
     const Scene s = bench::paper_scene(
         "concrete-iso", {std::string("lattice.dx=") + dx, "time.end=2e-6", "metrics.damage_at=[1e-6]", "output.image_at=[1e-6]"});
     for (const bench::Config& c : all) {
-      // In row-major order the pair layout's ring grows with the row length, the per-point
-      // layout has none; in column strips the ring has the strip's width at any size.
       if (c.isa != widest || c.order == PointOrder::morton) continue;
       benchmark::RegisterBenchmark(("Scaling/dx=" + std::string(dx) + "/" + c.name).c_str(), run_scene, s, c)
           ->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
     }
   }
   // A plate 10,000 columns wide (2 m x 20 mm at dx = 0.2 mm, 1 million points): wider
-  // than the per-point layout's strip budget (forces.hpp: per_point_strip_columns), so the
+  // than the kernel's strip budget (forces.hpp: per_point_strip_columns), so the
   // default strips are narrower than row-major order's one strip.
   const Scene wide = bench::paper_scene("concrete-iso", {"plate.width=2.0", "plate.height=20e-3", "time.end=2e-6",
                                                         "metrics.damage_at=[1e-6]", "output.image_at=[]"});
   for (const bench::Config& c : all) {
-    if (c.isa != widest || c.pairs || c.order == PointOrder::morton) continue;
+    if (c.isa != widest || c.order == PointOrder::morton) continue;
     benchmark::RegisterBenchmark(("WidePlate/10000x100/" + c.name).c_str(), run_scene, wide, c)
         ->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
   }

@@ -90,17 +90,6 @@ Bonds build_bonds(const Scene& scene, const Lattice& lat, const Stencil& st, con
 
   const std::size_t directed = link_neighbours(bonds, lat, st, progress);
   bonds.pair_count = directed / 2;
-  if (lat.strip_width > 0) {
-    std::int32_t reach = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
-        if (!st.forward[k] && lat.strip(lat.ix[i]) == lat.strip(lat.ix[j])) {
-          reach = std::max(reach, std::int32_t(i) - j);
-        }
-      });
-    }
-    bonds.backward_reach = reach;
-  }
   bonds.run_start.assign(bonds.tiles * bonds.family, -1);
   for (std::size_t t = 0; t < n / Bonds::tile; ++t) {  // full tiles only
     for (std::size_t k = 0; k < st.size(); ++k) {

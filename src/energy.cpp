@@ -25,33 +25,34 @@ void kinetic_energy_terms(const Model& m, const Fields& f, std::size_t begin, st
   for (std::size_t i = begin; i < end; ++i) terms[i] = 0.5 * mass * (f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i]);
 }
 
-double strain_energy(const Model& m, const Fields& f) {
+namespace {
+// Each pair counted once, at its forward end, from its bit as it is (no breaking test):
+// bond_terms's strain energy and contact potential, as the force kernel sums them.
+template <bool kContact>
+double strain_energy_of(const Model& m, const Fields& f) {
   const std::int64_t n = static_cast<std::int64_t>(f.size());
   std::vector<double> e(n);
   const Bonds& bonds = m.bonds;
   const Stencil& st = m.stencil;
-  const BondLaw& law = m.law;
-  const bool contact = m.kernel.contact;
+  std::vector<OffsetLaw> rows(bonds.family);
+  for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = offset_law(m.law, st, k);
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     double sum = 0;
     bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
-      // Each pair counted once, at its forward end: half of c w V L s^2 V.
       if (!st.forward[k]) return;
-      const double L = st.length[k];
       const DeformedBond<double> d = deform(st.reference(k), f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
-      if (bonds.is_intact(i, k)) {
-        const double s = stretch(d, st.rest_root[k]);
-        sum += bond_energy_coef(law.force_coef[k], L) * s * s;
-      }
-      if (contact && in_contact(d.q, law.contact_q[k])) {
-        const double gap = contact_gap(law.contact_dist[k], L, d);
-        sum += contact_energy_coef(law.contact_coef[k]) * gap * gap;
-      }
+      const BondTerms<double> terms = bond_terms<kContact, true>(rows[k], d, bonds.is_intact(i, k));
+      sum = sum + terms.strain_energy + terms.contact_energy;
     });
-    e[i] = sum * law.volume;
+    e[i] = sum * m.law.volume;
   }
   return canonical_sum(m.lattice, e);
+}
+}  // namespace
+
+double strain_energy(const Model& m, const Fields& f) {
+  return m.kernel.contact ? strain_energy_of<true>(m, f) : strain_energy_of<false>(m, f);
 }
 
 }  // namespace orthopd

@@ -21,10 +21,8 @@ struct ForceArgs {
   Fields& fields;
   double* point_energy;  // null: no energy
   bool contact, per_bond_stretch;
-  bool pairs;            // pair layout (Bonds::backward_reach >= 0), else per point
-  bool backward_bits;    // the pair layout copies each pair's bit to its backward slot (SlotBits)
   std::size_t tile_begin, tile_end;  // the tiles whose points get forces
-  StepOpening* opening;              // null, or the step's opening to do first (per point only)
+  StepOpening* opening;              // null, or the step's opening to do first (vector builds only)
   std::size_t point_begin() const { return std::min(tile_begin * Bonds::tile, bonds.points); }
   std::size_t point_end() const { return std::min(tile_end * Bonds::tile, bonds.points); }
 };
@@ -47,13 +45,6 @@ decltype(auto) with_options(const ForceArgs& a, F&& f) {
     return a.per_bond_stretch ? energy(contact, std::true_type{}) : energy(contact, std::false_type{});
   };
   return a.contact ? stretch(std::true_type{}) : stretch(std::false_type{});
-}
-
-// Entries of the pair kernel's ring: a power of two above the backward reach and two tiles.
-inline std::size_t pair_ring_width(std::int32_t backward_reach) {
-  std::size_t w = 64;
-  while (w < std::size_t(backward_reach) + 2 * Bonds::tile) w *= 2;
-  return w;
 }
 
 // The scalar reference over the points [begin, end).

@@ -76,8 +76,8 @@ bool close_and_open_step(Fields& f, double dt, double rho, std::int64_t begin, s
 
 VelocityVerlet::VelocityVerlet(Model& model, Fields& fields, bool track_energy) : model_(model), f_(fields) {
   flush_subnormals_to_zero();
-  opens_in_force_pass_ = fuses_step_opening(model_.kernel, model_.domain.distributed());
-  if (opens_in_force_pass_) {
+  steps_opened_in_force_pass_ = steps_opened_in_force_pass(model_.kernel, model_.domain.distributed());
+  if (steps_opened_in_force_pass_) {
     opening_reach_ = bond_reach(model_.bonds);
     grip_points_ = model_.grips.in_storage_order();
   }
@@ -87,12 +87,11 @@ VelocityVerlet::VelocityVerlet(Model& model, Fields& fields, bool track_energy) 
   update_grip_power();
 }
 
-std::int64_t VelocityVerlet::forces(bool with_energy, SlotBits bits, StepOpening* opening) {
+std::int64_t VelocityVerlet::forces(bool with_energy, StepOpening* opening) {
   double* energy = with_energy && !point_energy_.empty() ? point_energy_.data() : nullptr;
   const Decomposition& d = model_.domain;
   std::int64_t broke =
-      compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy, d.tiles, bits, opening);
-  backward_bits_stale_ = bits == SlotBits::forward_ends && defers_backward_bits(model_.kernel);
+      compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy, d.tiles, opening);
   if (d.distributed()) {
     // Each pair broke on the rank of its forward end; the grip force sums every grip point.
     const auto t0 = Clock::now();
@@ -117,9 +116,8 @@ bool VelocityVerlet::all_finite(bool finite_here) {
 std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
   const double dt = model_.dt, rho = model_.scene.material.rho;
   const auto t0 = Clock::now();
-  const SlotBits bits = observed ? SlotBits::both_ends : SlotBits::forward_ends;
   std::int64_t broke = 0;
-  if (opens_in_force_pass_) {
+  if (steps_opened_in_force_pass_) {
     // The opening in the force pass: its time is the force phase's. A non-finite closed
     // velocity fails the pending step, as below, but this pass's forces and breaks are
     // done by then (the run stops at that step all the same).
@@ -127,7 +125,7 @@ std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
     const double t_new = double(state_.step + 1) * dt;
     StepOpening opening{0.5 * dt / rho, dt, kick_pending_, opening_reach_, &grips, &grip_points_,
                         grips.displacement(t_new), grips.speed(t_new)};
-    broke = forces(with_energy, bits, &opening);
+    broke = forces(with_energy, &opening);
     force_seconds += seconds_since(t0);
     if (kick_pending_) {
       kick_pending_ = false;
@@ -136,14 +134,14 @@ std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
     }
     ++state_.step;
   } else {
-    broke = open_and_compute_forces(with_energy, bits);
+    broke = open_and_compute_forces(with_energy);
     if (!state_.finite) return 0;
   }
   close_step(observed);
   return broke;
 }
 
-std::int64_t VelocityVerlet::open_and_compute_forces(bool with_energy, SlotBits bits) {
+std::int64_t VelocityVerlet::open_and_compute_forces(bool with_energy) {
   const double dt = model_.dt, rho = model_.scene.material.rho;
   auto t0 = Clock::now();
   const Decomposition& d = model_.domain;
@@ -173,7 +171,7 @@ std::int64_t VelocityVerlet::open_and_compute_forces(bool with_energy, SlotBits 
 
   t0 = Clock::now();
   const double communication_before = communication_seconds;
-  const std::int64_t broke = forces(with_energy, bits);
+  const std::int64_t broke = forces(with_energy);
   force_seconds += seconds_since(t0) - (communication_seconds - communication_before);
   return broke;
 }
@@ -207,14 +205,6 @@ bool VelocityVerlet::complete_step() {
     integration_seconds += seconds_since(t0);
   }
   return state_.finite;
-}
-
-void VelocityVerlet::sync_bond_bits() {
-  if (!backward_bits_stale_) return;
-  const auto t0 = Clock::now();
-  sync_backward_bits(model_.stencil, model_.bonds, model_.domain.tiles);
-  backward_bits_stale_ = false;
-  force_seconds += seconds_since(t0);
 }
 
 void VelocityVerlet::update_grip_power() {

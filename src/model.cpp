@@ -3,9 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-#include <stdexcept>
 
-#include <omp.h>
 #include <unistd.h>
 
 #include "orthopd/communicator.hpp"
@@ -21,10 +19,9 @@ std::size_t Model::bytes() const {
   const std::size_t n = lattice.size();
   const std::size_t point_arrays = 6 /*Fields*/ + 2 /*x, y*/ + 1 /*damage_norm*/;
   // Points: fields, positions, damage norm, lattice coordinates (2 x int32), canonical
-  // order (int32), near_flaw and near_edge flags; the kernel's scratch on every thread.
+  // order (int32), near_flaw and near_edge flags.
   return bonds.bytes() + n * (point_arrays * sizeof(double) + 3 * sizeof(std::int32_t) + 2) +
-         lattice.index_of_site.size() * sizeof(std::int32_t) +
-         std::size_t(omp_get_max_threads()) * kernel_scratch_bytes(kernel, bonds);
+         lattice.index_of_site.size() * sizeof(std::int32_t);
 }
 
 namespace {
@@ -35,10 +32,9 @@ namespace {
 // 12.6 MB, on 1 thread as on 2 (a thread's stack is touched only a few pages deep).
 constexpr double process_base_bytes = 13e6;
 
-// The sizes a run's memory follows: stored points, lattice sites, bond slots (Bonds::neighbor),
-// and what the kernels keep per thread.
+// The sizes a run's memory follows: stored points, lattice sites, bond slots (Bonds::neighbor).
 struct RunSizes {
-  double points = 0, sites = 0, slots = 0, scratch = 0;
+  double points = 0, sites = 0, slots = 0;
   bool distributed = false;
 };
 
@@ -57,7 +53,7 @@ double run_peak_bytes(const Scene& scene, const RunSizes& z) {
   // kinetic energy terms, the field file's buffers of pairs and single values.
   const double run = z.points * (6 * 8 + 8 + 8 + 1 + (z.distributed ? 8 : 0) +
                                  (out.displacement || out.velocity ? 16 : 0) + (out.damage ? 8 : 0)) +
-                     z.slots / 8 + z.scratch;
+                     z.slots / 8;
   // Passing: the graph searches of the crack observer (two flags per point, metrics.cpp);
   // a checkpoint (its 1 MiB buffer: it is written from the run's own arrays,
   // checkpoint.hpp); a damage image (a byte per pixel).
@@ -74,7 +70,6 @@ std::size_t Model::peak_bytes() const {
   z.points = double(lattice.size());
   z.sites = double(lattice.index_of_site.size());
   z.slots = double(bonds.neighbor.size());
-  z.scratch = double(omp_get_max_threads()) * double(kernel_scratch_bytes(kernel, bonds));
   z.distributed = domain.distributed();
   return static_cast<std::size_t>(std::llround(run_peak_bytes(scene, z)));
 }
@@ -168,12 +163,8 @@ void check_size(const Scene& scene, std::size_t family) {
 
 }  // namespace
 
-Model build_model(const Scene& scene, PointOrder order, Isa isa, BondLayout layout, std::int32_t max_strip_width,
+Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t max_strip_width,
                   SetupProgress* progress_in) {
-  if (layout == BondLayout::pairs && order == PointOrder::morton) {
-    throw std::invalid_argument("build_model: the pair bond layout needs every backward neighbour stored "
-                                "before its point (column strips or row-major order), not Morton order");
-  }
   SetupProgress quiet(false);
   SetupProgress& progress = progress_in ? *progress_in : quiet;
   Model m;
@@ -181,13 +172,13 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, BondLayout layo
   m.stencil = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio);
   check_size(scene, m.stencil.size());
   progress.phase("lattice");
-  m.lattice = build_lattice(scene, order, max_strip_width > 0 ? max_strip_width : strip_columns_for(layout, m.stencil));
+  m.lattice = build_lattice(scene, order, max_strip_width > 0 ? max_strip_width : per_point_strip_columns(m.stencil));
   m.law = build_law(scene, m.stencil);
   m.bonds = build_bonds(scene, m.lattice, m.stencil, m.law, &progress);
   if (scene.quasi_static) {
     // No grips, no time step, no metrics: the quasi-static solver (quasi_static.hpp)
     // builds its clamp and its load from the lattice.
-    m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa, layout);
+    m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);
     m.domain = decompose(m.bonds, 1, 0, {});  // quasi-static runs are one process
     progress.finish();
     return m;
@@ -201,7 +192,7 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, BondLayout layo
                        "small along the load axis for loading.grips = '" + to_string(scene.loading.grips) + "'");
     }
   }
-  m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa, layout);
+  m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);
   progress.phase("dt_crit");
   m.dt_crit = min_dt_crit(m, progress);
   const std::string& file = scene.source_path;

@@ -121,7 +121,6 @@ void Recorder::bonds_broke(double t, std::int64_t count) {
   record_.broken_bonds += count;
   // The first break is found among all bonds (the other ranks' bits too, once a run).
   if (!observer_.times().t_break) {
-    verlet_.sync_bond_bits();
     gather_(PlateGather::bits);
   }
   observer_.bonds_broke(t, m_.bonds);

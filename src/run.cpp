@@ -156,7 +156,6 @@ class TimeLoop {
   void save_checkpoint(std::int64_t step) {
     // A checkpoint holds whole steps: a closing half kick left pending is done first.
     if (!verlet_.complete_step()) recorder_.stop_non_finite(step, verlet_.time());
-    verlet_.sync_bond_bits();
     gather_(PlateGather::bits | PlateGather::motion | PlateGather::forces);
     if (!files_) return;
     const auto t0 = Clock::now();
@@ -235,7 +234,6 @@ class TimeLoop {
   }
 
   RunResult finish(const std::string& error) {
-    verlet_.sync_bond_bits();
     gather_(PlateGather::bits | PlateGather::motion | PlateGather::forces);  // every point, on every rank
     RunResult r;
     r.loop_s = record_.earlier_loop_s + seconds_since(loop_start_);

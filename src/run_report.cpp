@@ -154,7 +154,7 @@ std::string metrics_json(const Model& m, const RunResult& r, bool complete, cons
   if (m.domain.distributed()) j["ranks"] = m.domain.ranks;
   j["kernel"] = to_string(m.kernel.isa);
   // Whether phases_s.forces includes the steps' kicks and drifts (forces.hpp: StepOpening).
-  j["steps_opened_in_force_pass"] = fuses_step_opening(m.kernel, m.domain.distributed());
+  j["steps_opened_in_force_pass"] = steps_opened_in_force_pass(m.kernel, m.domain.distributed());
   j["max_energy_ratio"] = r.max_energy_ratio;
   j["wall_s"] = r.wall_s;
   j["loop_s"] = r.loop_s;
@@ -183,8 +183,7 @@ void print_run_summary(const Model& m, const RunResult& r) {
   auto line = [&](const char* name, double s) {
     std::printf("  %-13s %9.3f  %5.1f %%\n", name, s, total > 0 ? 100.0 * s / total : 0.0);
   };
-  const bool opened_in_force_pass = fuses_step_opening(m.kernel, distributed);
-  line(opened_in_force_pass ? "forces, drift" : "forces", r.phases.forces);
+  line(steps_opened_in_force_pass(m.kernel, distributed) ? "forces, drift" : "forces", r.phases.forces);
   line("integration", r.phases.integration);
   line("damage", r.phases.damage);
   line("output", r.phases.output);
@@ -192,7 +191,9 @@ void print_run_summary(const Model& m, const RunResult& r) {
     line("communication", r.phases.communication);
     std::printf("    halo exchange %7.3f  (part of communication)\n", r.phases.halo);
   }
-  if (opened_in_force_pass) std::printf("  (the force pass also kicks and moves the points and holds the grips)\n");
+  if (steps_opened_in_force_pass(m.kernel, distributed)) {
+    std::printf("  (the force pass also kicks and moves the points and holds the grips)\n");
+  }
   std::printf("  memory %.1f MB (%.1f B per bond), bond layout: %s, ", double(m.bytes()) / 1e6,
               double(m.bytes()) / double(std::max<std::size_t>(m.bonds.pairs(), 1)),
               bond_layout_name(m.kernel));

@@ -54,15 +54,6 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       if (st.a[q] == -st.a[k] && st.b[q] == -st.b[k]) st.reverse[k] = static_cast<std::uint16_t>(q);
     }
   }
-  st.pair_plane.resize(st.size());
-  for (std::size_t k = 0; k < st.size(); ++k) {
-    if (!st.forward[k]) continue;
-    st.pair_plane[k] = static_cast<std::uint16_t>(st.forward_offsets.size());
-    st.forward_offsets.push_back(static_cast<std::uint16_t>(k));
-  }
-  for (std::size_t k = 0; k < st.size(); ++k) {
-    if (!st.forward[k]) st.pair_plane[k] = st.pair_plane[st.reverse[k]];
-  }
   return st;
 }
 

@@ -81,15 +81,10 @@ if(ORTHOPD_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_identity.sh ${mpi_args}
                    ${CMAKE_SOURCE_DIR}/scenes/plate-hole-0.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi-runs/unstable
                    --set time.dt=2e-7 --set metrics.interval=2e-7 --set time.allow_unstable_dt=true)
-  # The pair layout on ranks (each rank's threads recompute a halo of pair terms).
-  add_test(NAME mpi.Identity/concrete-iso-pairs
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_identity.sh ${mpi_args}
-                   ${CMAKE_SOURCE_DIR}/scenes/concrete-iso.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi-runs/pairs
-                   --bond-layout pairs)
   # Stopped on 2 ranks by a signal to one of them, resumed on 4.
   add_test(NAME mpi.StopOnOneRankAndResumeOnFour
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_resume.sh ${mpi_args}
                    ${CMAKE_SOURCE_DIR}/scenes/concrete-iso.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi-runs/resume)
-  set_tests_properties(mpi.Identity/plate-hole-0-unstable mpi.Identity/concrete-iso-pairs mpi.StopOnOneRankAndResumeOnFour
+  set_tests_properties(mpi.Identity/plate-hole-0-unstable mpi.StopOnOneRankAndResumeOnFour
                        PROPERTIES LABELS mpi TIMEOUT 600)
 endif()

@@ -10,11 +10,11 @@ quartiles of the rounds' B/A time ratios, their range and the median times.
         worktree; every benchmark FILTER selects is compared with itself
       ROUNDS  default 12
       BENCH   bench_kernels (default) or bench_scene
-      FILTER  a --benchmark_filter, default '^Forces/iso/avx512/pairs/strips/[12]'
+      FILTER  a --benchmark_filter, default '^Forces/iso/avx512/per-point/strips/[12]'
 
     python3 tools/bench_ab.py --binary BINARY ROUNDS FILTER_A FILTER_B
-        two configurations of one build (layouts, orders, thread counts, kernel builds),
-        e.g. --binary build/bench/bench_scene 10 'Scene/concrete-iso/avx512/pairs/strips/2'
+        two configurations of one build (orders, thread counts, kernel builds), e.g.
+        --binary build/bench/bench_scene 10 'Scene/concrete-iso/avx512/per-point/strips/2'
         'Scene/concrete-iso/avx512/per-point/row-major/2'; each filter selects one benchmark
 """
 import os
@@ -28,7 +28,7 @@ from pathlib import Path
 from orthopd_tools import bench, stats
 from orthopd_tools.repo import REPO
 
-DEFAULT_FILTER = "^Forces/iso/avx512/pairs/strips/[12]"
+DEFAULT_FILTER = "^Forces/iso/avx512/per-point/strips/[12]"
 
 
 def alternate(arms, rounds, single=False):

@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
     return orthopd::exit_bad_input;
   }
 
-  std::string scene_path, out_dir, order = "strips", kernel = "auto", layout = "per-point", resume_dir,
+  std::string scene_path, out_dir, order = "strips", kernel = "auto", resume_dir,
       checkpoint_interval;
   std::vector<std::string> sets;
   int threads = 0;
@@ -155,11 +155,6 @@ int main(int argc, char** argv) {
                   "results do not depend on it")
       ->default_str("strips")
       ->check(CLI::IsMember({"strips", "row-major", "morton"}));
-  run->add_option("--bond-layout", layout,
-                  "how the vector kernels visit bonds: per-point (each bond from both ends: fastest) or pairs "
-                  "(each pair once; needs strips or row-major order); results do not depend on it")
-      ->default_str("per-point")
-      ->check(CLI::IsMember({"per-point", "pairs"}));
   CLI::Option* no_images_opt = run->add_flag("--no-images", no_images, "write no damage images, whatever the scene's [output] asks");
   CLI::Option* no_fields_opt =
       run->add_flag("--no-fields", no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
@@ -171,9 +166,6 @@ int main(int argc, char** argv) {
   info->add_option("--point-order", order, "storage order of the points (as for run)")
       ->default_str("strips")
       ->check(CLI::IsMember({"strips", "row-major", "morton"}));
-  info->add_option("--bond-layout", layout, "bond layout of the vector kernels (as for run)")
-      ->default_str("per-point")
-      ->check(CLI::IsMember({"per-point", "pairs"}));
   int info_ranks = 0;
   info->add_option("--ranks", info_ranks,
                    "instead: how the plate splits over N MPI ranks (points, ghosts, bytes exchanged per step)")
@@ -224,11 +216,6 @@ int main(int argc, char** argv) {
     const auto point_order = order == "strips"      ? orthopd::PointOrder::column_strips
                              : order == "row-major" ? orthopd::PointOrder::row_major
                                                     : orthopd::PointOrder::morton;
-    const auto bond_layout = layout == "pairs" ? orthopd::BondLayout::pairs : orthopd::BondLayout::per_point;
-    if (bond_layout == orthopd::BondLayout::pairs && point_order == orthopd::PointOrder::morton) {
-      throw orthopd::InputError("--bond-layout pairs needs --point-order strips or row-major (every backward "
-                                "neighbour stored before its point), not morton");
-    }
     if (run->parsed()) {  // the run folder is refused before the model is built
       if (out_opt->count() > 0) orthopd::check_out_option(out_dir);
       if (out_dir.empty()) out_dir = (std::filesystem::path("runs") / scene.name).string();
@@ -236,7 +223,7 @@ int main(int argc, char** argv) {
     }
     orthopd::SetupProgress setup_progress(world.root());  // on a terminal, a build of over a second shows a bar
     orthopd::Model model =
-        orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel), bond_layout, 0, &setup_progress);
+        orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel), 0, &setup_progress);
     if (info->parsed()) {
       if (!world.root()) return orthopd::exit_ok;
       if (info_ranks > 0) {

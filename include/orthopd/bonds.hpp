@@ -48,12 +48,6 @@ struct Bonds {
   // kernel gathers them one by one). Row-major storage makes most of them runs, Morton
   // order few.
   std::vector<std::int32_t> run_start;
-  // Points stored by rows inside column strips (lattice.hpp; row-major order is one
-  // strip): the largest i - j over the backward bonds (stencil.hpp: forward) whose two
-  // ends share a strip, where j always comes before i. The pair kernel keeps that many
-  // points' pair terms and computes the other backward bonds from both ends. -1 in Morton
-  // order.
-  std::int32_t backward_reach = -1;
   AlignedVector<double> break_q;         // per slot: (1 + s0)^2; empty unless the scene is heterogeneous
 
   std::size_t slot(std::size_t i, std::size_t k) const {

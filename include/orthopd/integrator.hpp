@@ -30,18 +30,12 @@ class VelocityVerlet {
   // step: the step's closing half kick is then left pending and done in the next step's
   // pass over the points (kick, kick, drift), one pass instead of two, the same bits.
   // A non-finite velocity is then found in that pass, and the failure is the pending
-  // step's: finite() turns false and steps_done() stays at that step. Nor does the caller
-  // read the bonds' intact bits before sync_bond_bits(): the pair kernel then skips
-  // copying each pair's bit to its backward slot (forces.hpp: SlotBits).
+  // step's: finite() turns false and steps_done() stays at that step.
   //
-  // With the per-point layout of a vector build in one process, the force kernel does the
-  // step's opening (kicks, drift, grips) in its own pass over the points (forces.hpp:
-  // StepOpening), the same bits; its time is then the force phase's.
+  // With a vector build in one process, the force kernel does the step's opening (kicks,
+  // drift, grips) in its own pass over the points (forces.hpp: StepOpening,
+  // steps_opened_in_force_pass), the same bits; its time is then the force phase's.
   std::int64_t step(bool with_energy = false, bool observed = true);
-
-  // Brings every slot's intact bit up to date after unobserved steps (for the first
-  // break's place, a checkpoint, the end of a run); does nothing after an observed one.
-  void sync_bond_bits();
 
   // Does the last step's pending closing half kick, if any, so that the velocities are
   // those of the step (for a checkpoint); returns finite(). The next step is unchanged.
@@ -74,9 +68,9 @@ class VelocityVerlet {
  private:
   void update_grip_power();
 
-  std::int64_t forces(bool with_energy, SlotBits bits = SlotBits::both_ends, StepOpening* opening = nullptr);
+  std::int64_t forces(bool with_energy, StepOpening* opening = nullptr);
   // A step in two passes (the integrator's loops, then the force kernel), and its closing.
-  std::int64_t open_and_compute_forces(bool with_energy, SlotBits bits);
+  std::int64_t open_and_compute_forces(bool with_energy);
   void close_step(bool observed);
 
   bool all_finite(bool finite_here);  // on every rank
@@ -86,10 +80,9 @@ class VelocityVerlet {
   FieldArray point_energy_;  // allocated only when the run tracks energy
   State state_;
   bool kick_pending_ = false;  // the last step's closing half kick is not done yet
-  bool backward_bits_stale_ = false;  // a step since the last sync left backward slots' bits
   // Whether the force kernel opens each step in its own pass (forces.hpp: StepOpening),
   // and only then, the bonds' reach and the grips in storage order.
-  bool opens_in_force_pass_ = false;
+  bool steps_opened_in_force_pass_ = false;
   std::int64_t opening_reach_ = 0;
   std::vector<GripPoint> grip_points_;
 };

@@ -44,10 +44,9 @@ bool inside(const Hole& hole, const Vec2& p);
 
 // Column strips by default: rows inside a strip put the 8 neighbours of a tile along most
 // offsets at consecutive indices (one vector load instead of a gather), and a strip is
-// as wide as the bond layout's cache budget allows (forces.hpp: strip_columns_for): the
-// displacements of a horizon's rows for the per-point layout, one strip (row-major
-// order) on any plate up to about 4,680 columns; the ring of pair terms for the pair
-// layout. Row-major and Morton order are kept for comparison: the benchmarks (bench/,
+// as wide as the kernel's cache budget allows (forces.hpp: per_point_strip_columns): the
+// displacements of a horizon's rows, one strip (row-major order) on any plate up to
+// about 4,680 columns. Row-major and Morton order are kept for comparison: the benchmarks (bench/,
 // docs/performance.md) measure them, and results do not depend on the order.
 constexpr PointOrder default_point_order = PointOrder::column_strips;
 
@@ -59,7 +58,7 @@ inline const char* point_order_name(const Lattice& lattice) {
 // In column-strip order, the plate is cut into as few strips of at most max_strip_width
 // columns as it takes, of equal width (a multiple of 8 where that stays within the
 // maximum, so that tiles start at a strip's edge); one strip when the plate is no wider.
-// The model takes the maximum from the bond layout's cache budget (forces.hpp); 0 sets
+// The model takes the maximum from the kernel's cache budget (forces.hpp); 0 sets
 // no maximum.
 Lattice build_lattice(const Scene& scene, PointOrder order = default_point_order,
                       std::int32_t max_strip_width = 0);

@@ -71,15 +71,16 @@ inline T inverse_sqrt(T x) {
   return y;
 }
 
-// Lane operations deform needs: double here, xsimd batches in the vector kernels.
+// Lane operations deform and bond_terms need: double here, xsimd batches in the vector
+// kernels.
 template <class T>
 struct LaneSelect;
 
 template <>
 struct LaneSelect<double> {
   static bool between(double x, double low, double high) { return x >= low && x <= high; }
-  static bool all(bool near) { return near; }
-  static double select(bool near, double a, double b) { return near ? a : b; }
+  static bool all(bool mask) { return mask; }
+  static double select(bool mask, double a, double b) { return mask ? a : b; }
 };
 
 // (l / L)^2 within which a bond takes the short path to L/l: l within 2.5 % of L.
@@ -181,6 +182,71 @@ inline T contact_per_length(const T& coef, const T& contact_ratio, const T& root
 template <class T>
 inline T contact_gap(const T& d, const T& L, const DeformedBond<T>& b) {
   return d - L * (b.q * b.root);
+}
+
+// The constants of one stencil offset that a bond needs, in one row (offset_law below).
+struct OffsetLaw {
+  double xi_x, xi_y, inv_length_sq, rest_root;
+  double break_q, force_per_root, contact_q, contact_ratio, contact_coef;  // break_q: (1 + s0)^2
+  double energy_coef, contact_energy_coef;  // bond_energy_coef, contact_energy_coef
+  double contact_dist, length;              // for the contact gap d - l (energy only)
+};
+
+inline OffsetLaw offset_law(const BondLaw& law, const Stencil& st, std::size_t k) {
+  return {st.xi_x[k],
+          st.xi_y[k],
+          st.inv_length_sq[k],
+          st.rest_root[k],
+          law.break_q[k],
+          law.force_per_root[k],
+          law.contact_q[k],
+          law.contact_ratio[k],
+          law.contact_coef[k],
+          bond_energy_coef(law.force_coef[k], st.length[k]),
+          contact_energy_coef(law.contact_coef[k]),
+          law.contact_dist[k],
+          st.length[k]};
+}
+
+// What a bond adds to its point: the force density per unit of deformed bond vector
+// (its force is per_length * (xi + eta)), and, with energy, the pair's strain energy and
+// contact potential per unit volume (which only the pair's forward end adds).
+template <class T>
+struct BondTerms {
+  T per_length, strain_energy, contact_energy;
+};
+
+// The bond law on a deformed bond, composed once for the scalar reference, the vector
+// kernels and strain_energy (T: double or a batch; Mask: bool or the batch's mask):
+// the force when intact (after the caller's breaking test), minus contact when closer
+// than d, and with kEnergy the two energy terms (0 in a lane without them). A bond in
+// deform's near band (in every lane) is farther apart than d <= 0.9 L, so it skips the
+// contact test: the same result. Always inlined and filled member by member, as deform.
+template <bool kContact, bool kEnergy, class T, class Mask>
+[[gnu::always_inline]] inline BondTerms<T> bond_terms(const OffsetLaw& c, const DeformedBond<T>& d,
+                                                      const Mask& intact) {
+  using Lanes = LaneSelect<T>;
+  BondTerms<T> out;
+  const T rest_root(c.rest_root);
+  out.per_length = Lanes::select(intact, force_per_length(T(c.force_per_root), rest_root, d.root), T(0.0));
+  out.strain_energy = T(0.0);
+  out.contact_energy = T(0.0);
+  if constexpr (kEnergy) {
+    const T s = stretch(d, rest_root);
+    out.strain_energy = Lanes::select(intact, T(c.energy_coef) * s * s, T(0.0));
+  }
+  if constexpr (kContact) {
+    if (!d.near) [[unlikely]] {
+      const auto close = in_contact(d.q, T(c.contact_q));
+      out.per_length = Lanes::select(
+          close, out.per_length - contact_per_length(T(c.contact_coef), T(c.contact_ratio), d.root), out.per_length);
+      if constexpr (kEnergy) {
+        const T gap = contact_gap(T(c.contact_dist), T(c.length), d);
+        out.contact_energy = Lanes::select(close, T(c.contact_energy_coef) * gap * gap, T(0.0));
+      }
+    }
+  }
+  return out;
 }
 
 // The micromodulus without kernel of the material's model (docs/model.md section 4):

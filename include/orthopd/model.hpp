@@ -61,15 +61,14 @@ double estimated_bytes_per_point(const Scene& scene, std::size_t family);
 // more memory than the machine has (the estimate and the memory in the message) or the
 // lattice more than 2^31 - 1 points.
 // The force kernel build is the widest this CPU runs unless one is named (all builds
-// give the same bits), and so do both bond layouts (forces.hpp; pairs in Morton order
-// throw std::invalid_argument), all storage orders and strip widths (lattice.hpp): the
-// strips are at most max_strip_width columns wide, or, with 0, as wide as the layout's
-// cache budget allows (strip_columns_for, forces.hpp). The domain is this process's share
+// give the same bits), and so do all storage orders and strip widths (lattice.hpp): the
+// strips are at most max_strip_width columns wide, or, with 0, as wide as the kernel's
+// cache budget allows (per_point_strip_columns, forces.hpp). The domain is this process's share
 // of the run's ranks (Communicator::world()). The cracks and holes are binned on a grid
 // (flaw_grid.hpp), so the build's time grows with the points, not with points x flaws.
 // With `progress`, it reports its phases there (setup_progress.hpp: a bar on a terminal).
 Model build_model(const Scene& scene, PointOrder order = default_point_order, Isa isa = best_isa(),
-                  BondLayout layout = default_bond_layout, std::int32_t max_strip_width = 0,
+                  std::int32_t max_strip_width = 0,
                   SetupProgress* progress = nullptr);
 
 }  // namespace orthopd

@@ -30,13 +30,8 @@ struct Stencil {
   std::vector<double> weight;       // partial-volume weight w in (0, 1]
   std::vector<std::uint16_t> reverse;  // index of the offset (-a, -b)
   // 1 for the half of the offsets with b > 0, or b = 0 and a > 0: a pair belongs to the
-  // end that sees it along a forward offset (it is counted there, and the pair kernel
-  // computes it there once).
+  // end that sees it along a forward offset (its break and its energy are counted there).
   std::vector<std::uint8_t> forward;
-  std::vector<std::uint16_t> forward_offsets;  // the forward offsets, in stencil order
-  // Index in forward_offsets of each offset's pair: its own for a forward offset, its
-  // reverse's for a backward one (the pair kernel's plane of pair terms).
-  std::vector<std::uint16_t> pair_plane;
 
   std::size_t size() const { return a.size(); }
   ReferenceBond<double> reference(std::size_t k) const { return {xi_x[k], xi_y[k], inv_length_sq[k]}; }

@@ -221,9 +221,8 @@ TEST(Reproducibility, BitwiseIdenticalForMortonRowMajorAndColumnStripStorage) {
   const Scene s = breaking_weibull_scene();
   Model morton = build_model(s, PointOrder::morton);
   Model rows = build_model(s, PointOrder::row_major);
-  // Strips of 16 columns, in the pair layout: it computes the bonds across strip edges
-  // from both ends.
-  Model strips = build_model(s, PointOrder::column_strips, best_isa(), BondLayout::pairs, 16);
+  // Strips of 16 columns: many bonds cross a strip edge.
+  Model strips = build_model(s, PointOrder::column_strips, best_isa(), 16);
   ASSERT_LT(strips.lattice.strip_width, strips.lattice.nx);
   const RunResult a = run_quietly(morton), b = run_quietly(rows), c = run_quietly(strips);
   ASSERT_GT(a.broken_bonds_final, 100u);

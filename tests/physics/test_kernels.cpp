@@ -8,9 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <random>
-#include <stdexcept>
 #include <string>
-
 
 #include "../common/bitwise.hpp"
 #include "../common/test_scenes.hpp"
@@ -70,41 +68,19 @@ class KernelBuilds : public ::testing::TestWithParam<Isa> {};
 struct Layout {
   PointOrder order;
   std::int32_t strip_width;
-  bool pairs;
   int threads;
   const char* name;
-  BondLayout bond_layout() const { return pairs ? BondLayout::pairs : BondLayout::per_point; }
 };
 
-// Per-point slots in Morton, row-major and strip order, and the pair layout on 1, 2 and
-// 3 threads: the pair kernel's threads recompute a halo of their neighbours' pairs, which
-// 3 threads on a small plate exercise at several boundaries. The 40-column plate in
-// strips of 16 and of 12 columns (a strip edge inside a tile) puts many backward
-// neighbours in other strips, which the pair kernel computes from both ends.
-const Layout layouts[] = {{PointOrder::morton, 0, false, 2, "per-point, Morton"},
-                          {PointOrder::row_major, 0, false, 2, "per-point, row-major"},
-                          {PointOrder::row_major, 0, true, 1, "pairs, row-major, 1 thread"},
-                          {PointOrder::row_major, 0, true, 2, "pairs, row-major, 2 threads"},
-                          {PointOrder::row_major, 0, true, 3, "pairs, row-major, 3 threads"},
-                          {PointOrder::column_strips, 16, false, 2, "per-point, strips of 16"},
-                          {PointOrder::column_strips, 16, true, 1, "pairs, strips of 16, 1 thread"},
-                          {PointOrder::column_strips, 16, true, 2, "pairs, strips of 16, 2 threads"},
-                          {PointOrder::column_strips, 12, true, 3, "pairs, strips of 12, 3 threads"},
-                          {PointOrder::column_strips, 0, true, 2, "pairs, default strips, 2 threads"},
-                          {PointOrder::column_strips, 0, false, 2, "per-point, default strips, 2 threads"}};
-
-// Backward bonds whose neighbour is not among the backward_reach points before their
-// point: the pair kernel computes them from this end.
-int outside_ring(const Model& m) {
-  int outside = 0;
-  for (std::size_t i = 0; i < m.bonds.points; ++i) {
-    m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
-      const std::int64_t back = std::int64_t(i) - j;
-      outside += !m.stencil.forward[k] && (back <= 0 || back > m.bonds.backward_reach);
-    });
-  }
-  return outside;
-}
+// Morton, row-major and strip order on 1 to 3 threads: the 40-column plate in strips of
+// 16 and of 12 columns (a strip edge inside a tile) puts many bonds across strip edges.
+const Layout layouts[] = {{PointOrder::morton, 0, 2, "Morton"},
+                          {PointOrder::row_major, 0, 1, "row-major, 1 thread"},
+                          {PointOrder::row_major, 0, 2, "row-major, 2 threads"},
+                          {PointOrder::row_major, 0, 3, "row-major, 3 threads"},
+                          {PointOrder::column_strips, 16, 2, "strips of 16"},
+                          {PointOrder::column_strips, 12, 3, "strips of 12, 3 threads"},
+                          {PointOrder::column_strips, 0, 2, "default strips, 2 threads"}};
 
 TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
   const Isa isa = GetParam();
@@ -115,22 +91,17 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
       SCOPED_TRACE(std::string(layout.name) + ", contact " + (v.contact ? "on" : "off") + ", weibull " +
                    (v.weibull ? "on" : "off") + ", energy " + (energy ? "on" : "off"));
       const ThreadCount threads(layout.threads);
-      const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.bond_layout(), layout.strip_width);
+      const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.strip_width);
       ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
-      ASSERT_EQ(base.bonds.backward_reach >= 0, layout.order != PointOrder::morton);
       if (layout.order == PointOrder::morton) {
         EXPECT_LT(base.bonds.run_fraction(), 0.1);  // Morton order rarely puts 8 neighbours in a row
       } else {
         // Rows of tiles make most neighbour sets runs: fewer in narrow strips, whose edges
         // break them (0.47 in strips of 16 columns, 0.31 of 10).
         EXPECT_GT(base.bonds.run_fraction(), base.lattice.strip_width >= 32 ? 0.5 : 0.25);
-        // Strips narrower than the plate send some backward bonds past the ring; a single
-        // strip (row-major, or the default width on this plate) sends none.
-        EXPECT_EQ(outside_ring(base) > 0, base.lattice.strip_width < base.lattice.nx);
       }
       Model ref = base, fast = base;
       fast.kernel.isa = isa;
-      ASSERT_EQ(fast.kernel.pairs, layout.pairs);  // build_model took the layout
       Fields f_ref = deformed_field(base, 3), f_fast = f_ref;
       std::vector<double> e_ref(f_ref.size()), e_fast(f_ref.size());
       const std::int64_t broke_ref =
@@ -159,54 +130,6 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
   }
 }
 
-TEST_P(KernelBuilds, LeaveBackwardBitsUntilSyncedAndTheSameForces) {
-  // SlotBits::forward_ends (the integrator's unobserved steps): the same forces and breaks
-  // as both_ends; only backward slots' bits may lag, and sync_backward_bits restores them.
-  // Two calls, the second on a field that breaks more bonds; on all tiles and on a rank's.
-  const Isa isa = GetParam();
-  if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
-  for (const Layout& layout : layouts)
-  for (const bool contact : {false, true})
-  for (const bool rank : {false, true}) {
-    SCOPED_TRACE(std::string(layout.name) + ", contact " + (contact ? "on" : "off") + (rank ? ", a rank's tiles" : ""));
-    const ThreadCount threads(layout.threads);
-    Model both = build_model(kernel_scene(Variant{contact, false}), layout.order, isa, layout.bond_layout(), layout.strip_width);
-    Model forward_only = both;
-    const std::optional<TileRange> tiles =
-        rank ? std::optional<TileRange>(TileRange{both.bonds.tiles / 3, both.bonds.tiles}) : std::nullopt;
-    Fields f_both = deformed_field(both, 3), f_forward = f_both;
-    std::int64_t broke = 0;
-    for (const unsigned seed : {3u, 5u}) {
-      Fields next = deformed_field(both, seed);
-      for (std::size_t i = 0; i < next.size(); ++i) {
-        f_both.ux[i] = f_forward.ux[i] = 1.5 * next.ux[i];
-        f_both.uy[i] = f_forward.uy[i] = 1.5 * next.uy[i];
-      }
-      const std::int64_t b = compute_forces(both.kernel, both.stencil, both.law, both.bonds, f_both, nullptr, tiles);
-      EXPECT_EQ(compute_forces(forward_only.kernel, forward_only.stencil, forward_only.law, forward_only.bonds,
-                               f_forward, nullptr, tiles, SlotBits::forward_ends),
-                b);
-      broke += b;
-      EXPECT_TRUE(same_bits(f_forward.fx, f_both.fx));
-      EXPECT_TRUE(same_bits(f_forward.fy, f_both.fy));
-    }
-    EXPECT_GT(broke, 50);
-    for (std::size_t i = 0; i < both.bonds.points; ++i) {
-      for (std::size_t k = 0; k < both.bonds.family; ++k) {
-        if (both.stencil.forward[k]) {
-          ASSERT_EQ(forward_only.bonds.is_intact(i, k), both.bonds.is_intact(i, k));
-        }
-      }
-    }
-    // Only the pair layout leaves bits behind (and it does here: bonds broke).
-    EXPECT_EQ(forward_only.bonds.intact != both.bonds.intact, layout.pairs && isa != Isa::scalar);
-    sync_backward_bits(forward_only.stencil, forward_only.bonds, tiles);
-    EXPECT_EQ(forward_only.bonds.intact, both.bonds.intact);
-    sync_backward_bits(both.stencil, both.bonds, tiles);  // changes nothing after both_ends
-    EXPECT_EQ(forward_only.bonds.intact, both.bonds.intact);
-  }
-}
-
 TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
   // A run on several MPI ranks (decomposition.hpp) computes each rank's tiles with only
   // its own bond bits and its own and its ghosts' displacements: here every other point's
@@ -218,7 +141,7 @@ TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
   for (const int ranks : {2, 3, 5}) {
     SCOPED_TRACE(std::string(layout.name) + ", " + std::to_string(ranks) + " ranks");
     const ThreadCount threads(layout.threads);
-    Model ref = build_model(kernel_scene({true, true}), layout.order, Isa::scalar, layout.bond_layout(), layout.strip_width);
+    Model ref = build_model(kernel_scene({true, true}), layout.order, Isa::scalar, layout.strip_width);
     Model fast = ref;
     fast.kernel.isa = isa;
     Fields f_ref = deformed_field(ref, 5), f_split = f_ref;
@@ -269,16 +192,6 @@ TEST_P(KernelBuilds, CarryANonFiniteDisplacementIntoTheForce) {
   compute_forces(m.kernel, m.stencil, m.law, m.bonds, f);
   EXPECT_TRUE(std::isnan(f.fx[i]));
   m.bonds.for_each_bond(i, [&](std::size_t, std::int32_t j) { EXPECT_TRUE(std::isnan(f.fx[j])) << j; });
-}
-
-TEST(BondLayouts, PairsNeedEveryBackwardNeighbourBeforeItsPoint) {
-  const Scene s = kernel_scene({false, false});
-  EXPECT_THROW(build_model(s, PointOrder::morton, best_isa(), BondLayout::pairs), std::invalid_argument);
-  EXPECT_TRUE(build_model(s, PointOrder::row_major, best_isa(), BondLayout::pairs).kernel.pairs);
-  EXPECT_FALSE(build_model(s).kernel.pairs);  // per point by default
-  // Asked directly for bonds in Morton order, the options refuse too, not fall back.
-  const Model morton = build_model(s, PointOrder::morton, best_isa(), BondLayout::per_point);
-  EXPECT_THROW(kernel_options_for(morton.bonds, true, best_isa(), BondLayout::pairs), std::invalid_argument);
 }
 
 TEST(KernelArrays, Are64ByteAligned) {

@@ -84,13 +84,12 @@ TEST_P(StepOpeningInTheForcePass, GivesTheIntegratorsStepsBitForBit) {
     SCOPED_TRACE(std::string(order.name) + ", clamp " + (clamp ? "on" : "off") + ", " + std::to_string(threads) +
                  " threads");
     const ThreadCount count(threads);
-    const Model base = build_model(opening_scene(clamp), order.order, Isa::scalar, BondLayout::per_point,
-                                   order.strip_width);
+    const Model base = build_model(opening_scene(clamp), order.order, Isa::scalar, order.strip_width);
     ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
     Model ref = base, fast = base;
     fast.kernel.isa = isa;
-    ASSERT_TRUE(fuses_step_opening(fast.kernel, false));
-    ASSERT_FALSE(fuses_step_opening(ref.kernel, false));
+    ASSERT_TRUE(steps_opened_in_force_pass(fast.kernel, false));
+    ASSERT_FALSE(steps_opened_in_force_pass(ref.kernel, false));
     Fields f_ref = stretched_field(base), f_fast = f_ref;
     VelocityVerlet v_ref(ref, f_ref, /*track_energy=*/true), v_fast(fast, f_fast, true);
     const std::size_t broken_at_start = broken_pairs(ref.bonds);
@@ -98,8 +97,6 @@ TEST_P(StepOpeningInTheForcePass, GivesTheIntegratorsStepsBitForBit) {
     advance(v_fast, 45);
     ASSERT_TRUE(v_ref.finite());
     ASSERT_TRUE(v_fast.complete_step() && v_ref.complete_step());
-    v_ref.sync_bond_bits();
-    v_fast.sync_bond_bits();
     EXPECT_GT(broken_pairs(ref.bonds), broken_at_start + 50) << "the steps should break bonds";
     EXPECT_EQ(v_fast.steps_done(), v_ref.steps_done());
     EXPECT_EQ(fast.bonds.intact, ref.bonds.intact);
@@ -125,7 +122,7 @@ TEST_P(StepOpeningInTheForcePass, FailsThePendingStepOnANonFiniteVelocity) {
   // the pending step fails, and the point is not moved, as in the integrator's loops.
   const Isa isa = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
-  const Model base = build_model(opening_scene(false), PointOrder::row_major, Isa::scalar, BondLayout::per_point);
+  const Model base = build_model(opening_scene(false), PointOrder::row_major, Isa::scalar);
   Model ref = base, fast = base;
   fast.kernel.isa = isa;
   Fields f_ref = stretched_field(base), f_fast = f_ref;

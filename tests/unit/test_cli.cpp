@@ -66,14 +66,14 @@ TEST(Cli, InfoPrintsDerivedValues) {
   EXPECT_GT(d["memory_bytes"].get<double>(), 0.0);
 }
 
-TEST(Cli, BondLayoutsAndPointOrdersGiveTheSameResults) {
-  // Per point is the default; pairs and Morton order are chosen on the command line,
-  // derived.json says which ran, and the metrics do not change.
+TEST(Cli, PointOrdersGiveTheSameResults) {
+  // Column strips are the default; row-major and Morton order are chosen on the command
+  // line, derived.json says which ran, and the metrics do not change.
   struct Choice {
     std::string flags, layout, order;
   };
   const Choice choices[] = {{"", "per-point", "column strips"},
-                            {"--bond-layout pairs", "pairs", "column strips"},
+                            {"--point-order row-major", "per-point", "column strips"},
                             {"--point-order morton", "per-point", "morton"}};
   nlohmann::json first;
   for (const Choice& c : choices) {
@@ -93,14 +93,12 @@ TEST(Cli, BondLayoutsAndPointOrdersGiveTheSameResults) {
   }
 }
 
-TEST(Cli, PairLayoutInMortonOrderIsBadInput) {
-  const Outcome r = run_cli("info " + fixture + " --bond-layout pairs --point-order morton");
-  EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("--bond-layout pairs needs --point-order strips or row-major"), std::string::npos)
-      << r.output;
-  const Outcome unknown = run_cli("info " + fixture + " --bond-layout both");
-  EXPECT_NE(unknown.code, 0) << unknown.output;
-  EXPECT_NE(unknown.output.find("--bond-layout"), std::string::npos) << unknown.output;
+TEST(Cli, RetiredBondLayoutOptionIsRefused) {
+  // The pair layout is gone and per point is the one layout: a script that still names
+  // one is told so, not run with a quietly ignored option.
+  const Outcome r = run_cli("info " + fixture + " --bond-layout per-point");
+  EXPECT_NE(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("--bond-layout"), std::string::npos) << r.output;
 }
 
 TEST(Cli, MissingSceneFileIsBadInput) {

@@ -193,3 +193,35 @@ TEST(BondDeformation, NoBondInTheBandIsInContact) {
     }
   }
 }
+
+TEST(BondLaw, TermsComposeForceContactAndEnergyOnce) {
+  // bond_terms (law.hpp), which the scalar reference, the vector kernels and
+  // strain_energy call: the force while intact, minus contact when closer than d, the
+  // strain energy while intact and the contact potential while closer, from the blocks.
+  Scene scene = scenes::elastic_plate();
+  scene.contact.enabled = true;
+  const Stencil st = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio);
+  const BondLaw law = build_law(scene, st);
+  for (std::size_t k = 0; k < st.size(); ++k) {
+    const OffsetLaw c = offset_law(law, st, k);
+    EXPECT_EQ(c.energy_coef, bond_energy_coef(law.force_coef[k], st.length[k]));
+    for (const double scale : {1.01, 0.5}) {  // stretched 1 %; pushed to half its length, in contact
+      const auto d = deform(st.reference(k), (scale - 1) * st.xi_x[k], (scale - 1) * st.xi_y[k]);
+      const bool close = scale < 1;
+      ASSERT_EQ(in_contact(d.q, law.contact_q[k]), close);
+      const double force = force_per_length(law.force_per_root[k], st.rest_root[k], d.root);
+      const double push = contact_per_length(law.contact_coef[k], law.contact_ratio[k], d.root);
+      const double s = stretch(d, st.rest_root[k]), gap = contact_gap(law.contact_dist[k], st.length[k], d);
+      for (const bool intact : {true, false}) {
+        const BondTerms<double> t = bond_terms<true, true>(c, d, intact);
+        EXPECT_EQ(t.per_length, (intact ? force : 0.0) - (close ? push : 0.0)) << k;
+        EXPECT_EQ(t.strain_energy, intact ? c.energy_coef * s * s : 0.0) << k;
+        EXPECT_EQ(t.contact_energy, close ? contact_energy_coef(law.contact_coef[k]) * gap * gap : 0.0) << k;
+        const BondTerms<double> no_contact = bond_terms<false, false>(c, d, intact);
+        EXPECT_EQ(no_contact.per_length, intact ? force : 0.0) << k;
+        EXPECT_EQ(no_contact.strain_energy + no_contact.contact_energy, 0.0) << k;
+      }
+      EXPECT_GT((bond_terms<true, true>(c, d, true).strain_energy), 0.0);
+    }
+  }
+}

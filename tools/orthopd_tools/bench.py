@@ -9,7 +9,7 @@ TO_MS = {"s": 1e3, "ms": 1.0, "us": 1e-3, "ns": 1e-6}
 
 
 def normal(name):
-    """Scene/concrete-iso/avx512/pairs/row-major/2/iterations:1/manual_time -> .../row-major/2"""
+    """Scene/concrete-iso/avx512/per-point/row-major/2/iterations:1/manual_time -> .../row-major/2"""
     return "/".join(p for p in name.split("/") if not p.startswith("iterations:") and not p.endswith("_time"))
 
 
