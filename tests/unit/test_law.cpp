@@ -205,7 +205,7 @@ TEST(BondLaw, TermsComposeForceContactAndEnergyOnce) {
   for (std::size_t k = 0; k < st.size(); ++k) {
     const OffsetLaw c = offset_law(law, st, k);
     EXPECT_EQ(c.energy_coef, bond_energy_coef(law.force_coef[k], st.length[k]));
-    for (const double scale : {1.01, 0.5}) {  // stretched 1 %; pushed to half its length, in contact
+    for (const double scale : {1.01, 0.3}) {  // stretched 1 %; pushed to 0.3 L < d, in contact
       const auto d = deform(st.reference(k), (scale - 1) * st.xi_x[k], (scale - 1) * st.xi_y[k]);
       const bool close = scale < 1;
       ASSERT_EQ(in_contact(d.q, law.contact_q[k]), close);
