@@ -23,7 +23,7 @@
 #include "did_you_mean.hpp"
 #include "format_g.hpp"
 #include "orthopd/errors.hpp"
-#include "orthopd/law.hpp"
+#include "orthopd/material_constants.hpp"
 #include "orthopd/scene_schema.hpp"
 #include "scene_enums.hpp"
 #include "scene_overrides.hpp"

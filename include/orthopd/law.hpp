@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "orthopd/material_constants.hpp"
 #include "orthopd/scene.hpp"
 #include "orthopd/stencil.hpp"
 
@@ -249,18 +250,10 @@ template <bool kContact, bool kEnergy, class T, class Mask>
   return out;
 }
 
-// The micromodulus without kernel of the material's model (docs/model.md section 4):
-// c_ij = c0 g(xi) for the improved models, c0 for the classical one.
-double micromodulus_c0(const Material& material, double h, double delta);
-
 // g(xi) of the improved models (paper Eq. 14).
 inline double kernel_g(double L, double delta) {
   const double q = L / delta;
   return (1.0 - q * q) * (1.0 - q * q);
 }
-
-// Critical stretch from a fracture energy G0 for the given micromodulus without kernel:
-// G0 = h c0 s0^2 delta^4 / 4 (classical, Eq. 11) or / 24 (improved kernel).
-double crit_stretch_from_energy(double G0, double c0, double h, double delta, bool improved);
 
 }  // namespace orthopd
