@@ -69,16 +69,6 @@ void check_resumable(const std::string& dir) {
   }
 }
 
-// The first word, when it is neither an option nor a command (CLI11 alone answers "A
-// subcommand is required" to a misspelt one); empty otherwise.
-std::string unknown_command(int argc, char** argv) {
-  if (argc < 2 || argv[1][0] == '-') return {};
-  const std::string word = argv[1];
-  for (const char* command : {"run", "info", "stability"})
-    if (word == command) return {};
-  return word;
-}
-
 // The root rank writes the run folder, so it alone looks at it; every rank learns its
 // answer, so that on several MPI ranks all of them stop on a refused folder (the root
 // prints why).
@@ -101,7 +91,216 @@ std::vector<orthopd::Override> parse_overrides(const std::vector<std::string>& s
   return out;
 }
 
-}  // namespace
+// What the command line says: every command's options land here.
+struct CommandLine {
+  std::string scene_path, out_dir, order = "strips", kernel = "auto", layout = "per-point", resume_dir,
+      checkpoint_interval;
+  std::vector<std::string> sets;
+  int threads = 0;
+  bool no_images = false, no_fields = false;
+  int info_ranks = 0;
+  std::string matrix_out;
+  orthopd::StabilityOptions matrix;
+};
+
+struct Commands {
+  CLI::App* run;
+  CLI::App* info;
+  CLI::App* stability;
+};
+
+void add_point_order(CLI::App& command, std::string& order, const std::string& help) {
+  command.add_option("--point-order", order, help)
+      ->default_str("strips")
+      ->check(CLI::IsMember({"strips", "row-major", "morton"}));
+}
+
+orthopd::PointOrder point_order(const std::string& order) {
+  return order == "strips"      ? orthopd::PointOrder::column_strips
+         : order == "row-major" ? orthopd::PointOrder::row_major
+                                : orthopd::PointOrder::morton;
+}
+
+// --bond-layout, of run and info alike, and the layout it names.
+void add_bond_layout(CLI::App& command, std::string& layout, const std::string& help) {
+  command.add_option("--bond-layout", layout, help)
+      ->default_str("per-point")
+      ->check(CLI::IsMember({"per-point", "pairs"}));
+}
+
+orthopd::BondLayout bond_layout(const std::string& layout, orthopd::PointOrder order) {
+  const auto bond_layout = layout == "pairs" ? orthopd::BondLayout::pairs : orthopd::BondLayout::per_point;
+  if (bond_layout == orthopd::BondLayout::pairs && order == orthopd::PointOrder::morton) {
+    throw orthopd::InputError("--bond-layout pairs needs --point-order strips or row-major (every backward "
+                              "neighbour stored before its point), not morton");
+  }
+  return bond_layout;
+}
+
+CLI::App* add_run_command(CLI::App& app, CommandLine& cl) {
+  CLI::App* run = app.add_subcommand("run", "run a scene and write its results");
+  CLI::Option* scene_opt = run->add_option("scene", cl.scene_path, "scene file (TOML)");
+  CLI::Option* out_opt = run->add_option("--out", cl.out_dir, "output folder (default: runs/<scene name>)");
+  run->add_option("--threads", cl.threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
+  CLI::Option* set_opt =
+      run->add_option("--set", cl.sets, "override a scene key: --set time.dt=5e-9 (repeatable)");
+  CLI::Option* interval_opt = run->add_option(
+      "--checkpoint-interval", cl.checkpoint_interval,
+      "write a checkpoint every SECONDS of simulated time (the same as --set output.checkpoint_interval=SECONDS)");
+  CLI::Option* resume_opt = run->add_option(
+      "--resume", cl.resume_dir, "continue the run in this folder from its checkpoint, as its scene.toml says");
+  run->add_option("--kernel", cl.kernel,
+                  "force kernel build: auto (widest this CPU runs), scalar, sse2, avx2, avx512")
+      ->default_str("auto");
+  add_point_order(*run, cl.order,
+                  "storage order of the points: strips (rows inside column strips: fastest), row-major or morton; "
+                  "results do not depend on it");
+  add_bond_layout(*run, cl.layout,
+                  "how the vector kernels visit bonds: per-point (each bond from both ends: fastest) or pairs "
+                  "(each pair once; needs strips or row-major order); results do not depend on it");
+  CLI::Option* no_images_opt =
+      run->add_flag("--no-images", cl.no_images, "write no damage images, whatever the scene's [output] asks");
+  CLI::Option* no_fields_opt = run->add_flag(
+      "--no-fields", cl.no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
+  for (CLI::Option* o : {scene_opt, out_opt, set_opt, interval_opt, no_images_opt, no_fields_opt})
+    resume_opt->excludes(o);
+  return run;
+}
+
+CLI::App* add_info_command(CLI::App& app, CommandLine& cl) {
+  CLI::App* info = app.add_subcommand("info", "print the derived values of a scene without running it");
+  info->add_option("scene", cl.scene_path, "scene file (TOML)")->required();
+  info->add_option("--set", cl.sets, "override a scene key (repeatable)");
+  add_point_order(*info, cl.order, "storage order of the points (as for run)");
+  add_bond_layout(*info, cl.layout, "bond layout of the vector kernels (as for run)");
+  info->add_option("--ranks", cl.info_ranks,
+                   "instead: how the plate splits over N MPI ranks (points, ghosts, bytes exchanged per step)")
+      ->check(CLI::Range(1, 1 << 20));
+  return info;
+}
+
+CLI::App* add_stability_command(CLI::App& app, CommandLine& cl) {
+  CLI::App* stability = app.add_subcommand(
+      "stability",
+      "run the stability matrix on small built-in plates (E1/E2, Weibull m, horizon, dt) and write it as JSON");
+  stability->add_option("--out", cl.matrix_out, "JSON file (default: standard output)");
+  stability->add_option("--threads", cl.threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
+  stability->add_option("--steps", cl.matrix.elastic_steps, "steps of each elastic run")
+      ->default_val(cl.matrix.elastic_steps)
+      ->check(CLI::Range(100, 1000000));
+  stability->add_option("--bisection-steps", cl.matrix.bisection_steps, "steps of each bisection run")
+      ->default_val(cl.matrix.bisection_steps)
+      ->check(CLI::Range(100, 1000000));
+  return stability;
+}
+
+Commands add_commands(CLI::App& app, CommandLine& cl) {
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("orthopd ") + orthopd::version() + " (revision " +
+                                        orthopd::revision() + ")");
+  return {add_run_command(app, cl), add_info_command(app, cl), add_stability_command(app, cl)};
+}
+
+// The first word, when it is neither an option nor a command (CLI11 alone answers "A
+// subcommand is required" to a misspelt one), is refused by name.
+void refuse_unknown_command(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return;
+  const std::string word = argv[1];
+  const std::vector<const CLI::App*> commands = app.get_subcommands([](const CLI::App*) { return true; });
+  std::string names;
+  for (std::size_t i = 0; i < commands.size(); ++i) {
+    if (commands[i]->get_name() == word) return;
+    names += (i == 0 ? "" : i + 1 == commands.size() ? " and " : ", ") + commands[i]->get_name();
+  }
+  throw orthopd::InputError("unknown command '" + word + "': the commands are " + names + " (orthopd --help)");
+}
+
+// Throws CLI::ParseError for what CLI11 or the run command refuses.
+void parse(CLI::App& app, const Commands& c, int argc, char** argv, CommandLine& cl) {
+  refuse_unknown_command(app, argc, argv);
+  app.parse(argc, argv);
+  if (c.run->parsed() && cl.scene_path.empty() && cl.resume_dir.empty())
+    throw CLI::ValidationError("orthopd run needs a scene file (orthopd run SCENE) or the folder of a run to "
+                               "continue (orthopd run --resume DIR)");
+  if (!cl.checkpoint_interval.empty()) cl.sets.push_back("output.checkpoint_interval=" + cl.checkpoint_interval);
+}
+
+int run_stability(const CommandLine& cl) {
+  if (orthopd::Communicator::world().size() > 1)
+    throw orthopd::InputError("orthopd stability runs on one process: start it without mpirun");
+  const std::string json =
+      orthopd::stability_json(
+          cl.matrix, orthopd::run_stability_matrix(orthopd::stability_cases(cl.matrix), cl.matrix, /*progress=*/true)) +
+      "\n";
+  if (cl.matrix_out.empty()) std::cout << json;
+  else orthopd::write_file_atomic(cl.matrix_out, json);
+  return orthopd::exit_ok;
+}
+
+// The scene of the command line, or of the run folder to resume (whose folder the run
+// then writes).
+orthopd::Scene command_scene(CommandLine& cl) {
+  if (!cl.resume_dir.empty()) {
+    check_resumable(cl.resume_dir);
+    cl.scene_path = (fs::path(cl.resume_dir) / "scene.toml").string();
+    cl.out_dir = cl.resume_dir;
+  }
+  // Known to the loader, so that the keys of an output not written refuse nothing; in the
+  // resolved scene too (scene.toml), so that it runs again as this run did.
+  return orthopd::load_scene(cl.scene_path, parse_overrides(cl.sets), {cl.no_images, cl.no_fields});
+}
+
+// The run folder is refused before the model is built.
+void choose_run_folder(const CLI::App& run, CommandLine& cl, const orthopd::Scene& scene) {
+  if (run.count("--out") > 0) orthopd::check_out_option(cl.out_dir);
+  if (cl.out_dir.empty()) cl.out_dir = (fs::path("runs") / scene.name).string();
+  if (cl.resume_dir.empty()) check_folder_on_root(cl.out_dir);
+}
+
+int print_info(const CommandLine& cl, const orthopd::Model& model) {
+  if (!orthopd::Communicator::world().root()) return orthopd::exit_ok;
+  if (cl.info_ranks > 0) {
+    if (model.scene.quasi_static)
+      throw orthopd::InputError(cl.scene_path + ": quasi-static scenes run on one process");
+    std::cout << orthopd::decomposition_json(model, cl.info_ranks) << "\n";
+    return orthopd::exit_ok;
+  }
+  std::cout << (model.scene.quasi_static ? orthopd::static_derived_json(model, orthopd::build_static_setup(model))
+                                         : orthopd::derived_json(model))
+            << "\n";
+  return orthopd::exit_ok;
+}
+
+int run_scene(const CommandLine& cl, orthopd::Model& model) {
+  const orthopd::Communicator& world = orthopd::Communicator::world();
+  orthopd::RunOptions options;
+  options.out_dir = cl.out_dir;
+  options.progress = true;
+  options.resume = !cl.resume_dir.empty();
+  options.stop = &stop_signal;
+  install_stop_handlers();
+  if (model.scene.quasi_static && world.size() > 1)
+    throw orthopd::InputError(cl.scene_path + ": quasi-static scenes run on one process: start it without mpirun");
+  if (model.scene.quasi_static) orthopd::run_quasi_static(model, options);
+  else orthopd::run_model(model, options);
+  if (world.root()) std::printf("  results in %s\n", cl.out_dir.c_str());
+  return orthopd::exit_ok;
+}
+
+// The command the command line names, once parsed.
+int perform(const Commands& c, CommandLine& cl) {
+  if (cl.threads > 0) omp_set_num_threads(cl.threads);
+  if (c.stability->parsed()) return run_stability(cl);
+  const orthopd::Scene scene = command_scene(cl);
+  const orthopd::PointOrder order = point_order(cl.order);
+  const orthopd::BondLayout layout = bond_layout(cl.layout, order);
+  if (c.run->parsed()) choose_run_folder(*c.run, cl, scene);
+  // On a terminal, a build of over a second shows a bar.
+  orthopd::SetupProgress setup_progress(orthopd::Communicator::world().root());
+  orthopd::Model model =
+      orthopd::build_model(scene, order, orthopd::parse_isa(cl.kernel), layout, 0, &setup_progress);
+  return c.info->parsed() ? print_info(cl, model) : run_scene(cl, model);
+}
 
 // What a command does after an error: alone, it returns the exit code. On several MPI
 // ranks, an input error (the same scene on every rank, so every rank finds it before any
@@ -118,161 +317,38 @@ int fail(int code, const char* what, const std::string& message, bool same_on_ev
   orthopd::MpiSession::abort(code);
 }
 
-int main(int argc, char** argv) {
-  orthopd::MpiSession mpi(argc, argv);
-  const orthopd::Communicator& world = orthopd::Communicator::world();
-  CLI::App app{"OrthoPD: orthotropic bond-based peridynamic fracture solver"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("orthopd ") + orthopd::version() + " (revision " +
-                                        orthopd::revision() + ")");
-  if (const std::string unknown = unknown_command(argc, argv); !unknown.empty()) {
-    if (world.root())
-      std::fprintf(stderr, "orthopd: error: unknown command '%s': the commands are run, info and stability "
-                   "(orthopd --help)\n", unknown.c_str());
-    return orthopd::exit_bad_input;
-  }
-
-  std::string scene_path, out_dir, order = "strips", kernel = "auto", layout = "per-point", resume_dir,
-      checkpoint_interval;
-  std::vector<std::string> sets;
-  int threads = 0;
-  bool no_images = false, no_fields = false;
-
-  CLI::App* run = app.add_subcommand("run", "run a scene and write its results");
-  CLI::Option* scene_opt = run->add_option("scene", scene_path, "scene file (TOML)");
-  CLI::Option* out_opt = run->add_option("--out", out_dir, "output folder (default: runs/<scene name>)");
-  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
-  CLI::Option* set_opt = run->add_option("--set", sets, "override a scene key: --set time.dt=5e-9 (repeatable)");
-  CLI::Option* interval_opt = run->add_option(
-      "--checkpoint-interval", checkpoint_interval,
-      "write a checkpoint every SECONDS of simulated time (the same as --set output.checkpoint_interval=SECONDS)");
-  CLI::Option* resume_opt = run->add_option(
-      "--resume", resume_dir, "continue the run in this folder from its checkpoint, as its scene.toml says");
-  run->add_option("--kernel", kernel, "force kernel build: auto (widest this CPU runs), scalar, sse2, avx2, avx512")
-      ->default_str("auto");
-  run->add_option("--point-order", order,
-                  "storage order of the points: strips (rows inside column strips: fastest), row-major or morton; "
-                  "results do not depend on it")
-      ->default_str("strips")
-      ->check(CLI::IsMember({"strips", "row-major", "morton"}));
-  run->add_option("--bond-layout", layout,
-                  "how the vector kernels visit bonds: per-point (each bond from both ends: fastest) or pairs "
-                  "(each pair once; needs strips or row-major order); results do not depend on it")
-      ->default_str("per-point")
-      ->check(CLI::IsMember({"per-point", "pairs"}));
-  CLI::Option* no_images_opt = run->add_flag("--no-images", no_images, "write no damage images, whatever the scene's [output] asks");
-  CLI::Option* no_fields_opt =
-      run->add_flag("--no-fields", no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
-  for (CLI::Option* o : {scene_opt, out_opt, set_opt, interval_opt, no_images_opt, no_fields_opt}) resume_opt->excludes(o);
-
-  CLI::App* info = app.add_subcommand("info", "print the derived values of a scene without running it");
-  info->add_option("scene", scene_path, "scene file (TOML)")->required();
-  info->add_option("--set", sets, "override a scene key (repeatable)");
-  info->add_option("--point-order", order, "storage order of the points (as for run)")
-      ->default_str("strips")
-      ->check(CLI::IsMember({"strips", "row-major", "morton"}));
-  info->add_option("--bond-layout", layout, "bond layout of the vector kernels (as for run)")
-      ->default_str("per-point")
-      ->check(CLI::IsMember({"per-point", "pairs"}));
-  int info_ranks = 0;
-  info->add_option("--ranks", info_ranks,
-                   "instead: how the plate splits over N MPI ranks (points, ghosts, bytes exchanged per step)")
-      ->check(CLI::Range(1, 1 << 20));
-
-  std::string matrix_out;
-  orthopd::StabilityOptions matrix;
-  CLI::App* stability = app.add_subcommand(
-      "stability", "run the stability matrix on small built-in plates (E1/E2, Weibull m, horizon, dt) and write it as JSON");
-  stability->add_option("--out", matrix_out, "JSON file (default: standard output)");
-  stability->add_option("--threads", threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
-  stability->add_option("--steps", matrix.elastic_steps, "steps of each elastic run")
-      ->default_val(matrix.elastic_steps)->check(CLI::Range(100, 1000000));
-  stability->add_option("--bisection-steps", matrix.bisection_steps, "steps of each bisection run")
-      ->default_val(matrix.bisection_steps)->check(CLI::Range(100, 1000000));
-
+// The exit code of a command: orthopd::exit_ok, or the one of what it threw (errors.hpp).
+template <class Command>
+int exit_code(const CLI::App& app, Command&& command) {
   try {
-    app.parse(argc, argv);
-    if (run->parsed() && scene_path.empty() && resume_dir.empty())
-      throw CLI::ValidationError("orthopd run needs a scene file (orthopd run SCENE) or the folder of a run to "
-                                 "continue (orthopd run --resume DIR)");
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? orthopd::exit_ok : orthopd::exit_bad_input;
-  }
-  if (!checkpoint_interval.empty()) sets.push_back("output.checkpoint_interval=" + checkpoint_interval);
-
-  try {
-    if (threads > 0) omp_set_num_threads(threads);
-    if (world.size() > 1 && stability->parsed())
-      throw orthopd::InputError("orthopd stability runs on one process: start it without mpirun");
-    if (stability->parsed()) {
-      const std::string json =
-          orthopd::stability_json(
-          matrix, orthopd::run_stability_matrix(orthopd::stability_cases(matrix), matrix, /*progress=*/true)) + "\n";
-      if (matrix_out.empty()) std::cout << json;
-      else orthopd::write_file_atomic(matrix_out, json);
-      return orthopd::exit_ok;
-    }
-    if (!resume_dir.empty()) {
-      check_resumable(resume_dir);
-      scene_path = (fs::path(resume_dir) / "scene.toml").string();
-      out_dir = resume_dir;
-    }
-    // Known to the loader, so that the keys of an output not written refuse nothing; in the
-    // resolved scene too (scene.toml), so that it runs again as this run did.
-    orthopd::Scene scene = orthopd::load_scene(scene_path, parse_overrides(sets), {no_images, no_fields});
-    const auto point_order = order == "strips"      ? orthopd::PointOrder::column_strips
-                             : order == "row-major" ? orthopd::PointOrder::row_major
-                                                    : orthopd::PointOrder::morton;
-    const auto bond_layout = layout == "pairs" ? orthopd::BondLayout::pairs : orthopd::BondLayout::per_point;
-    if (bond_layout == orthopd::BondLayout::pairs && point_order == orthopd::PointOrder::morton) {
-      throw orthopd::InputError("--bond-layout pairs needs --point-order strips or row-major (every backward "
-                                "neighbour stored before its point), not morton");
-    }
-    if (run->parsed()) {  // the run folder is refused before the model is built
-      if (out_opt->count() > 0) orthopd::check_out_option(out_dir);
-      if (out_dir.empty()) out_dir = (std::filesystem::path("runs") / scene.name).string();
-      if (resume_dir.empty()) check_folder_on_root(out_dir);
-    }
-    orthopd::SetupProgress setup_progress(world.root());  // on a terminal, a build of over a second shows a bar
-    orthopd::Model model =
-        orthopd::build_model(scene, point_order, orthopd::parse_isa(kernel), bond_layout, 0, &setup_progress);
-    if (info->parsed()) {
-      if (!world.root()) return orthopd::exit_ok;
-      if (info_ranks > 0) {
-        if (scene.quasi_static) throw orthopd::InputError(scene_path + ": quasi-static scenes run on one process");
-        std::cout << orthopd::decomposition_json(model, info_ranks) << "\n";
-        return orthopd::exit_ok;
-      }
-      std::cout << (scene.quasi_static
-                        ? orthopd::static_derived_json(model, orthopd::build_static_setup(model))
-                        : orthopd::derived_json(model))
-                << "\n";
-      return orthopd::exit_ok;
-    }
-    orthopd::RunOptions options;
-    options.out_dir = out_dir;
-    options.progress = true;
-    options.resume = !resume_dir.empty();
-    options.stop = &stop_signal;
-    install_stop_handlers();
-    if (scene.quasi_static && world.size() > 1)
-      throw orthopd::InputError(scene_path + ": quasi-static scenes run on one process: start it without mpirun");
-    if (scene.quasi_static) orthopd::run_quasi_static(model, options);
-    else orthopd::run_model(model, options);
-    if (world.root()) std::printf("  results in %s\n", out_dir.c_str());
-    return orthopd::exit_ok;
+    return command();
+  } catch (const CLI::ParseError& e) {  // CLI11 prints the message, or the help a --help asks for
+    return app.exit(e) == 0 ? orthopd::exit_ok : orthopd::exit_bad_input;
   } catch (const orthopd::InputError& e) {
     return fail(orthopd::exit_bad_input, "error: ", e.what(), true);
   } catch (const orthopd::NumericalError& e) {
     // Found from values every rank holds (run.cpp), so on every rank at once.
     return fail(orthopd::exit_numerical, "numerical failure: ", e.what(), true);
   } catch (const orthopd::Stopped& e) {
-    if (world.root()) std::fprintf(stderr, "\northopd: %s\n", e.what());  // every rank stops at the same step
+    if (orthopd::Communicator::world().root())
+      std::fprintf(stderr, "\northopd: %s\n", e.what());  // every rank stops at the same step
     return orthopd::exit_stopped;
   } catch (const orthopd::IoError& e) {
     return fail(orthopd::exit_io, "I/O error: ", e.what(), false);
   } catch (const std::exception& e) {
     return fail(orthopd::exit_internal, "internal error: ", e.what(), false);
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  orthopd::MpiSession mpi(argc, argv);
+  CLI::App app{"OrthoPD: orthotropic bond-based peridynamic fracture solver"};
+  CommandLine cl;
+  const Commands commands = add_commands(app, cl);
+  return exit_code(app, [&] {
+    parse(app, commands, argc, argv, cl);
+    return perform(commands, cl);
+  });
 }
