@@ -161,20 +161,21 @@ class TimeLoop {
     if (!files_) return;
     const auto t0 = Clock::now();
     // The record as a run that continues from here needs it: the snapshots so far and the
-    // time spent, the earlier runs' included; this run goes on with its own.
-    RunRecord& r = record_;
-    const PhaseTimes earlier = r.earlier;
-    const double earlier_loop_s = r.earlier_loop_s, earlier_wall_s = r.earlier_wall_s;
-    r.snapshots = output_ ? static_cast<std::int64_t>(output_->snapshots()) : 0;
-    r.earlier = phases_so_far();
-    r.earlier_loop_s += seconds_since(loop_start_);
-    r.earlier_wall_s += seconds_since(start_);
+    // time spent so far, the earlier runs' included.
+    record_.snapshots = output_ ? static_cast<std::int64_t>(output_->snapshots()) : 0;
+    record_.earlier = phases_so_far();
+    restart_clocks(t0);
     series_->flush();
     write_checkpoint(checkpoint_path_, m_, step, [&](Archive& a) { visit_state(a); });
-    r.earlier = earlier;
-    r.earlier_loop_s = earlier_loop_s;
-    r.earlier_wall_s = earlier_wall_s;
     phases_.output += seconds_since(t0);
+  }
+
+  // The loop's and the run's wall-clock time so far move into the record, and the clocks
+  // count on from `now`: the record plus the clock is the time so far, at every moment.
+  void restart_clocks(Clock::time_point now) {
+    record_.earlier_loop_s += std::chrono::duration<double>(now - loop_start_).count();
+    record_.earlier_wall_s += std::chrono::duration<double>(now - start_).count();
+    loop_start_ = start_ = now;
   }
 
   // The checkpoint's state replaces the state at t = 0 (the observer was made from the
@@ -271,7 +272,7 @@ class TimeLoop {
   const bool writes_, files_;
   const std::string checkpoint_path_;
   const std::int64_t checkpoint_every_;
-  const Clock::time_point start_ = Clock::now();
+  Clock::time_point start_ = Clock::now();
   Clock::time_point loop_start_ = start_;
   PhaseTimes phases_;  // damage, output and communication; the integrator keeps its own
   RunRecord record_;

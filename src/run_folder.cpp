@@ -19,11 +19,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool is_link(const fs::path& p) {
-  struct stat st {};
-  return ::lstat(p.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
-}
-
 // The marker is a file of the folder's own: a link of that name claims nothing.
 bool has_marker(const fs::path& dir) {
   struct stat st {};
@@ -51,7 +46,7 @@ bool is_damage_image(const std::string& name) {
 // images goes itself, unread.
 void remove_images(const fs::path& dir) {
   const fs::path images = dir / RunOutput::image_dir;
-  if (is_link(images)) return remove_entry(images);
+  if (remove_link(images.string())) return;
   std::error_code ec;
   if (!fs::is_directory(images, ec)) return;
   for (const fs::directory_entry& e : fs::directory_iterator(images, ec)) {
@@ -113,6 +108,13 @@ void start_run_folder(const std::string& dir) {
   write_marker(folder);
   for (const std::string& name : run_folder_outputs()) remove_output(folder / name);
   remove_images(folder);
+}
+
+bool remove_link(const std::string& path) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return false;
+  remove_entry(path);
+  return true;
 }
 
 void check_run_folder(const std::string& dir) {

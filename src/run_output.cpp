@@ -7,6 +7,7 @@
 #include "orthopd/damage_image.hpp"
 #include "orthopd/errors.hpp"
 #include "orthopd/png_file.hpp"
+#include "orthopd/run_folder.hpp"
 
 namespace orthopd {
 
@@ -82,9 +83,8 @@ RunOutput::RunOutput(const Model& m, const std::string& dir, std::optional<std::
     }
   }
   if (out.wants_images()) {
+    remove_link((fs::path(dir) / image_dir).string());  // planted in a resumed run's folder
     std::error_code ec;
-    // A link named images (planted in a resumed run's folder) is removed, not followed.
-    if (fs::is_symlink(fs::symlink_status(fs::path(dir) / image_dir, ec))) fs::remove(fs::path(dir) / image_dir, ec);
     fs::create_directories(fs::path(dir) / image_dir, ec);
     if (ec) throw IoError("cannot create image folder '" + (fs::path(dir) / image_dir).string() + "': " + ec.message());
   }

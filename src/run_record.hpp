@@ -22,8 +22,10 @@ struct RunRecord {
   std::vector<SeriesRow> series;  // the rows of series.csv so far (a run that writes files)
   std::int64_t snapshots = 0;     // written to fields.h5 (set when a checkpoint is written)
   double max_energy_ratio = 0;    // the blow-up detector's largest reading (stability.hpp)
-  // Wall-clock time of the run before it was stopped, added to a resumed run's (none of it
-  // is part of the results).
+  // Wall-clock time (none of it is part of the results). earlier: the phase times when the
+  // checkpoint was written, from which a resumed run's counters start (read by a resume
+  // alone); earlier_loop_s, earlier_wall_s: the time loop's and the run's time before their
+  // clocks last started (at a checkpoint), the earlier runs' included.
   PhaseTimes earlier;
   double earlier_loop_s = 0, earlier_wall_s = 0;
 

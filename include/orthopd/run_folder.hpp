@@ -33,6 +33,10 @@ void check_new_run_folder(const std::string& dir);
 // output of an earlier run and checks the folder can be written (IoError).
 void start_run_folder(const std::string& dir);
 
+// Removes `path` when it is a link, never what it points at, so that what is written there
+// next stays in the folder; returns whether it was one. IoError when it cannot be removed.
+bool remove_link(const std::string& path);
+
 // Checks that `dir` is a claimed run folder, for a run that continues there (InputError).
 void check_run_folder(const std::string& dir);
 

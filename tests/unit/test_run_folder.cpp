@@ -154,6 +154,27 @@ TEST(RunFolder, LinksPlantedInTheFolderAreReplacedNeverFollowed) {
   EXPECT_FALSE(fs::is_symlink(run / "metrics.json"));
 }
 
+TEST(RunFolder, ALinkNamedImagesInAResumedRunsFolderIsReplacedNeverFollowed) {
+  const Sandbox box("resume-links");
+  const fs::path run = box.work / "run";
+  // Twice dt_crit with bonds that cannot break: the energy detector stops the run after
+  // its first checkpoints, and the folder it leaves resumes (to the same blow-up, once the
+  // resumed run's outputs are open).
+  std::vector<std::string> args = run_args({"--out", run.string(), "--checkpoint-interval", "3.8e-7"});
+  for (const char* set : {"time.dt=3.8e-7", "metrics.interval=3.8e-7", "time.allow_unstable_dt=true",
+                          "material.s0=1000", "metrics.damage_at=[]", "output.image_at=[1e-6]"})
+    args.insert(args.end(), {"--set", set});
+  ASSERT_EQ(box.cli(args).code, orthopd::exit_numerical);
+  ASSERT_TRUE(fs::exists(run / "checkpoint.bin"));
+  fs::remove_all(run / "images");
+  fs::create_symlink(box.outside / "images", run / "images");
+  const auto before = snapshot(box.outside);
+  const Outcome r = box.cli({"run", "--resume", run.string(), "--threads", "2"});
+  EXPECT_EQ(r.code, orthopd::exit_numerical) << r.output;
+  EXPECT_EQ(snapshot(box.outside), before);
+  EXPECT_TRUE(fs::is_directory(fs::symlink_status(run / "images")));
+}
+
 namespace {
 
 // The folder holds only what a run of the fixture at `velocity` wrote: its scene.toml says
