@@ -46,11 +46,14 @@ void install_stop_handlers() {
   sigaction(SIGHUP, &action, nullptr);
 }
 
+// The scene of the run in `dir`, as it ran (every default written out).
+std::string scene_of_run(const std::string& dir) { return (fs::path(dir) / "scene.toml").string(); }
+
 // The run folder to resume: it must hold the scene.toml and checkpoint.bin of a run.
 void check_resumable(const std::string& dir) {
   if (!fs::is_directory(dir)) throw orthopd::InputError("cannot resume '" + dir + "': no such folder");
   orthopd::check_run_folder(dir);
-  if (!fs::exists(fs::path(dir) / "scene.toml"))
+  if (!fs::exists(scene_of_run(dir)))
     throw orthopd::InputError("cannot resume '" + dir + "': it has no scene.toml, so it is not a run folder");
   if (!fs::exists(fs::path(dir) / orthopd::checkpoint_file_name)) {
     std::ifstream metrics(fs::path(dir) / "metrics.json");
@@ -58,10 +61,10 @@ void check_resumable(const std::string& dir) {
     if (text.find("\"complete\": true") != std::string::npos)
       throw orthopd::InputError("cannot resume '" + dir + "': its run is complete, there is nothing to continue");
     // The folder's own scene says what kind of run it held, whatever files a kill left.
-    if (orthopd::load_scene((fs::path(dir) / "scene.toml").string()).quasi_static)
+    if (orthopd::load_scene(scene_of_run(dir)).quasi_static)
       throw orthopd::InputError("cannot resume '" + dir +
                                 "': it holds a quasi-static run, and quasi-static runs write no checkpoint; "
-                                "run its scene.toml again (orthopd run " + (fs::path(dir) / "scene.toml").string() +
+                                "run its scene.toml again (orthopd run " + scene_of_run(dir) +
                                 " --out DIR)");
     throw orthopd::InputError("cannot resume '" + dir + "': it has no " + orthopd::checkpoint_file_name +
                               " (a run writes one every output.checkpoint_interval, or --checkpoint-interval, "
@@ -242,7 +245,7 @@ int run_stability(const CommandLine& cl) {
 orthopd::Scene command_scene(CommandLine& cl) {
   if (!cl.resume_dir.empty()) {
     check_resumable(cl.resume_dir);
-    cl.scene_path = (fs::path(cl.resume_dir) / "scene.toml").string();
+    cl.scene_path = scene_of_run(cl.resume_dir);
     cl.out_dir = cl.resume_dir;
   }
   // Known to the loader, so that the keys of an output not written refuse nothing; in the
