@@ -41,12 +41,12 @@ if(NOT ORTHOPD_REVISION)
   set(ORTHOPD_REVISION "unknown")
 endif()
 
-file(GLOB ORTHOPD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+file(GLOB ORTHOPD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*/*.cpp)  # one folder per layer (docs/layout.md)
 # One communicator (communicator.hpp): MPI_COMM_WORLD, or one rank in a build without MPI.
 if(ORTHOPD_MPI)
-  list(REMOVE_ITEM ORTHOPD_SOURCES ${CMAKE_SOURCE_DIR}/src/communicator_serial.cpp)
+  list(REMOVE_ITEM ORTHOPD_SOURCES ${CMAKE_SOURCE_DIR}/src/discretization/communicator_serial.cpp)
 else()
-  list(REMOVE_ITEM ORTHOPD_SOURCES ${CMAKE_SOURCE_DIR}/src/communicator_mpi.cpp)
+  list(REMOVE_ITEM ORTHOPD_SOURCES ${CMAKE_SOURCE_DIR}/src/discretization/communicator_mpi.cpp)
 endif()
 add_library(orthopd_core STATIC ${ORTHOPD_SOURCES})
 
@@ -55,17 +55,19 @@ add_library(orthopd_core STATIC ${ORTHOPD_SOURCES})
 # files get the flags: nothing else may use instructions the CPU might lack.
 # The integrator's loops select with conditional expressions; GCC vectorises those only when
 # it may assume floating-point operations do not trap (the values are the same bits).
-set_source_files_properties(${CMAKE_SOURCE_DIR}/src/integrator.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/solvers/integrator.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
 find_package(xsimd REQUIRED)  # header-only use: its xtl link dependency is not needed
 target_include_directories(orthopd_core PRIVATE $<TARGET_PROPERTY:xsimd,INTERFACE_INCLUDE_DIRECTORIES>)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   target_compile_definitions(orthopd_core PRIVATE ORTHOPD_X86_KERNELS=1)
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/forces_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/forces_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512bw;-Wno-maybe-uninitialized")  # GCC 12 header: _mm512_sqrt_pd
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kernels/forces_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/kernels/forces_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512bw;-Wno-maybe-uninitialized")  # GCC 12 header: _mm512_sqrt_pd
 else()
   target_compile_definitions(orthopd_core PRIVATE ORTHOPD_X86_KERNELS=0)
 endif()
 target_include_directories(orthopd_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
+# Private headers are named by their layer: #include "kernels/force_kernels.hpp".
+target_include_directories(orthopd_core PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(orthopd_core PRIVATE
   ORTHOPD_REVISION="${ORTHOPD_REVISION}" ORTHOPD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(orthopd_core PUBLIC OpenMP::OpenMP_CXX hdf5::hdf5

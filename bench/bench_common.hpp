@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "orthopd/model.hpp"
+#include "orthopd/model/model.hpp"
 
 namespace orthopd::bench {
 

@@ -15,8 +15,8 @@
 #include <random>
 
 #include "bench_common.hpp"
-#include "orthopd/damage.hpp"
-#include "orthopd/forces.hpp"
+#include "orthopd/observers/damage.hpp"
+#include "orthopd/kernels/forces.hpp"
 
 using namespace orthopd;
 

@@ -13,7 +13,7 @@
 #include <omp.h>
 
 #include "bench_common.hpp"
-#include "orthopd/run.hpp"
+#include "orthopd/solvers/run.hpp"
 
 using namespace orthopd;
 

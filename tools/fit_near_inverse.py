@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The quartic that starts deform's L/l near a bond's length (include/orthopd/law.hpp).
+"""The quartic that starts deform's L/l near a bond's length (include/orthopd/law/law.hpp).
 
 With q = (l/L)^2, L/l = q^(-1/2). This fits a quartic p(u) in u = 1 - q to
 (1 - u)^(-1/2) with the smallest largest relative error over the band l/L in

@@ -18,10 +18,10 @@ mkdir -p build-fuzz/corpus
 # (tests/fuzz/crashes/toml-unreachable-cyrillic-in-date.toml); that is a bug of the library,
 # left to it, and the fuzzing goes on past it. Every other finding is fatal.
 flags=(-std=c++20 -O1 -g -DNDEBUG -fsanitize=fuzzer,address,undefined -fno-sanitize=unreachable
-       -fno-sanitize-recover=all -DTOML_HEADER_ONLY=1 -Iinclude)
+       -fno-sanitize-recover=all -DTOML_HEADER_ONLY=1 -Iinclude -Isrc)
 objects=()
-for src in tests/fuzz/fuzz_scene_loader.cpp src/scene_reader.cpp src/scene_overrides.cpp src/scene_schema.cpp \
-           src/scene_writer.cpp src/law.cpp src/stencil.cpp; do
+for src in tests/fuzz/fuzz_scene_loader.cpp src/scene/scene_reader.cpp src/scene/scene_overrides.cpp src/scene/scene_schema.cpp \
+           src/scene/scene_writer.cpp src/law/law.cpp src/law/stencil.cpp; do
   obj=build-fuzz/$(basename "$src" .cpp).o
   if [ ! -e "$obj" ] || [ "$src" -nt "$obj" ] || [ tools/fuzz.sh -nt "$obj" ] ||
      [ -n "$(find include -newer "$obj" -name '*.hpp')" ]; then

@@ -16,16 +16,16 @@
 #include <CLI/CLI.hpp>
 #include <omp.h>
 
-#include "orthopd/checkpoint.hpp"
-#include "orthopd/communicator.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/model.hpp"
-#include "orthopd/quasi_static.hpp"
-#include "orthopd/run.hpp"
-#include "orthopd/run_folder.hpp"
-#include "orthopd/atomic_file.hpp"
-#include "orthopd/scene_loader.hpp"
-#include "orthopd/stability_study.hpp"
+#include "orthopd/output/checkpoint.hpp"
+#include "orthopd/discretization/communicator.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/model/model.hpp"
+#include "orthopd/solvers/quasi_static.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/output/run_folder.hpp"
+#include "orthopd/support/atomic_file.hpp"
+#include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/solvers/stability_study.hpp"
 
 namespace {
 

@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "orthopd/scene.hpp"
+#include "orthopd/scene/scene.hpp"
 
 namespace orthopd::scenes {
 

@@ -5,7 +5,7 @@
 #include <cstdio>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/run.hpp"
+#include "orthopd/solvers/run.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include "orthopd/scene_schema.hpp"
+#include "orthopd/scene/scene_schema.hpp"
 
 int main(int argc, char** argv) {
   const std::string arg = argc == 2 ? argv[1] : "";

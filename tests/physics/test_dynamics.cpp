@@ -7,11 +7,11 @@
 #include <random>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/energy.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/integrator.hpp"
-#include "orthopd/model.hpp"
-#include "orthopd/run.hpp"
+#include "orthopd/observers/energy.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/solvers/integrator.hpp"
+#include "orthopd/model/model.hpp"
+#include "orthopd/solvers/run.hpp"
 
 using namespace orthopd;
 

@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/run.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/solvers/run.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;

@@ -16,12 +16,12 @@
 
 #include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
-#include "orthopd/damage.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/hdf5_file.hpp"
-#include "orthopd/run.hpp"
-#include "orthopd/run_folder.hpp"
-#include "orthopd/scene_loader.hpp"
+#include "orthopd/observers/damage.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/output/hdf5_file.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/output/run_folder.hpp"
+#include "orthopd/scene/scene_loader.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;

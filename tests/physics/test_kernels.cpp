@@ -12,11 +12,11 @@
 
 #include "../common/bitwise.hpp"
 #include "../common/test_scenes.hpp"
-#include "orthopd/damage.hpp"
-#include "orthopd/decomposition.hpp"
-#include "orthopd/energy.hpp"
-#include "orthopd/forces.hpp"
-#include "orthopd/model.hpp"
+#include "orthopd/observers/damage.hpp"
+#include "orthopd/discretization/decomposition.hpp"
+#include "orthopd/observers/energy.hpp"
+#include "orthopd/kernels/forces.hpp"
+#include "orthopd/model/model.hpp"
 
 using namespace orthopd;
 using orthopd::test_support::same_bits;

@@ -19,8 +19,8 @@
 
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
-#include "orthopd/checkpoint.hpp"
-#include "orthopd/errors.hpp"
+#include "orthopd/output/checkpoint.hpp"
+#include "orthopd/support/errors.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define ORTHOPD_TEST_ASAN 1

@@ -23,9 +23,9 @@
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/quasi_static.hpp"
-#include "orthopd/run_folder.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/solvers/quasi_static.hpp"
+#include "orthopd/output/run_folder.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;

@@ -22,11 +22,11 @@
 
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
-#include "orthopd/checkpoint.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/hdf5_file.hpp"
-#include "orthopd/run.hpp"
-#include "orthopd/scene_loader.hpp"
+#include "orthopd/output/checkpoint.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/output/hdf5_file.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/scene/scene_loader.hpp"
 
 namespace fs = std::filesystem;
 using namespace orthopd;

@@ -10,11 +10,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "orthopd/errors.hpp"
-#include "orthopd/model.hpp"
-#include "orthopd/run.hpp"
-#include "orthopd/stability.hpp"
-#include "orthopd/stability_study.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/model/model.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/observers/stability.hpp"
+#include "orthopd/solvers/stability_study.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;

@@ -16,9 +16,9 @@
 
 #include "../common/bitwise.hpp"
 #include "../common/test_scenes.hpp"
-#include "orthopd/forces.hpp"
-#include "orthopd/integrator.hpp"
-#include "orthopd/model.hpp"
+#include "orthopd/kernels/forces.hpp"
+#include "orthopd/solvers/integrator.hpp"
+#include "orthopd/model/model.hpp"
 
 using namespace orthopd;
 using orthopd::test_support::same_bits;

@@ -8,8 +8,8 @@
 #include <random>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/forces.hpp"
-#include "orthopd/model.hpp"
+#include "orthopd/kernels/forces.hpp"
+#include "orthopd/model/model.hpp"
 
 using namespace orthopd;
 

@@ -14,9 +14,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "orthopd/model.hpp"
-#include "orthopd/run.hpp"
-#include "orthopd/scene_loader.hpp"
+#include "orthopd/model/model.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/scene/scene_loader.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

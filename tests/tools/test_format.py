@@ -18,11 +18,11 @@ from common import Checks
 # Laid out as the style wants it: a long comment table that reflowing would break, an
 # OpenMP pragma with its loop, short if/else on one line, the include groups.
 FORMATTED = """\
-#include "orthopd/fields.hpp"
+#include "orthopd/discretization/fields.hpp"
 
 #include <cstdint>
 
-#include "orthopd/bonds.hpp"
+#include "orthopd/discretization/bonds.hpp"
 #include "private.hpp"
 
 // | column a | column b | column c | column d | column e | column f | column g | column h | column i | column j | column k | l |

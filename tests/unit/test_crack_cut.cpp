@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/bonds.hpp"
-#include "orthopd/crack_cut.hpp"
+#include "orthopd/discretization/bonds.hpp"
+#include "orthopd/discretization/crack_cut.hpp"
 
 using namespace orthopd;
 

@@ -7,10 +7,10 @@
 #include <set>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/bitmap_font.hpp"
-#include "orthopd/damage_image.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/png_file.hpp"
+#include "orthopd/output/bitmap_font.hpp"
+#include "orthopd/output/damage_image.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/output/png_file.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;

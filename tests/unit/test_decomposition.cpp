@@ -6,8 +6,8 @@
 #include <set>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/decomposition.hpp"
-#include "orthopd/model.hpp"
+#include "orthopd/discretization/decomposition.hpp"
+#include "orthopd/model/model.hpp"
 
 using namespace orthopd;
 

@@ -9,10 +9,10 @@
 #include <random>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/bonds.hpp"
-#include "orthopd/crack_cut.hpp"
-#include "orthopd/flaw_grid.hpp"
-#include "orthopd/model.hpp"
+#include "orthopd/discretization/bonds.hpp"
+#include "orthopd/discretization/crack_cut.hpp"
+#include "orthopd/discretization/flaw_grid.hpp"
+#include "orthopd/model/model.hpp"
 
 using namespace orthopd;
 

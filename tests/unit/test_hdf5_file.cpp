@@ -7,8 +7,8 @@
 #include <fstream>
 #include <limits>
 
-#include "orthopd/errors.hpp"
-#include "orthopd/hdf5_file.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/output/hdf5_file.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;

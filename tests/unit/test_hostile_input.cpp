@@ -10,9 +10,9 @@
 
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/model.hpp"
-#include "orthopd/scene_loader.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/model/model.hpp"
+#include "orthopd/scene/scene_loader.hpp"
 
 namespace fs = std::filesystem;
 using namespace orthopd;

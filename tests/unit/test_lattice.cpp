@@ -6,8 +6,8 @@
 #include <tuple>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/lattice.hpp"
-#include "orthopd/morton.hpp"
+#include "orthopd/discretization/lattice.hpp"
+#include "orthopd/discretization/morton.hpp"
 
 using namespace orthopd;
 

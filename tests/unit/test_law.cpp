@@ -7,8 +7,8 @@
 #include <random>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/law.hpp"
-#include "orthopd/stencil.hpp"
+#include "orthopd/law/law.hpp"
+#include "orthopd/law/stencil.hpp"
 
 using namespace orthopd;
 

@@ -13,8 +13,8 @@
 
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/hdf5_file.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/output/hdf5_file.hpp"
 
 namespace fs = std::filesystem;
 using test_cli::Outcome;

@@ -5,9 +5,9 @@
 #include <string>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/run.hpp"
-#include "orthopd/scene_loader.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/scene/scene_loader.hpp"
 
 namespace orthopd {
 namespace {

@@ -16,11 +16,11 @@
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/model.hpp"
-#include "orthopd/quasi_static.hpp"
-#include "orthopd/run.hpp"
-#include "orthopd/scene_loader.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/model/model.hpp"
+#include "orthopd/solvers/quasi_static.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/scene/scene_loader.hpp"
 
 namespace fs = std::filesystem;
 

@@ -15,7 +15,7 @@
 
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
-#include "orthopd/errors.hpp"
+#include "orthopd/support/errors.hpp"
 
 namespace fs = std::filesystem;
 using test_cli::Outcome;

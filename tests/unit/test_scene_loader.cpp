@@ -17,8 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/errors.hpp"
-#include "orthopd/scene_loader.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/scene/scene_loader.hpp"
 
 namespace orthopd {
 namespace {

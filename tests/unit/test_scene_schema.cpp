@@ -11,10 +11,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "orthopd/errors.hpp"
-#include "orthopd/run.hpp"
-#include "orthopd/scene_loader.hpp"
-#include "orthopd/scene_schema.hpp"
+#include "orthopd/support/errors.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/scene/scene_schema.hpp"
 
 namespace fs = std::filesystem;
 using namespace orthopd;

@@ -16,7 +16,7 @@
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
-#include "orthopd/setup_progress.hpp"
+#include "orthopd/support/setup_progress.hpp"
 
 using namespace orthopd;
 using namespace std::chrono_literals;

@@ -6,8 +6,8 @@
 #include <map>
 
 #include "../common/test_scenes.hpp"
-#include "orthopd/bonds.hpp"
-#include "orthopd/weibull.hpp"
+#include "orthopd/discretization/bonds.hpp"
+#include "orthopd/discretization/weibull.hpp"
 
 using namespace orthopd;
 

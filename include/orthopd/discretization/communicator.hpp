@@ -1,0 +1,62 @@
+#pragma once
+// The processes of one run. Built with MPI (cmake -DORTHOPD_MPI=ON), a run started by
+// mpirun spreads over its ranks (decomposition.hpp); without MPI, or started on its own,
+// it is one rank and none of these calls communicates.
+//
+// Every operation moves values unchanged (no reductions of doubles), so a run gives the
+// same bits on any number of ranks: global sums are formed on every rank from the
+// gathered values, in canonical order, as one process forms them.
+
+#include <cstdint>
+#include <initializer_list>
+#include <vector>
+
+#include "orthopd/discretization/decomposition.hpp"
+
+namespace orthopd {
+
+class Communicator {
+ public:
+  // This process's (MPI_COMM_WORLD once an MpiSession exists, else one rank).
+  static const Communicator& world();
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool root() const { return rank_ == 0; }
+
+  // Sums of integers over the ranks, in place.
+  void sum(std::int64_t* values, int count) const;
+  bool any(bool value) const;
+  int max(int value) const;
+
+  // Every step: the send points' values of each array to each peer, into its ghosts.
+  void exchange(const Decomposition& d, std::initializer_list<double*> arrays) const;
+  // Each rank's own points of a per-point array to every rank.
+  void gather_points(const Decomposition& d, double* values) const;
+  // Each rank's own tiles of a per-(tile, k) byte array (Bonds::intact) to every rank.
+  void gather_tiles(const Decomposition& d, std::uint8_t* bytes, std::size_t per_tile) const;
+  // The shared points' values (Decomposition::shared) of each array to every rank.
+  void gather_shared(const Decomposition& d, std::initializer_list<double*> arrays) const;
+
+ private:
+  friend class MpiSession;
+  int rank_ = 0, size_ = 1;
+  mutable std::vector<std::vector<double>> send_, recv_;  // per peer, reused every step
+  mutable std::vector<double> shared_;
+};
+
+// MPI_Init and MPI_Finalize around main (a no-op without MPI). After an error on one rank
+// that the others cannot know of, abort() ends every rank.
+class MpiSession {
+ public:
+  MpiSession(int& argc, char**& argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  [[noreturn]] static void abort(int code);
+};
+
+// True in a build with MPI (the option ORTHOPD_MPI).
+bool built_with_mpi();
+
+}  // namespace orthopd

@@ -1,0 +1,25 @@
+// The AVX-512 build of the kernels (compiled with -mavx512f, chosen at run time).
+#if ORTHOPD_X86_KERNELS
+#include <immintrin.h>
+
+#include "kernels/simd_forces.hpp"
+
+namespace orthopd::kernels {
+
+template <>
+struct Lanes<xsimd::avx512f> {
+  using B = xsimd::batch<double, xsimd::avx512f>;
+  using M = xsimd::batch_bool<double, xsimd::avx512f>;
+  static B gather(const double* base, const std::int32_t* idx) {
+    return _mm512_set_pd(base[idx[7]], base[idx[6]], base[idx[5]], base[idx[4]], base[idx[3]], base[idx[2]],
+                         base[idx[1]], base[idx[0]]);
+  }
+  static M mask(unsigned bits) { return M(__mmask8(bits)); }
+  static unsigned bits(const M& m) { return unsigned(__mmask8(m)); }
+};
+
+std::int64_t forces_avx512(const ForceArgs& a) { return simd_forces<xsimd::avx512f>(a); }
+void damage_avx512(const DamageArgs& a) { simd_damage<xsimd::avx512f>(a); }
+
+}  // namespace orthopd::kernels
+#endif

@@ -1,0 +1,60 @@
+#include "orthopd/law/stencil.hpp"
+
+#include "orthopd/law/law.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace orthopd {
+
+double partial_volume_weight(double L, double delta, double dx) {
+  const double r = 0.5 * dx;
+  if (L <= delta - r) return 1.0;
+  if (L <= delta) return (delta + r - L) / (2.0 * r);
+  return 0.0;
+}
+
+bool parallel_to(std::int32_t a, std::int32_t b, double theta_rad) {
+  const double len = std::hypot(double(a), double(b));
+  const double sine = (a * std::sin(theta_rad) - b * std::cos(theta_rad)) / len;
+  return std::abs(sine) < 1e-6;
+}
+
+Stencil build_stencil(double dx, double horizon_ratio) {
+  Stencil st;
+  st.dx = dx;
+  st.delta = horizon_ratio * dx;
+  const double limit = horizon_ratio * horizon_ratio + 1e-9;
+  const auto reach = static_cast<std::int32_t>(std::floor(horizon_ratio + 1e-9));
+  for (std::int32_t b = -reach; b <= reach; ++b) {
+    for (std::int32_t a = -reach; a <= reach; ++a) {
+      if ((a == 0 && b == 0) || double(a * a + b * b) > limit) continue;
+      st.a.push_back(a);
+      st.b.push_back(b);
+      st.forward.push_back(b > 0 || (b == 0 && a > 0));
+      st.xi_x.push_back(a * dx);
+      st.xi_y.push_back(b * dx);
+      // The length correctly rounded; 1/L and 1/L^2 as inverse_sqrt gives them, and L/l at
+      // rest as the kernel computes a deformed bond's (law.hpp: deform), so the reference
+      // state has s = 0 and no force exactly. The weight takes the correctly rounded
+      // distance, so a horizon ending exactly on an offset keeps weight 1/2.
+      const double l2 = st.xi_x.back() * st.xi_x.back() + st.xi_y.back() * st.xi_y.back();
+      const double L = std::sqrt(l2), inv_L = inverse_sqrt(l2);
+      st.length.push_back(L);
+      st.inv_length.push_back(inv_L);
+      st.inv_length_sq.push_back(inv_L * inv_L);
+      st.rest_root.push_back(deform(st.reference(st.size() - 1), 0.0, 0.0).root);
+      st.weight.push_back(partial_volume_weight(std::min(L, st.delta), st.delta, dx));
+    }
+  }
+  if (st.size() > 65535) throw std::length_error("stencil: horizon too large");
+  st.reverse.resize(st.size());
+  for (std::size_t k = 0; k < st.size(); ++k) {
+    for (std::size_t q = 0; q < st.size(); ++q) {
+      if (st.a[q] == -st.a[k] && st.b[q] == -st.b[k]) st.reverse[k] = static_cast<std::uint16_t>(q);
+    }
+  }
+  return st;
+}
+
+}  // namespace orthopd

@@ -1,0 +1,58 @@
+#include "orthopd/observers/energy.hpp"
+
+#include <cmath>
+
+namespace orthopd {
+
+double canonical_sum(const Lattice& lat, std::span<const double> values) {
+  double sum = 0;
+  for (std::int32_t i : lat.canonical) sum += values[i];
+  return sum;
+}
+
+double kinetic_energy(const Model& m, const Fields& f) {
+  // Each point's term summed in canonical order as it is formed: canonical_sum's bits,
+  // without a vector of terms on every sampling step.
+  const double mass = m.scene.material.rho * m.law.volume;
+  double sum = 0;
+  for (std::int32_t i : m.lattice.canonical) sum += 0.5 * mass * (f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i]);
+  return sum;
+}
+
+void kinetic_energy_terms(const Model& m, const Fields& f, std::size_t begin, std::size_t end,
+                          std::span<double> terms) {
+  const double mass = m.scene.material.rho * m.law.volume;
+  for (std::size_t i = begin; i < end; ++i) terms[i] = 0.5 * mass * (f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i]);
+}
+
+namespace {
+// Each pair counted once, at its forward end, from its bit as it is (no breaking test):
+// bond_terms's strain energy and contact potential, as the force kernel sums them.
+template <bool kContact>
+double strain_energy_of(const Model& m, const Fields& f) {
+  const std::int64_t n = static_cast<std::int64_t>(f.size());
+  std::vector<double> e(n);
+  const Bonds& bonds = m.bonds;
+  const Stencil& st = m.stencil;
+  std::vector<OffsetLaw> rows(bonds.family);
+  for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = offset_law(m.law, st, k);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    double sum = 0;
+    bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+      if (!st.forward[k]) return;
+      const DeformedBond<double> d = deform(st.reference(k), f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
+      const BondTerms<double> terms = bond_terms<kContact, true>(rows[k], d, bonds.is_intact(i, k));
+      sum = sum + terms.strain_energy + terms.contact_energy;
+    });
+    e[i] = sum * m.law.volume;
+  }
+  return canonical_sum(m.lattice, e);
+}
+}  // namespace
+
+double strain_energy(const Model& m, const Fields& f) {
+  return m.kernel.contact ? strain_energy_of<true>(m, f) : strain_energy_of<false>(m, f);
+}
+
+}  // namespace orthopd

@@ -1,0 +1,142 @@
+#include "orthopd/output/damage_image.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+
+#include "orthopd/observers/damage.hpp"
+
+namespace orthopd {
+
+namespace {
+
+// matplotlib's "inferno" (CC0) at 17 even steps, reversed below so that intact is pale.
+constexpr std::array<Rgb, 17> inferno = {{{0, 0, 4},       {11, 7, 36},    {33, 12, 74},   {61, 9, 101},
+                                          {87, 16, 110},   {113, 25, 110}, {138, 34, 106}, {163, 44, 97},
+                                          {188, 55, 84},   {210, 70, 68},  {228, 90, 49},  {241, 115, 29},
+                                          {249, 142, 9},   {252, 172, 17}, {249, 203, 53}, {242, 234, 105},
+                                          {252, 255, 164}}};
+
+// Palette: four fixed colours, then the damage levels.
+enum : std::uint8_t { page = 0, ink = 1, edge = 2, outline = 3, first_level = 4 };
+constexpr int levels = 256 - first_level;
+
+std::uint8_t level_of(double phi) {
+  const double p = std::clamp(std::isfinite(phi) ? phi : 1.0, 0.0, 1.0);
+  return static_cast<std::uint8_t>(first_level + std::lround(p * (levels - 1)));
+}
+
+std::vector<Rgb> palette() {
+  std::vector<Rgb> p = {page_colour(), {0, 0, 0}, {110, 110, 110}, flaw_outline_colour()};
+  for (int k = 0; k < levels; ++k) p.push_back(damage_colour(double(k) / (levels - 1)));
+  return p;
+}
+
+int text_scale(int plate_width) { return plate_width >= 500 ? 2 : 1; }
+
+std::string micro_seconds(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f us", t * 1e6);
+  return buf;
+}
+
+}  // namespace
+
+Rgb damage_colour(double phi) {
+  const double p = std::clamp(phi, 0.0, 1.0);
+  const double u = (1.0 - p) * (inferno.size() - 1);
+  const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(u), inferno.size() - 2);
+  const double f = u - double(k);
+  auto mix = [&](std::uint8_t a, std::uint8_t b) {
+    return static_cast<std::uint8_t>(std::lround(a + f * (double(b) - double(a))));
+  };
+  const Rgb& a = inferno[k];
+  const Rgb& b = inferno[k + 1];
+  return {mix(a.r, b.r), mix(a.g, b.g), mix(a.b, b.b)};
+}
+
+Rgb flaw_outline_colour() { return {0, 150, 255}; }
+Rgb page_colour() { return {255, 255, 255}; }
+
+std::string damage_image_name(double t) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "damage-%07.3fus.png", t * 1e6);
+  return buf;
+}
+
+PlateLayout damage_image_layout(const Model& m, int scale) {
+  const int ts = text_scale(m.lattice.nx * scale);
+  const int pad = 4 * ts;
+  PlateLayout l;
+  l.scale = scale;
+  l.nx = m.lattice.nx;
+  l.ny = m.lattice.ny;
+  l.left = 2 * pad;
+  l.top = IndexedImage::text_height(ts) + 3 * pad;
+  return l;
+}
+
+IndexedImage damage_image(const Model& m, const std::vector<double>& phi, double t, int scale) {
+  const Lattice& lat = m.lattice;
+  const PlateLayout l = damage_image_layout(m, scale);
+  const int W = lat.nx * scale, H = lat.ny * scale;
+  const int ts = text_scale(W), pad = 4 * ts, th = IndexedImage::text_height(ts);
+
+  const std::string title = m.scene.name + "   t = " + micro_seconds(t);
+  std::int64_t count = 0;
+  for (double p : phi) count += p > damage_point_threshold;
+  const std::string footer = std::to_string(count) + " damage points (phi > 0.5)";
+
+  const int bar_x = l.left + W + 4 * pad, bar_w = 4 * pad;
+  const int label_x = bar_x + bar_w + pad;
+  const int width = std::max({label_x + IndexedImage::text_width("0.5", ts) + 2 * pad,
+                              l.left + IndexedImage::text_width(title, ts) + 2 * pad,
+                              l.left + IndexedImage::text_width(footer, ts) + 2 * pad});
+  const int height = l.top + H + 2 * pad + th + 2 * pad;
+  IndexedImage img(width, height, palette(), page);
+
+  img.text(l.left, 2 * pad, title, ink, ts);
+
+  // The plate, row 0 of the image at the top edge (y up on the plate).
+  for (std::int32_t iy = 0; iy < lat.ny; ++iy) {
+    for (std::int32_t ix = 0; ix < lat.nx; ++ix) {
+      const std::int32_t i = lat.find(ix, iy);
+      if (i < 0) continue;  // in a hole: left blank
+      img.fill_rect(l.left + ix * scale, l.top + (lat.ny - 1 - iy) * scale, scale, scale, level_of(phi[i]));
+    }
+  }
+  img.frame(l.left - 1, l.top - 1, W + 2, H + 2, edge);
+
+  // Plate coordinates (m, origin at the centre) to pixels.
+  const double px_per_m = scale / lat.dx;
+  const double hw = 0.5 * m.scene.plate.width, hh = 0.5 * m.scene.plate.height;
+  auto px = [&](double x) { return l.left + (x + hw) * px_per_m; };
+  auto py = [&](double y) { return l.top + (hh - y) * px_per_m; };
+  const int pen = scale == 1 ? 1 : std::max(2, scale / 2);  // visible, but thinner than a site when zoomed in
+  for (const Hole& h : m.scene.holes) img.circle(px(h.center[0]), py(h.center[1]), h.radius * px_per_m, outline, pen);
+  for (const Crack& c : m.scene.cracks) img.line(px(c.a[0]), py(c.a[1]), px(c.b[0]), py(c.b[1]), outline, pen);
+
+  // Colour bar: 1 at the top.
+  for (int j = 0; j < H; ++j) img.fill_rect(bar_x, l.top + j, bar_w, 1, level_of(1.0 - double(j) / (H - 1)));
+  img.frame(bar_x - 1, l.top - 1, bar_w + 2, H + 2, edge);
+  const struct {
+    double value;
+    const char* label;
+  } ticks[] = {{1.0, "1"}, {0.5, "0.5"}, {0.0, "0"}};
+  for (const auto& tick : ticks) {
+    const int y = l.top + static_cast<int>(std::lround((1.0 - tick.value) * (H - 1)));
+    img.fill_rect(bar_x + bar_w, y, pad / 2 + 1, 1, ink);
+    img.text(label_x, std::clamp(y - th / 2, l.top - th / 2, l.top + H - th / 2), tick.label, ink, ts);
+  }
+
+  img.text(l.left, l.top + H + 2 * pad, footer, ink, ts);
+  const char* bar_label = "damage";
+  const int bar_label_x =
+      std::max(bar_x + bar_w / 2 - IndexedImage::text_width(bar_label, ts) / 2, l.left + W + pad);
+  if (bar_label_x > l.left + IndexedImage::text_width(footer, ts) + pad)  // else it would overlap
+    img.text(bar_label_x, l.top + H + 2 * pad, bar_label, ink, ts);
+  return img;
+}
+
+}  // namespace orthopd

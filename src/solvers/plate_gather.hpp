@@ -1,0 +1,32 @@
+#pragma once
+// What a rank of a run on several MPI ranks takes from the others, only when a step needs
+// it: the bits of their bonds at every recording step (damage, metrics), their
+// displacements and velocities at the output steps and for failure messages, and their
+// forces too for checkpoints and the final state. On one process it does nothing.
+
+#include "orthopd/discretization/communicator.hpp"
+#include "orthopd/discretization/fields.hpp"
+#include "orthopd/model/model.hpp"
+
+namespace orthopd {
+
+class PlateGather {
+ public:
+  enum What : unsigned { bits = 1, motion = 2, forces = 4 };
+
+  // seconds: where the time spent gathering is added (the communication phase).
+  PlateGather(Model& model, Fields& fields, double& seconds);
+
+  void operator()(unsigned what);
+  // The plate's kinetic energy, to the same bits on every rank as on one process.
+  double kinetic_energy();
+
+ private:
+  Model& m_;
+  Fields& f_;
+  double& seconds_;
+  const Communicator& world_;
+  FieldArray terms_;  // each point's kinetic energy, on several ranks only
+};
+
+}  // namespace orthopd
