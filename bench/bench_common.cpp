@@ -4,8 +4,8 @@
 
 #include <fstream>
 
-#include "orthopd/scene/scene_loader.hpp"
 #include "orthopd/kernels/simd_isa.hpp"
+#include "orthopd/scene/scene_loader.hpp"
 
 namespace orthopd::bench {
 

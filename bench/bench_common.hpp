@@ -17,7 +17,7 @@ Scene paper_scene(const std::string& name, const std::vector<std::string>& overr
 struct Config {
   Isa isa;
   PointOrder order;
-  std::string name;  // "avx512/per-point/strips"
+  std::string name;                  // "avx512/per-point/strips"
   std::int32_t max_strip_width = 0;  // 0: the model's choice (per_point_strip_columns)
 };
 

@@ -14,9 +14,9 @@
 #include <memory>
 #include <random>
 
-#include "bench_common.hpp"
-#include "orthopd/observers/damage.hpp"
 #include "orthopd/kernels/forces.hpp"
+#include "orthopd/observers/damage.hpp"
+#include "bench_common.hpp"
 
 using namespace orthopd;
 
@@ -97,12 +97,21 @@ int main(int argc, char** argv) {
   for (const bench::Config& c : bench::configs()) {
     for (const SceneVariant& v : variants) {
       benchmark::RegisterBenchmark(("Forces/" + std::string(v.name) + "/" + c.name).c_str(), forces, &v, c, false)
-          ->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+          ->Arg(1)
+          ->Arg(2)
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
     }
     benchmark::RegisterBenchmark(("ForcesWithEnergy/iso/" + c.name).c_str(), forces, &variants[0], c, true)
-        ->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+        ->Arg(1)
+        ->Arg(2)
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(("Damage/iso/" + c.name).c_str(), damage, c)
-        ->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+        ->Arg(1)
+        ->Arg(2)
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
   }
   // Strip widths for the widest build in column strips (w=0: the model's choice): narrow
   // strips break more neighbour runs at their edges, wide ones spread a horizon's rows
@@ -115,9 +124,12 @@ int main(int argc, char** argv) {
       bench::Config c = widest;
       c.max_strip_width = w;
       c.name += "/w=" + std::to_string(w);
-      benchmark::RegisterBenchmark(("StripWidth/" + std::string(v.name) + "/w=" + std::to_string(w) + "/" +
-                                    widest.name).c_str(), forces, &v, c, false)
-          ->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(
+          ("StripWidth/" + std::string(v.name) + "/w=" + std::to_string(w) + "/" + widest.name).c_str(), forces, &v, c,
+          false)
+          ->Arg(2)
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
     }
   }
   benchmark::Initialize(&argc, argv);

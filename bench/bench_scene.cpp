@@ -12,8 +12,8 @@
 
 #include <omp.h>
 
-#include "bench_common.hpp"
 #include "orthopd/solvers/run.hpp"
+#include "bench_common.hpp"
 
 using namespace orthopd;
 
@@ -56,27 +56,37 @@ int main(int argc, char** argv) {
   for (const bench::Config& c : all) {
     if (c.isa != Isa::scalar && c.isa != widest && c.order != PointOrder::column_strips) continue;
     benchmark::RegisterBenchmark(("Scene/concrete-iso/" + c.name).c_str(), run_scene, plate, c)
-        ->Arg(1)->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+        ->Arg(1)
+        ->Arg(2)
+        ->Iterations(1)
+        ->UseManualTime()
+        ->Unit(benchmark::kSecond);
   }
   // Scaling, for the widest build: row-major order and the default column strips.
   for (const char* dx : {"0.5e-3", "0.2e-3", "0.1e-3", "0.05e-3"}) {
-    const Scene s = bench::paper_scene(
-        "concrete-iso", {std::string("lattice.dx=") + dx, "time.end=2e-6", "metrics.damage_at=[1e-6]", "output.image_at=[1e-6]"});
+    const Scene s = bench::paper_scene("concrete-iso", {std::string("lattice.dx=") + dx, "time.end=2e-6",
+                                                        "metrics.damage_at=[1e-6]", "output.image_at=[1e-6]"});
     for (const bench::Config& c : all) {
       if (c.isa != widest || c.order == PointOrder::morton) continue;
       benchmark::RegisterBenchmark(("Scaling/dx=" + std::string(dx) + "/" + c.name).c_str(), run_scene, s, c)
-          ->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+          ->Arg(2)
+          ->Iterations(1)
+          ->UseManualTime()
+          ->Unit(benchmark::kSecond);
     }
   }
   // A plate 10,000 columns wide (2 m x 20 mm at dx = 0.2 mm, 1 million points): wider
   // than the kernel's strip budget (forces.hpp: per_point_strip_columns), so the
   // default strips are narrower than row-major order's one strip.
   const Scene wide = bench::paper_scene("concrete-iso", {"plate.width=2.0", "plate.height=20e-3", "time.end=2e-6",
-                                                        "metrics.damage_at=[1e-6]", "output.image_at=[]"});
+                                                         "metrics.damage_at=[1e-6]", "output.image_at=[]"});
   for (const bench::Config& c : all) {
     if (c.isa != widest || c.order == PointOrder::morton) continue;
     benchmark::RegisterBenchmark(("WidePlate/10000x100/" + c.name).c_str(), run_scene, wide, c)
-        ->Arg(2)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
+        ->Arg(2)
+        ->Iterations(1)
+        ->UseManualTime()
+        ->Unit(benchmark::kSecond);
   }
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

@@ -16,16 +16,16 @@
 #include <CLI/CLI.hpp>
 #include <omp.h>
 
-#include "orthopd/output/checkpoint.hpp"
 #include "orthopd/discretization/communicator.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/model/model.hpp"
+#include "orthopd/output/checkpoint.hpp"
+#include "orthopd/output/run_folder.hpp"
+#include "orthopd/scene/scene_loader.hpp"
 #include "orthopd/solvers/quasi_static.hpp"
 #include "orthopd/solvers/run.hpp"
-#include "orthopd/output/run_folder.hpp"
-#include "orthopd/support/atomic_file.hpp"
-#include "orthopd/scene/scene_loader.hpp"
 #include "orthopd/solvers/stability_study.hpp"
+#include "orthopd/support/atomic_file.hpp"
+#include "orthopd/support/errors.hpp"
 
 namespace {
 
@@ -64,8 +64,8 @@ void check_resumable(const std::string& dir) {
     if (orthopd::load_scene(scene_of_run(dir)).quasi_static)
       throw orthopd::InputError("cannot resume '" + dir +
                                 "': it holds a quasi-static run, and quasi-static runs write no checkpoint; "
-                                "run its scene.toml again (orthopd run " + scene_of_run(dir) +
-                                " --out DIR)");
+                                "run its scene.toml again (orthopd run " +
+                                scene_of_run(dir) + " --out DIR)");
     throw orthopd::InputError("cannot resume '" + dir + "': it has no " + orthopd::checkpoint_file_name +
                               " (a run writes one every output.checkpoint_interval, or --checkpoint-interval, "
                               "and when stopped by SIGINT or SIGTERM)");
@@ -96,8 +96,7 @@ std::vector<orthopd::Override> parse_overrides(const std::vector<std::string>& s
 
 // What the command line says: every command's options land here.
 struct CommandLine {
-  std::string scene_path, out_dir, order = "strips", kernel = "auto", resume_dir,
-      checkpoint_interval;
+  std::string scene_path, out_dir, order = "strips", kernel = "auto", resume_dir, checkpoint_interval;
   std::vector<std::string> sets;
   int threads = 0;
   bool no_images = false, no_fields = false;
@@ -129,23 +128,21 @@ CLI::App* add_run_command(CLI::App& app, CommandLine& cl) {
   CLI::Option* scene_opt = run->add_option("scene", cl.scene_path, "scene file (TOML)");
   CLI::Option* out_opt = run->add_option("--out", cl.out_dir, "output folder (default: runs/<scene name>)");
   run->add_option("--threads", cl.threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
-  CLI::Option* set_opt =
-      run->add_option("--set", cl.sets, "override a scene key: --set time.dt=5e-9 (repeatable)");
+  CLI::Option* set_opt = run->add_option("--set", cl.sets, "override a scene key: --set time.dt=5e-9 (repeatable)");
   CLI::Option* interval_opt = run->add_option(
       "--checkpoint-interval", cl.checkpoint_interval,
       "write a checkpoint every SECONDS of simulated time (the same as --set output.checkpoint_interval=SECONDS)");
   CLI::Option* resume_opt = run->add_option(
       "--resume", cl.resume_dir, "continue the run in this folder from its checkpoint, as its scene.toml says");
-  run->add_option("--kernel", cl.kernel,
-                  "force kernel build: auto (widest this CPU runs), scalar, sse2, avx2, avx512")
+  run->add_option("--kernel", cl.kernel, "force kernel build: auto (widest this CPU runs), scalar, sse2, avx2, avx512")
       ->default_str("auto");
   add_point_order(*run, cl.order,
                   "storage order of the points: strips (rows inside column strips: fastest), row-major or morton; "
                   "results do not depend on it");
   CLI::Option* no_images_opt =
       run->add_flag("--no-images", cl.no_images, "write no damage images, whatever the scene's [output] asks");
-  CLI::Option* no_fields_opt = run->add_flag(
-      "--no-fields", cl.no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
+  CLI::Option* no_fields_opt =
+      run->add_flag("--no-fields", cl.no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
   for (CLI::Option* o : {scene_opt, out_opt, set_opt, interval_opt, no_images_opt, no_fields_opt})
     resume_opt->excludes(o);
   return run;
@@ -179,8 +176,8 @@ CLI::App* add_stability_command(CLI::App& app, CommandLine& cl) {
 
 Commands add_commands(CLI::App& app, CommandLine& cl) {
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("orthopd ") + orthopd::version() + " (revision " +
-                                        orthopd::revision() + ")");
+  app.set_version_flag("--version",
+                       std::string("orthopd ") + orthopd::version() + " (revision " + orthopd::revision() + ")");
   return {add_run_command(app, cl), add_info_command(app, cl), add_stability_command(app, cl)};
 }
 
@@ -243,8 +240,7 @@ void choose_run_folder(const CLI::App& run, CommandLine& cl, const orthopd::Scen
 int print_info(const CommandLine& cl, const orthopd::Model& model) {
   if (!orthopd::Communicator::world().root()) return orthopd::exit_ok;
   if (cl.info_ranks > 0) {
-    if (model.scene.quasi_static)
-      throw orthopd::InputError(cl.scene_path + ": quasi-static scenes run on one process");
+    if (model.scene.quasi_static) throw orthopd::InputError(cl.scene_path + ": quasi-static scenes run on one process");
     std::cout << orthopd::decomposition_json(model, cl.info_ranks) << "\n";
     return orthopd::exit_ok;
   }
@@ -279,8 +275,7 @@ int perform(const Commands& c, CommandLine& cl) {
   if (c.run->parsed()) choose_run_folder(*c.run, cl, scene);
   // On a terminal, a build of over a second shows a bar.
   orthopd::SetupProgress setup_progress(orthopd::Communicator::world().root());
-  orthopd::Model model =
-      orthopd::build_model(scene, order, orthopd::parse_isa(cl.kernel), 0, &setup_progress);
+  orthopd::Model model = orthopd::build_model(scene, order, orthopd::parse_isa(cl.kernel), 0, &setup_progress);
   return c.info->parsed() ? print_info(cl, model) : run_scene(cl, model);
 }
 

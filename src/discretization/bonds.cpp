@@ -7,8 +7,8 @@
 
 #include "orthopd/discretization/crack_cut.hpp"
 #include "orthopd/discretization/flaw_grid.hpp"
-#include "orthopd/support/setup_progress.hpp"
 #include "orthopd/discretization/weibull.hpp"
+#include "orthopd/support/setup_progress.hpp"
 
 namespace orthopd {
 
@@ -134,7 +134,8 @@ std::size_t broken_pairs(const Bonds& bonds) {
 std::int64_t bond_reach(const Bonds& bonds) {
   std::int64_t reach = 0;
   for (std::size_t i = 0; i < bonds.points; ++i) {
-    bonds.for_each_bond(i, [&](std::size_t, std::int32_t j) { reach = std::max(reach, std::abs(std::int64_t(j) - std::int64_t(i))); });
+    bonds.for_each_bond(
+        i, [&](std::size_t, std::int32_t j) { reach = std::max(reach, std::abs(std::int64_t(j) - std::int64_t(i))); });
   }
   return reach;
 }

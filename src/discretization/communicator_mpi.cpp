@@ -74,16 +74,14 @@ void Communicator::gather_points(const Decomposition& d, double* values) const {
   if (!d.distributed()) return;
   std::vector<int> displs;
   const std::vector<int> counts = counts_of(d.first_point, 1, displs);
-  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, values, counts.data(), displs.data(), MPI_DOUBLE,
-                 MPI_COMM_WORLD);
+  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, values, counts.data(), displs.data(), MPI_DOUBLE, MPI_COMM_WORLD);
 }
 
 void Communicator::gather_tiles(const Decomposition& d, std::uint8_t* bytes, std::size_t per_tile) const {
   if (!d.distributed()) return;
   std::vector<int> displs;
   const std::vector<int> counts = counts_of(d.first_tile, per_tile, displs);
-  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, bytes, counts.data(), displs.data(), MPI_BYTE,
-                 MPI_COMM_WORLD);
+  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, bytes, counts.data(), displs.data(), MPI_BYTE, MPI_COMM_WORLD);
 }
 
 void Communicator::gather_shared(const Decomposition& d, std::initializer_list<double*> arrays) const {

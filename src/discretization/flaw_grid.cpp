@@ -125,8 +125,9 @@ void FlawGrid::list_far_cuts(std::int32_t flaw, const Crack& crack, const Lattic
 void FlawGrid::fill(std::vector<Entry>& entries) {
   const auto key = [](const Entry& e) { return std::pair(e.cell, e.flaw); };
   std::sort(entries.begin(), entries.end(), [&](const Entry& p, const Entry& q) { return key(p) < key(q); });
-  entries.erase(std::unique(entries.begin(), entries.end(), [&](const Entry& p, const Entry& q) { return key(p) == key(q); }),
-                entries.end());
+  entries.erase(
+      std::unique(entries.begin(), entries.end(), [&](const Entry& p, const Entry& q) { return key(p) == key(q); }),
+      entries.end());
   const std::size_t cells = std::size_t(ncx_) * std::size_t(ncy_);
   start_.assign(cells + 1, 0);
   for (const Entry& e : entries) ++start_[std::size_t(e.cell) + 1];

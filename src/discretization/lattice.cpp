@@ -29,9 +29,11 @@ Lattice build_lattice(const Scene& scene, PointOrder order, std::int32_t max_str
   lat.nx = static_cast<std::int32_t>(std::llround(scene.plate.width / lat.dx));
   lat.ny = static_cast<std::int32_t>(std::llround(scene.plate.height / lat.dx));
   const double x0 = -0.5 * scene.plate.width, y0 = -0.5 * scene.plate.height;
-  lat.strip_width = order == PointOrder::morton ? 0
-                    : order == PointOrder::row_major ? std::max(lat.nx, 1)
-                    : strip_width_for(std::max(lat.nx, 1), max_strip_width > 0 ? max_strip_width : std::max(lat.nx, 1));
+  lat.strip_width =
+      order == PointOrder::morton ? 0
+      : order == PointOrder::row_major
+          ? std::max(lat.nx, 1)
+          : strip_width_for(std::max(lat.nx, 1), max_strip_width > 0 ? max_strip_width : std::max(lat.nx, 1));
 
   struct Site {
     std::int32_t i, j;
@@ -42,8 +44,8 @@ Lattice build_lattice(const Scene& scene, PointOrder order, std::int32_t max_str
   for (std::int32_t j = 0; j < lat.ny; ++j) {
     for (std::int32_t i = 0; i < lat.nx; ++i) {
       const Vec2 p{x0 + (i + 0.5) * lat.dx, y0 + (j + 0.5) * lat.dx};
-      const bool removed = std::any_of(scene.holes.begin(), scene.holes.end(),
-                                       [&](const Hole& h) { return inside(h, p); });
+      const bool removed =
+          std::any_of(scene.holes.begin(), scene.holes.end(), [&](const Hole& h) { return inside(h, p); });
       if (removed) continue;
       // Strip order: (strip, row, column), row-major order being a single strip.
       const std::uint64_t key =

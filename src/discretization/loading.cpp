@@ -14,9 +14,7 @@ double GripLoading::displacement(double t) const {
   return ramp > 0 ? velocity * (t - 0.5 * ramp) : velocity * t;
 }
 
-double GripLoading::acceleration(double t) const {
-  return (ramp > 0 && t < ramp) ? velocity / ramp : 0.0;
-}
+double GripLoading::acceleration(double t) const { return (ramp > 0 && t < ramp) ? velocity / ramp : 0.0; }
 
 void GripLoading::hold(const GripPoint& p, double u, double v, Fields& f) const {
   FieldArray& u_axis = axis == 0 ? f.ux : f.uy;

@@ -39,34 +39,34 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
                      end_tile = std::int64_t((end + Bonds::tile - 1) / Bonds::tile);
 #pragma omp parallel for schedule(static) reduction(+ : broke) if (end - begin > Bonds::tile)
   for (std::int64_t t = first_tile; t < end_tile; ++t)
-  for (std::size_t i = std::max(begin, std::size_t(t) * Bonds::tile);
-       i < std::min(end, std::size_t(t + 1) * Bonds::tile); ++i) {
-    const double uxi = ux[i], uyi = uy[i];
-    double sum_x = 0.0, sum_y = 0.0, energy = 0.0;
-    for (std::size_t k = 0; k < bonds.family; ++k) {
-      const std::size_t b = bonds.slot(i, k);
-      const std::int32_t j = bonds.neighbor[b];
-      if (j == std::int32_t(i)) continue;  // no bond at this offset
-      const DeformedBond<double> d = deform(st.reference(k), ux[j] - uxi, uy[j] - uyi);
-      const double break_q = kPerBondStretch ? bonds.break_q[b] : rows[k].break_q;
-      bool intact = bonds.is_intact(i, k);
-      if (intact && breaks(d.q, break_q)) {
-        bonds.set_intact(i, k, false);  // each end breaks its own half, from the same stretch
-        intact = false;
-        broke += st.forward[k];
+    for (std::size_t i = std::max(begin, std::size_t(t) * Bonds::tile);
+         i < std::min(end, std::size_t(t + 1) * Bonds::tile); ++i) {
+      const double uxi = ux[i], uyi = uy[i];
+      double sum_x = 0.0, sum_y = 0.0, energy = 0.0;
+      for (std::size_t k = 0; k < bonds.family; ++k) {
+        const std::size_t b = bonds.slot(i, k);
+        const std::int32_t j = bonds.neighbor[b];
+        if (j == std::int32_t(i)) continue;  // no bond at this offset
+        const DeformedBond<double> d = deform(st.reference(k), ux[j] - uxi, uy[j] - uyi);
+        const double break_q = kPerBondStretch ? bonds.break_q[b] : rows[k].break_q;
+        bool intact = bonds.is_intact(i, k);
+        if (intact && breaks(d.q, break_q)) {
+          bonds.set_intact(i, k, false);  // each end breaks its own half, from the same stretch
+          intact = false;
+          broke += st.forward[k];
+        }
+        const BondTerms<double> terms = bond_terms<kContact, kEnergy>(rows[k], d, intact);
+        // A pair's energy is counted once, at its forward end.
+        if constexpr (kEnergy) {
+          if (st.forward[k]) energy = energy + terms.strain_energy + terms.contact_energy;
+        }
+        sum_x += terms.per_length * d.ex;
+        sum_y += terms.per_length * d.ey;
       }
-      const BondTerms<double> terms = bond_terms<kContact, kEnergy>(rows[k], d, intact);
-      // A pair's energy is counted once, at its forward end.
-      if constexpr (kEnergy) {
-        if (st.forward[k]) energy = energy + terms.strain_energy + terms.contact_energy;
-      }
-      sum_x += terms.per_length * d.ex;
-      sum_y += terms.per_length * d.ey;
+      fx[i] = sum_x;
+      fy[i] = sum_y;
+      if constexpr (kEnergy) a.point_energy[i] = energy * law.volume;
     }
-    fx[i] = sum_x;
-    fy[i] = sum_y;
-    if constexpr (kEnergy) a.point_energy[i] = energy * law.volume;
-  }
   return broke;
 }
 
@@ -103,9 +103,7 @@ void damage_avx512(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
 
 }  // namespace kernels
 
-const char* bond_layout_name(const KernelOptions& opt) {
-  return opt.isa == Isa::scalar ? "reference" : "per-point";
-}
+const char* bond_layout_name(const KernelOptions& opt) { return opt.isa == Isa::scalar ? "reference" : "per-point"; }
 
 namespace {
 std::int32_t horizon_rows(const Stencil& st) {
@@ -122,25 +120,15 @@ std::int32_t per_point_strip_columns(const Stencil& st) {
   return std::int32_t(std::max<std::size_t>(8, width / 8 * 8));
 }
 
-std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const BondLaw& law,
-                            Bonds& bonds, Fields& fld, double* point_energy, std::optional<TileRange> tiles,
-                            StepOpening* opening) {
+std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const BondLaw& law, Bonds& bonds, Fields& fld,
+                            double* point_energy, std::optional<TileRange> tiles, StepOpening* opening) {
   const TileRange range = tiles.value_or(TileRange{0, bonds.tiles});
   if (opening && (!steps_opened_in_force_pass(opt, false) || range.begin != 0 || range.end != bonds.tiles ||
                   !opening->grips || !opening->grip_points)) {
-    throw std::invalid_argument(
-        "compute_forces: a step's opening needs a vector build on every tile, and the grips");
+    throw std::invalid_argument("compute_forces: a step's opening needs a vector build on every tile, and the grips");
   }
-  const kernels::ForceArgs a{st,
-                             law,
-                             bonds,
-                             fld,
-                             point_energy,
-                             opt.contact,
-                             opt.per_bond_stretch,
-                             range.begin,
-                             range.end,
-                             opening};
+  const kernels::ForceArgs a{st,          law,       bonds,  fld, point_energy, opt.contact, opt.per_bond_stretch,
+                             range.begin, range.end, opening};
   switch (opt.isa) {
     case Isa::sse2: return kernels::forces_sse2(a);
     case Isa::avx2: return kernels::forces_avx2(a);

@@ -18,8 +18,8 @@
 
 #include <xsimd/xsimd.hpp>
 
-#include "kernels/force_kernels.hpp"
 #include "orthopd/kernels/step_opening.hpp"
+#include "kernels/force_kernels.hpp"
 
 namespace orthopd::kernels {
 
@@ -198,71 +198,72 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
 
 #pragma omp parallel reduction(+ : broke, not_finite)
   {
-  // Thread-local copies: the compiler would reload shared ones after every byte store.
-  const std::size_t K = bonds.family;
-  const OffsetTables o(a);
-  const double* const ux = a.fields.ux.data();
-  const double* const uy = a.fields.uy.data();
-  double* const fx = a.fields.fx.data();
-  double* const fy = a.fields.fy.data();
-  double* const point_energy = a.point_energy;
-  const std::int32_t* const neighbors = bonds.neighbor.data();
-  const std::int32_t* const runs = bonds.run_start.data();
-  std::uint8_t* const flags_of = bonds.intact.data();
-  const double volume = a.law.volume;
-  // Contiguous ranges of tiles, as a static schedule gives.
-  const std::int64_t threads = omp_get_num_threads(), id = omp_get_thread_num();
-  const std::int64_t tiles = std::max<std::int64_t>(end - begin, 0);
-  const std::int64_t first = begin + tiles * id / threads, last = begin + tiles * (id + 1) / threads;
-  std::int64_t ahead = first, ahead_end = first;  // the tiles the loop opens as it goes
-  std::size_t grip_cursor = 0;
-  if (opening) {
-    const std::int64_t head = std::min(last, first + zone), tail = std::max(head, last - zone);
-    const std::vector<GripPoint>& grip = *opening->grip_points;
-    auto cursor_at = [&](std::int64_t tile) {
-      return std::size_t(std::lower_bound(grip.begin(), grip.end(), std::size_t(tile) * T,
-                                          [](const GripPoint& p, std::size_t i) { return std::size_t(p.index) < i; }) -
-                         grip.begin());
-    };
-    // The last thread also opens the partial tile after the full ones.
-    const std::size_t tail_end = id == threads - 1 ? a.point_end() : std::size_t(last) * T;
-    grip_cursor = cursor_at(tail);
-    not_finite += open_points<A>(*opening, a.fields, std::size_t(tail) * T, tail_end, grip_cursor);
-    grip_cursor = cursor_at(first);
-    not_finite += open_points<A>(*opening, a.fields, std::size_t(first) * T, std::size_t(head) * T, grip_cursor);
-    ahead = head;
-    ahead_end = tail;
+    // Thread-local copies: the compiler would reload shared ones after every byte store.
+    const std::size_t K = bonds.family;
+    const OffsetTables o(a);
+    const double* const ux = a.fields.ux.data();
+    const double* const uy = a.fields.uy.data();
+    double* const fx = a.fields.fx.data();
+    double* const fy = a.fields.fy.data();
+    double* const point_energy = a.point_energy;
+    const std::int32_t* const neighbors = bonds.neighbor.data();
+    const std::int32_t* const runs = bonds.run_start.data();
+    std::uint8_t* const flags_of = bonds.intact.data();
+    const double volume = a.law.volume;
+    // Contiguous ranges of tiles, as a static schedule gives.
+    const std::int64_t threads = omp_get_num_threads(), id = omp_get_thread_num();
+    const std::int64_t tiles = std::max<std::int64_t>(end - begin, 0);
+    const std::int64_t first = begin + tiles * id / threads, last = begin + tiles * (id + 1) / threads;
+    std::int64_t ahead = first, ahead_end = first;  // the tiles the loop opens as it goes
+    std::size_t grip_cursor = 0;
+    if (opening) {
+      const std::int64_t head = std::min(last, first + zone), tail = std::max(head, last - zone);
+      const std::vector<GripPoint>& grip = *opening->grip_points;
+      auto cursor_at = [&](std::int64_t tile) {
+        return std::size_t(
+            std::lower_bound(grip.begin(), grip.end(), std::size_t(tile) * T,
+                             [](const GripPoint& p, std::size_t i) { return std::size_t(p.index) < i; }) -
+            grip.begin());
+      };
+      // The last thread also opens the partial tile after the full ones.
+      const std::size_t tail_end = id == threads - 1 ? a.point_end() : std::size_t(last) * T;
+      grip_cursor = cursor_at(tail);
+      not_finite += open_points<A>(*opening, a.fields, std::size_t(tail) * T, tail_end, grip_cursor);
+      grip_cursor = cursor_at(first);
+      not_finite += open_points<A>(*opening, a.fields, std::size_t(first) * T, std::size_t(head) * T, grip_cursor);
+      ahead = head;
+      ahead_end = tail;
 #pragma omp barrier
-  }
-  for (std::int64_t t = first; t < last; ++t) {
-    if (opening && ahead < std::min(ahead_end, t + 1 + zone)) {
-      // A few tiles at once: fewer calls, and the same tiles are opened either way.
-      constexpr std::int64_t chunk = 4;
-      const std::int64_t to = std::min(ahead_end, t + 1 + zone + chunk - 1);
-      not_finite += open_points<A>(*opening, a.fields, std::size_t(ahead) * T, std::size_t(to) * T, grip_cursor);
-      ahead = to;
     }
-    for (std::size_t g = 0; g < T; g += N) {
-      const std::size_t i0 = std::size_t(t) * T + g;
-      const B uxi = B::load_unaligned(ux + i0), uyi = B::load_unaligned(uy + i0);
-      B sum_x(0.0), sum_y(0.0), energy(0.0);
-      for (std::size_t k = 0; k < K; ++k) {
-        const std::size_t slot = (std::size_t(t) * K + k) * T + g;
-        B uxj, uyj;
-        neighbour_displacements<A>(ux, uy, neighbors + slot, runs[std::size_t(t) * K + k], g, uxj, uyj);
-        const BondForce<B> b = bond_force<A, kContact, kPerBondStretch, kEnergy>(
-            o, k, slot, g, uxj, uyj, uxi, uyi, flags_of[std::size_t(t) * K + k], broke);
-        sum_x += b.fx;
-        sum_y += b.fy;
-        if constexpr (kEnergy) {
-          if (o.forward[k]) energy = energy + b.energy_bond + b.energy_contact;
-        }
+    for (std::int64_t t = first; t < last; ++t) {
+      if (opening && ahead < std::min(ahead_end, t + 1 + zone)) {
+        // A few tiles at once: fewer calls, and the same tiles are opened either way.
+        constexpr std::int64_t chunk = 4;
+        const std::int64_t to = std::min(ahead_end, t + 1 + zone + chunk - 1);
+        not_finite += open_points<A>(*opening, a.fields, std::size_t(ahead) * T, std::size_t(to) * T, grip_cursor);
+        ahead = to;
       }
-      sum_x.store_unaligned(fx + i0);
-      sum_y.store_unaligned(fy + i0);
-      if constexpr (kEnergy) (energy * B(volume)).store_unaligned(point_energy + i0);
+      for (std::size_t g = 0; g < T; g += N) {
+        const std::size_t i0 = std::size_t(t) * T + g;
+        const B uxi = B::load_unaligned(ux + i0), uyi = B::load_unaligned(uy + i0);
+        B sum_x(0.0), sum_y(0.0), energy(0.0);
+        for (std::size_t k = 0; k < K; ++k) {
+          const std::size_t slot = (std::size_t(t) * K + k) * T + g;
+          B uxj, uyj;
+          neighbour_displacements<A>(ux, uy, neighbors + slot, runs[std::size_t(t) * K + k], g, uxj, uyj);
+          const BondForce<B> b = bond_force<A, kContact, kPerBondStretch, kEnergy>(
+              o, k, slot, g, uxj, uyj, uxi, uyi, flags_of[std::size_t(t) * K + k], broke);
+          sum_x += b.fx;
+          sum_y += b.fy;
+          if constexpr (kEnergy) {
+            if (o.forward[k]) energy = energy + b.energy_bond + b.energy_contact;
+          }
+        }
+        sum_x.store_unaligned(fx + i0);
+        sum_y.store_unaligned(fy + i0);
+        if constexpr (kEnergy) (energy * B(volume)).store_unaligned(point_energy + i0);
+      }
     }
-  }
   }
   if (opening) opening->not_finite = not_finite;
   // The last, partial tile.

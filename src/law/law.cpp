@@ -17,8 +17,7 @@ BondLaw build_law(const Scene& scene, const Stencil& st) {
   law.c0 = micromodulus_c0(mat, h, delta);
   switch (mat.model) {
     case MaterialModel::classical_isotropic:
-    case MaterialModel::improved_isotropic:
-      break;
+    case MaterialModel::improved_isotropic: break;
     case MaterialModel::improved_orthotropic: {
       const double E1 = mat.E1, E2 = mat.E2;
       const double theta = mat.theta_deg * pi / 180.0;

@@ -8,8 +8,8 @@
 
 #include "orthopd/discretization/communicator.hpp"
 #include "orthopd/discretization/crack_cut.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/discretization/flaw_grid.hpp"
+#include "orthopd/support/errors.hpp"
 #include "orthopd/support/setup_progress.hpp"
 #include "support/format_g.hpp"
 
@@ -58,8 +58,7 @@ double run_peak_bytes(const Scene& scene, const RunSizes& z) {
   // a checkpoint (its 1 MiB buffer: it is written from the run's own arrays,
   // checkpoint.hpp); a damage image (a byte per pixel).
   const double scale = out.image_scale;
-  const double passing = std::max({2 * z.points, double(1 << 20),
-                                   out.wants_images() ? z.sites * scale * scale : 0.0});
+  const double passing = std::max({2 * z.points, double(1 << 20), out.wants_images() ? z.sites * scale * scale : 0.0});
   return process_base_bytes + model + run + passing;
 }
 
@@ -124,8 +123,7 @@ void mark_near_flaws(Model& m, SetupProgress& progress) {
       flaw = flaw || distance_to_segment(p, crack.a, crack.b) <= delta;
     }
     m.near_flaw[i] = flaw;
-    m.near_edge[i] = (p[0] <= -hx + delta) || (p[0] >= hx - delta) || (p[1] <= -hy + delta) ||
-                     (p[1] >= hy - delta);
+    m.near_edge[i] = (p[0] <= -hx + delta) || (p[0] >= hx - delta) || (p[1] <= -hy + delta) || (p[1] >= hy - delta);
   }
 }
 
@@ -187,9 +185,10 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
   m.grips = build_grips(scene, m.lattice);
   for (std::int32_t i : m.grips.negative) {
     if (std::find(m.grips.positive.begin(), m.grips.positive.end(), i) != m.grips.positive.end()) {
-      throw InputError(scene.source_path + ": the two grips (the points within delta = " +
-                       format_g(scene.horizon()) + " m of opposite edges) overlap: the plate is too "
-                       "small along the load axis for loading.grips = '" + to_string(scene.loading.grips) + "'");
+      throw InputError(scene.source_path + ": the two grips (the points within delta = " + format_g(scene.horizon()) +
+                       " m of opposite edges) overlap: the plate is too "
+                       "small along the load axis for loading.grips = '" +
+                       to_string(scene.loading.grips) + "'");
     }
   }
   m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);

@@ -8,8 +8,9 @@ namespace orthopd {
 
 std::string unstable_dt_warning(const Model& m) {
   if (!(m.dt > m.dt_crit)) return "";
-  return "time.dt = " + format_g(m.dt) + " s is " + format_g(m.dt / m.dt_crit, 4) + " dt_crit, above the stable step dt_crit = " +
-         format_g(m.dt_crit) + " s (paper Eq. 29), run only because time.allow_unstable_dt = true: the run may blow up";
+  return "time.dt = " + format_g(m.dt) + " s is " + format_g(m.dt / m.dt_crit, 4) +
+         " dt_crit, above the stable step dt_crit = " + format_g(m.dt_crit) +
+         " s (paper Eq. 29), run only because time.allow_unstable_dt = true: the run may blow up";
 }
 
 std::string likely_cause(const Model& m) {

@@ -12,11 +12,11 @@
 
 #include <zlib.h>
 
-#include "orthopd/support/atomic_file.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/discretization/bonds.hpp"
 #include "orthopd/output/provenance.hpp"
 #include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/support/atomic_file.hpp"
+#include "orthopd/support/errors.hpp"
 
 namespace orthopd {
 
@@ -214,11 +214,23 @@ void get_canonical(Reader& r, const Lattice& lat, std::size_t n, V& out) {
 
 
 // The tags of archive.hpp's fields.
-enum class Tag : std::uint8_t { integer = 1, real, flag, optional_real, text, reals, bytes, bond_states, group, end, list };
+enum class Tag : std::uint8_t {
+  integer = 1,
+  real,
+  flag,
+  optional_real,
+  text,
+  reals,
+  bytes,
+  bond_states,
+  group,
+  end,
+  list
+};
 
 const char* tag_name(Tag t) {
-  static const char* const names[] = {"?", "integer", "real", "flag", "optional real", "text", "reals",
-                                      "bytes", "bond states", "group", "end of group", "list"};
+  static const char* const names[] = {"?",     "integer", "real",        "flag",  "optional real", "text",
+                                      "reals", "bytes",   "bond states", "group", "end of group",  "list"};
   const auto k = static_cast<std::size_t>(t);
   return k < std::size(names) ? names[k] : "unknown";
 }
@@ -322,8 +334,8 @@ class ArchiveReader final : public Archive {
     r_.bytes(found.data(), found.size());
     const auto found_tag = static_cast<Tag>(r_.get<std::uint8_t>());
     if (found != name || found_tag != tag)
-      r_.damaged("it has the field '" + found + "' (" + tag_name(found_tag) + ") where '" + std::string(name) +
-                 "' (" + tag_name(tag) + ") belongs");
+      r_.damaged("it has the field '" + found + "' (" + tag_name(found_tag) + ") where '" + std::string(name) + "' (" +
+                 tag_name(tag) + ") belongs");
   }
   template <class T>
   void value(std::string_view name, Tag tag, T& v) {
@@ -335,8 +347,8 @@ class ArchiveReader final : public Archive {
     head(name, tag);
     const std::size_t n = r_.length(sizeof(typename V::value_type));
     if (n != lat_.size() && !(may_be_empty && n == 0))
-      r_.damaged("'" + std::string(name) + "' has " + std::to_string(n) + " values for " +
-                 std::to_string(lat_.size()) + " points");
+      r_.damaged("'" + std::string(name) + "' has " + std::to_string(n) + " values for " + std::to_string(lat_.size()) +
+                 " points");
     get_canonical(r_, lat_, n, v);
   }
 
@@ -380,10 +392,12 @@ std::size_t check_file(std::FILE* f, const std::string& path) {
   if (::fstat(::fileno(f), &st) != 0) Reader::unreadable(path);
   const std::size_t size = static_cast<std::size_t>(st.st_size), magic_size = sizeof magic - 1;
   char head[sizeof magic] = {};
-  if (size < magic_size || std::fread(head, 1, magic_size, f) != magic_size || std::memcmp(head, magic, magic_size) != 0)
+  if (size < magic_size || std::fread(head, 1, magic_size, f) != magic_size ||
+      std::memcmp(head, magic, magic_size) != 0)
     throw InputError("'" + path + "' is not an OrthoPD checkpoint (it does not start with 'ORTHOPD-CHECKPOINT')");
   std::uint32_t stored_crc = 0;
-  if (size < magic_size + sizeof(std::uint32_t) + sizeof stored_crc) Reader::damaged_file(path, "it ends early (truncated)");
+  if (size < magic_size + sizeof(std::uint32_t) + sizeof stored_crc)
+    Reader::damaged_file(path, "it ends early (truncated)");
   std::uint32_t crc = crc_update(0, head, magic_size);
   std::vector<char> buffer(chunk_bytes);
   for (std::size_t done = magic_size, body = size - sizeof stored_crc; done < body;) {
@@ -410,7 +424,8 @@ void check_header(const Header& h, const Model& m, const std::string& path) {
     throw InputError("checkpoint '" + path + "' is of scene hash " + h.scene_hash + ", the scene to resume has hash " +
                      hash + ": the run folder's scene.toml was changed since the checkpoint");
   if (h.scene_toml != to_toml(m.scene))
-    throw InputError("checkpoint '" + path + "' was written with another [output] table than the scene to resume: "
+    throw InputError("checkpoint '" + path +
+                     "' was written with another [output] table than the scene to resume: "
                      "the run folder's scene.toml was changed since the checkpoint");
   const auto points = static_cast<std::int64_t>(m.lattice.size()), family = static_cast<std::int64_t>(m.bonds.family);
   if (h.points != points || h.family != family)
@@ -442,8 +457,13 @@ void write_checkpoint(const std::string& path, const Model& m, std::int64_t step
     w.bytes(magic, sizeof magic - 1);
     w.put(format_version);
     ArchiveWriter a(w, m.lattice);
-    Header h{version(), revision(), scene_hash(m.scene), to_toml(m.scene),
-             static_cast<std::int64_t>(m.lattice.size()), static_cast<std::int64_t>(m.bonds.family), step};
+    Header h{version(),
+             revision(),
+             scene_hash(m.scene),
+             to_toml(m.scene),
+             static_cast<std::int64_t>(m.lattice.size()),
+             static_cast<std::int64_t>(m.bonds.family),
+             step};
     a.group("header", h);
     StateGroup s{state};
     a.group("state", s);

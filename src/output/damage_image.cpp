@@ -12,10 +12,22 @@ namespace orthopd {
 namespace {
 
 // matplotlib's "inferno" (CC0) at 17 even steps, reversed below so that intact is pale.
-constexpr std::array<Rgb, 17> inferno = {{{0, 0, 4},       {11, 7, 36},    {33, 12, 74},   {61, 9, 101},
-                                          {87, 16, 110},   {113, 25, 110}, {138, 34, 106}, {163, 44, 97},
-                                          {188, 55, 84},   {210, 70, 68},  {228, 90, 49},  {241, 115, 29},
-                                          {249, 142, 9},   {252, 172, 17}, {249, 203, 53}, {242, 234, 105},
+constexpr std::array<Rgb, 17> inferno = {{{0, 0, 4},
+                                          {11, 7, 36},
+                                          {33, 12, 74},
+                                          {61, 9, 101},
+                                          {87, 16, 110},
+                                          {113, 25, 110},
+                                          {138, 34, 106},
+                                          {163, 44, 97},
+                                          {188, 55, 84},
+                                          {210, 70, 68},
+                                          {228, 90, 49},
+                                          {241, 115, 29},
+                                          {249, 142, 9},
+                                          {252, 172, 17},
+                                          {249, 203, 53},
+                                          {242, 234, 105},
                                           {252, 255, 164}}};
 
 // Palette: four fixed colours, then the damage levels.
@@ -132,8 +144,7 @@ IndexedImage damage_image(const Model& m, const std::vector<double>& phi, double
 
   img.text(l.left, l.top + H + 2 * pad, footer, ink, ts);
   const char* bar_label = "damage";
-  const int bar_label_x =
-      std::max(bar_x + bar_w / 2 - IndexedImage::text_width(bar_label, ts) / 2, l.left + W + pad);
+  const int bar_label_x = std::max(bar_x + bar_w / 2 - IndexedImage::text_width(bar_label, ts) / 2, l.left + W + pad);
   if (bar_label_x > l.left + IndexedImage::text_width(footer, ts) + pad)  // else it would overlap
     img.text(bar_label_x, l.top + H + 2 * pad, bar_label, ink, ts);
   return img;

@@ -4,10 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "orthopd/support/atomic_file.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/output/provenance.hpp"
 #include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/support/atomic_file.hpp"
+#include "orthopd/support/errors.hpp"
 
 namespace orthopd {
 
@@ -45,8 +45,8 @@ struct SeriesColumn {
   bool integer;
 };
 constexpr SeriesColumn series_columns[] = {
-    {"t", "s", false},           {"broken_bonds", "", true},   {"damage_points", "", true},
-    {"grip_force", "N", false},  {"kinetic_energy", "J", false}, {"strain_energy", "J", false},
+    {"t", "s", false},          {"broken_bonds", "", true},     {"damage_points", "", true},
+    {"grip_force", "N", false}, {"kinetic_energy", "J", false}, {"strain_energy", "J", false},
     {"grip_work", "J", false},
 };
 

@@ -79,7 +79,7 @@ void H5Handle::reset() noexcept {
 Hdf5File::Hdf5File(const std::string& path, Mode mode) : path_(path) {
   silence_hdf5();
   const hid_t id = mode == Mode::create ? H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
-                                         : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+                                        : H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (id < 0) fail_file(mode == Mode::create ? "create" : "open");
   file_ = H5Handle(id, H5Fclose);
 }
@@ -101,9 +101,9 @@ void Hdf5File::check(herr_t status, const std::string& what) const {
 }
 
 void Hdf5File::create_group(const std::string& group) {
-  H5Handle g(check(H5Gcreate2(file_.get(), group.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                   "create group " + group),
-             H5Gclose);
+  H5Handle g(
+      check(H5Gcreate2(file_.get(), group.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create group " + group),
+      H5Gclose);
 }
 
 bool Hdf5File::exists(const std::string& object) const {
@@ -143,10 +143,10 @@ void Hdf5File::write_data(const std::string& dataset, hid_t mem_type, hid_t file
     check(H5Pset_shuffle(plist.get()), "set the shuffle filter of " + dataset);
     check(H5Pset_deflate(plist.get(), 1), "set the deflate filter of " + dataset);
   }
-  H5Handle d(check(H5Dcreate2(file_.get(), dataset.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(),
-                              H5P_DEFAULT),
-                   "create dataset " + dataset),
-             H5Dclose);
+  H5Handle d(
+      check(H5Dcreate2(file_.get(), dataset.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+            "create dataset " + dataset),
+      H5Dclose);
   if (total > 0) check(H5Dwrite(d.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + dataset);
 }
 

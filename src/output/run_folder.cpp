@@ -7,11 +7,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "orthopd/support/atomic_file.hpp"
 #include "orthopd/output/checkpoint.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/output/field_output.hpp"
 #include "orthopd/output/run_output.hpp"
+#include "orthopd/support/atomic_file.hpp"
+#include "orthopd/support/errors.hpp"
 
 namespace orthopd {
 
@@ -38,8 +38,7 @@ void remove_output(const fs::path& p) {
 }
 
 bool is_damage_image(const std::string& name) {
-  return name.rfind("damage-", 0) == 0 &&
-         (name.ends_with(".png") || name.ends_with(".png.part"));
+  return name.rfind("damage-", 0) == 0 && (name.ends_with(".png") || name.ends_with(".png.part"));
 }
 
 // images/: its damage images go, then the folder if nothing else is in it; a link named
@@ -75,10 +74,15 @@ void write_marker(const fs::path& dir) {
 }  // namespace
 
 const std::vector<std::string>& run_folder_outputs() {
-  static const std::vector<std::string> names = {
-      "scene.toml", "derived.json", "series.csv", "metrics.json", "load_deflection.csv",
-      FieldFile::file_name, std::string(FieldFile::file_name) + ".previous", FieldFile::xdmf_name,
-      checkpoint_file_name};
+  static const std::vector<std::string> names = {"scene.toml",
+                                                 "derived.json",
+                                                 "series.csv",
+                                                 "metrics.json",
+                                                 "load_deflection.csv",
+                                                 FieldFile::file_name,
+                                                 std::string(FieldFile::file_name) + ".previous",
+                                                 FieldFile::xdmf_name,
+                                                 checkpoint_file_name};
   return names;
 }
 
@@ -97,7 +101,8 @@ void check_new_run_folder(const std::string& dir) {
     throw InputError("output folder '" + dir + "' is a file, not a folder");
   if (fs::is_directory(folder, ec) && !has_marker(folder) && has_other_files(folder))
     throw InputError("output folder '" + dir + "' holds files and is not an OrthoPD run folder (it has no " +
-                     run_folder_marker + "): OrthoPD writes only into a new folder, an empty one or one of its "
+                     run_folder_marker +
+                     "): OrthoPD writes only into a new folder, an empty one or one of its "
                      "own runs; choose another --out");
 }
 

@@ -5,9 +5,9 @@
 #include <filesystem>
 
 #include "orthopd/output/damage_image.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/output/png_file.hpp"
 #include "orthopd/output/run_folder.hpp"
+#include "orthopd/support/errors.hpp"
 
 namespace orthopd {
 
@@ -69,7 +69,8 @@ RunOutput::RunOutput(const Model& m, const std::string& dir, std::optional<std::
       if (!fs::exists(previous, ec)) {
         if (fs::exists(file, ec)) {
           fs::rename(file, previous, ec);
-          if (ec) throw IoError("cannot rename '" + file.string() + "' to '" + previous.string() + "': " + ec.message());
+          if (ec)
+            throw IoError("cannot rename '" + file.string() + "' to '" + previous.string() + "': " + ec.message());
         } else if (*resumed_snapshots > 0) {
           throw IoError("cannot resume: '" + file.string() + "' is missing, and the checkpoint counts " +
                         std::to_string(*resumed_snapshots) + " snapshots in it");

@@ -40,8 +40,7 @@ inline std::size_t edit_distance(std::string_view a_in, std::string_view b_in) {
 // The candidate closest to `word`, when it is within a small typo distance (at most 3
 // edits and at most a third of the longer word, but always 1 edit), or else the closest
 // candidate that contains `word` (3+ letters), so "isotropic" finds "improved-isotropic".
-inline std::optional<std::string> did_you_mean(std::string_view word,
-                                               const std::vector<std::string>& candidates) {
+inline std::optional<std::string> did_you_mean(std::string_view word, const std::vector<std::string>& candidates) {
   std::optional<std::string> best;
   std::size_t best_d = 0;
   for (const auto& c : candidates) {

@@ -81,7 +81,8 @@ std::string heading(const KeySpec* table) {
 // One table's keys (not its sub-tables: they get their own section).
 std::string section(const KeySpec* table, std::string_view path) {
   std::string out = heading(table);
-  if (table) out += std::string(table->doc) + ". " + (table->need == Need::required ? "Required" : "Optional") + ".\n\n";
+  if (table)
+    out += std::string(table->doc) + ". " + (table->need == Need::required ? "Required" : "Optional") + ".\n\n";
   out += "| Key | Type | Unit | Allowed | Default | Description |\n|---|---|---|---|---|---|\n";
   for (const KeySpec& k : scene_keys()) {
     if (k.parent() != path || k.is_table()) continue;

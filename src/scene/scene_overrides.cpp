@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "orthopd/support/errors.hpp"
 #include "orthopd/scene/scene_schema.hpp"
+#include "orthopd/support/errors.hpp"
 #include "scene/scene_enums.hpp"
 #include "scene/scene_text.hpp"
 
@@ -88,9 +88,10 @@ ForModel model_of(const toml::table& root) {
 
 // A part of the key that names no key of its table in the schema is refused with the
 // reader's own message; below a key that is no table, the walk says why.
-void check_in_schema(const toml::table& root, const Override& o, const std::string& origin,
-                     const std::string& table, const std::string& shown, const KeyPart& part, bool names_table) {
-  const KeySpec* parent = table.empty() ? nullptr : find_key(table.substr(0, table.size() - (table.ends_with("[]") ? 2 : 0)));
+void check_in_schema(const toml::table& root, const Override& o, const std::string& origin, const std::string& table,
+                     const std::string& shown, const KeyPart& part, bool names_table) {
+  const KeySpec* parent = table.empty() ? nullptr
+                                        : find_key(table.substr(0, table.size() - (table.ends_with("[]") ? 2 : 0)));
   if (!table.empty() && (!parent || !parent->is_table())) return;
   const std::string dotted = table.empty() ? part.name : table + "." + part.name;
   if (find_key(dotted)) return;
@@ -147,8 +148,7 @@ void apply_overrides(toml::table& root, const std::vector<Override>& overrides, 
 
 Override parse_override(const std::string& text) {
   const std::size_t eq = text.find('=');
-  if (eq == std::string::npos)
-    throw InputError("--set " + text + ": expected key=value, e.g. --set time.dt=5e-9");
+  if (eq == std::string::npos) throw InputError("--set " + text + ": expected key=value, e.g. --set time.dt=5e-9");
   auto trim = [](std::string s) {
     const auto b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
     return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);

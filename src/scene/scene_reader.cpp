@@ -20,14 +20,14 @@
 
 #include <toml++/toml.h>
 
-#include "scene/did_you_mean.hpp"
-#include "support/format_g.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/scene/material_constants.hpp"
 #include "orthopd/scene/scene_schema.hpp"
+#include "orthopd/support/errors.hpp"
+#include "scene/did_you_mean.hpp"
 #include "scene/scene_enums.hpp"
 #include "scene/scene_overrides.hpp"
 #include "scene/scene_text.hpp"
+#include "support/format_g.hpp"
 
 namespace orthopd {
 
@@ -101,9 +101,7 @@ struct Section {
   std::string schema;  // its keys' path in the schema: "holes[]" for every entry
 
 
-  std::string key(std::string_view k) const {
-    return path.empty() ? std::string(k) : path + "." + std::string(k);
-  }
+  std::string key(std::string_view k) const { return path.empty() ? std::string(k) : path + "." + std::string(k); }
   const Node* get(std::string_view k) const { return table ? table->get(k) : nullptr; }
 
   // The schema's entry for key k of this table; every key the reader asks for is there.
@@ -209,14 +207,14 @@ class Reader {
 
   [[noreturn]] void out_of_range(const Node* at, const std::string& key, const std::string& value,
                                  std::string_view unit, const std::string& rule) const {
-    fail(at, key + " = " + value + (unit.empty() ? "" : " ") + std::string(unit) +
-                 (at ? "" : " (default)") + " is out of range: " + rule);
+    fail(at, key + " = " + value + (unit.empty() ? "" : " ") + std::string(unit) + (at ? "" : " (default)") +
+                 " is out of range: " + rule);
   }
 
   [[noreturn]] void wrong_type(const Node& n, const std::string& key, const std::string& expected) const {
     const bool scalar = !n.is_table() && !n.is_array();
-    fail(&n, key + (scalar ? " = " + text_of(n) : "") + " has the wrong type: expected " + expected +
-                 ", got " + type_name(n));
+    fail(&n, key + (scalar ? " = " + text_of(n) : "") + " has the wrong type: expected " + expected + ", got " +
+                 type_name(n));
   }
 
   // Strict keys: anything the schema does not list for this table is an error with the
@@ -226,8 +224,8 @@ class Reader {
     const std::vector<std::string> allowed = keys_of(s.schema);
     for (const auto& [k, v] : *s.table) {
       if (is_listed(k.str(), allowed)) continue;
-      const bool is_table = v.is_table() || (v.is_array() && v.as_array()->is_array_of_tables() &&
-                                             !v.as_array()->empty());
+      const bool is_table = v.is_table() ||
+                            (v.is_array() && v.as_array()->is_array_of_tables() && !v.as_array()->empty());
       fail(&v, unknown_key_message(s.schema, k.str(), s.key(k.str()), is_table, preferred));
     }
   }
@@ -273,8 +271,7 @@ class Reader {
     wrong_type(n, key, "a number");
   }
 
-  double checked(const Node* n, const std::string& key, double v, std::string_view unit,
-                 const Range& r) const {
+  double checked(const Node* n, const std::string& key, double v, std::string_view unit, const Range& r) const {
     if (!r.contains(v)) out_of_range(n, key, fmt(v), unit, r.text());
     return v;
   }
@@ -383,8 +380,8 @@ class Reader {
     // Refused here, before any later check counts sites (the holes, the image scale).
     if (!(s.lattice_columns() * s.lattice_rows() <= max_lattice_sites))
       out_of_range(l.get("dx"), l.key("dx"), fmt(s.lattice.dx), "m",
-                   "gives " + fmt(s.lattice_columns()) + " x " + fmt(s.lattice_rows()) + " lattice sites: " +
-                       max_lattice_sites_reason);
+                   "gives " + fmt(s.lattice_columns()) + " x " + fmt(s.lattice_rows()) +
+                       " lattice sites: " + max_lattice_sites_reason);
   }
 
   void whole_multiple(const Scene& s, std::string_view k, double length) const {
@@ -392,8 +389,8 @@ class Reader {
     const double whole = std::round(n);
     if (whole >= 1 && std::abs(n - whole) <= 1e-9 * whole) return;
     out_of_range(plate_.get(k), plate_.key(k), fmt(length), "m",
-                 "must be a whole multiple of lattice.dx = " + fmt(s.lattice.dx) + " m (" +
-                     std::string(k) + "/dx = " + fmt(n) + ")");
+                 "must be a whole multiple of lattice.dx = " + fmt(s.lattice.dx) + " m (" + std::string(k) +
+                     "/dx = " + fmt(n) + ")");
   }
 
   void read_material(const Section& m, Scene& s) const {
@@ -414,12 +411,14 @@ class Reader {
       if (ortho) {
         const char* use = k == "E" ? "use material.E1 (fiber) and material.E2 (matrix)"
                                    : "use material.s_m0 (matrix bonds) and material.s_a0 (fiber bonds)";
-        fail(&v, key + " is only used by the isotropic models ('classical-isotropic', "
-                       "'improved-isotropic'); " + use);
+        fail(&v, key +
+                     " is only used by the isotropic models ('classical-isotropic', "
+                     "'improved-isotropic'); " +
+                     use);
       }
-      const char* use = k == "theta"                ? "isotropic models have no fiber direction"
+      const char* use = k == "theta"               ? "isotropic models have no fiber direction"
                         : (k == "E1" || k == "E2") ? "use material.E"
-                                                    : "use material.s0 (or material.G0)";
+                                                   : "use material.s0 (or material.G0)";
       fail(&v, key + " is only used by model 'improved-orthotropic'; " + use);
     }
     if (const Node* g = m.get("G12"))
@@ -537,9 +536,8 @@ class Reader {
     // The nearest is given in full: theta must match a bond to 1e-6 rad.
     out_of_range(m.get("theta"), m.key("theta"), fmt(s.material.theta_deg), "deg",
                  "no lattice bond within the horizon (horizon_ratio = " + fmt(ratio) +
-                     ") lies along it; nearest: " + fmt(nearest.deg) + " (bond offset (" +
-                     std::to_string(nearest.a) + ", " + std::to_string(nearest.b) +
-                     ")); available (rounded): " + list);
+                     ") lies along it; nearest: " + fmt(nearest.deg) + " (bond offset (" + std::to_string(nearest.a) +
+                     ", " + std::to_string(nearest.b) + ")); available (rounded): " + list);
   }
 
   void read_loading(const Section& l, Loading& load) const {
@@ -565,8 +563,8 @@ class Reader {
     if (!(whole >= 1 && std::abs(n - whole) <= 1e-9 * whole && whole <= 10000))
       out_of_range(q.get("load_max"), q.key("load_max"), fmt(qs.load_max), "N",
                    "must be a whole multiple of quasi_static.load_step = " + fmt(qs.load_step) + " N" +
-                       if_override(q.get("load_step")) + ", from 1 to 10000 increments (load_max/load_step = " +
-                       fmt(n) + ")");
+                       if_override(q.get("load_step")) +
+                       ", from 1 to 10000 increments (load_max/load_step = " + fmt(n) + ")");
     qs.solver = choice(q, "solver", solver_names);
     qs.tolerance = opt_number(q, "tolerance");
     const Node* iterations = q.get("max_iterations");
@@ -647,7 +645,8 @@ class Reader {
     if (!used) return checked(n, key, as_number(*n, key), spec.unit, spec.range);
     const double v = checked(n, key, as_number(*n, key), spec.unit, {0, s.time.end, true, false, "(time.end)"});
     if (s.time.dt && v < *s.time.dt)
-      out_of_range(n, key, fmt(v), "s", "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
+      out_of_range(n, key, fmt(v), "s",
+                   "must be >= time.dt = " + fmt(*s.time.dt) + " s" + if_override(time_.get("dt")));
     return v;
   }
 
@@ -737,8 +736,8 @@ class Reader {
   }
 
   std::string plate_extent(const Plate& p) const {
-    return "x in [" + fmt(-p.width / 2) + ", " + fmt(p.width / 2) + "] m, y in [" + fmt(-p.height / 2) +
-           ", " + fmt(p.height / 2) + "] m";
+    return "x in [" + fmt(-p.width / 2) + ", " + fmt(p.width / 2) + "] m, y in [" + fmt(-p.height / 2) + ", " +
+           fmt(p.height / 2) + "] m";
   }
 
   static bool on_plate(const Plate& p, const Vec2& q) {
@@ -794,10 +793,8 @@ class Reader {
       check_keys(c);
       const bool polar = c.get("center") || c.get("length") || c.get("angle");
       const bool ends = c.get("a") || c.get("b");
-      if (polar && ends)
-        fail(c.table, c.path + " gives both forms (center, length, angle and a, b): use one of them");
-      if (!polar && !ends)
-        fail(c.table, c.path + " needs either center, length and angle or the end points a and b");
+      if (polar && ends) fail(c.table, c.path + " gives both forms (center, length, angle and a, b): use one of them");
+      if (!polar && !ends) fail(c.table, c.path + " needs either center, length and angle or the end points a and b");
       Crack crack;
       if (polar) {
         const Vec2 centre = point(c, "center");
@@ -835,22 +832,20 @@ class Reader {
 
 }  // namespace
 
-Scene parse_scene(const std::string& toml_text, const std::string& origin,
-                  const std::vector<Override>& overrides, const OutputSwitches& switches) {
+Scene parse_scene(const std::string& toml_text, const std::string& origin, const std::vector<Override>& overrides,
+                  const OutputSwitches& switches) {
   toml::table root;
   try {
     root = toml::parse(toml_text, origin);
   } catch (const toml::parse_error& e) {
-    throw InputError(origin + ": TOML syntax error at line " + std::to_string(e.source().begin.line) +
-                     ", column " + std::to_string(e.source().begin.column) + ": " +
-                     std::string(e.description()));
+    throw InputError(origin + ": TOML syntax error at line " + std::to_string(e.source().begin.line) + ", column " +
+                     std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
   }
   apply_overrides(root, overrides, origin);
   return Reader(origin, switches).read(root);
 }
 
-Scene load_scene(const std::string& path, const std::vector<Override>& overrides,
-                 const OutputSwitches& switches) {
+Scene load_scene(const std::string& path, const std::vector<Override>& overrides, const OutputSwitches& switches) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such scene file");
   if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a scene file");

@@ -31,8 +31,7 @@ std::string Bounds::rule(bool integer) const {
   if (std::isinf(lo) && std::isinf(hi)) t = "must be finite";
   else if (std::isinf(hi)) t = std::string("must be ") + (lo_open ? "> " : ">= ") + num(lo);
   else if (std::isinf(lo)) t = std::string("must be ") + (hi_open ? "< " : "<= ") + num(hi);
-  else
-    t = std::string("must be in ") + (lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + (hi_open ? ")" : "]");
+  else t = std::string("must be in ") + (lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + (hi_open ? ")" : "]");
   return note.empty() ? t : t + " " + std::string(note);
 }
 
@@ -46,9 +45,7 @@ std::string_view KeySpec::parent() const {
   return dot == std::string_view::npos ? std::string_view{} : key.substr(0, dot);
 }
 
-std::string KeySpec::child_path() const {
-  return std::string(key) + (type == KeyType::table_array ? "[]" : "");
-}
+std::string KeySpec::child_path() const { return std::string(key) + (type == KeyType::table_array ? "[]" : ""); }
 
 namespace {
 
@@ -78,6 +75,8 @@ std::vector<std::string> fields_of(const OutputSpec& o) {
 }
 
 // A resolved-scene getter: `s` is the scene, `i` the entry of an array of tables.
+// The key table keeps its hand-laid rows: clang-format would give each field a line.
+// clang-format off
 #define WRITES(expr) [](const Scene& s, std::size_t i) -> KeyValue { (void)s; (void)i; return expr; }
 
 const KeySpec table[] = {
@@ -278,6 +277,7 @@ const KeySpec table[] = {
 };
 
 #undef WRITES
+// clang-format on
 
 bool reads(ForModel key, ForModel model) { return key == ForModel::any || model == ForModel::any || key == model; }
 
@@ -304,8 +304,8 @@ std::vector<std::string> keys_of(std::string_view parent, ForModel model) {
   return out;
 }
 
-std::string unknown_key_message(std::string_view parent, std::string_view name, const std::string& shown,
-                                bool is_table, ForModel preferred) {
+std::string unknown_key_message(std::string_view parent, std::string_view name, const std::string& shown, bool is_table,
+                                ForModel preferred) {
   std::string msg = std::string("unknown ") + (is_table ? "table" : "key") + " '" + shown + "'";
   std::optional<std::string> hint;
   if (preferred != ForModel::any) hint = detail::did_you_mean(name, keys_of(parent, preferred));

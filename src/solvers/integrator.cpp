@@ -3,12 +3,12 @@
 #include <chrono>
 #include <cmath>
 
-#include "orthopd/model/archive.hpp"
 #include "orthopd/discretization/communicator.hpp"
 #include "orthopd/kernels/denormals.hpp"
-#include "orthopd/observers/energy.hpp"
 #include "orthopd/kernels/forces.hpp"
 #include "orthopd/kernels/step_opening.hpp"
+#include "orthopd/model/archive.hpp"
+#include "orthopd/observers/energy.hpp"
 #include "support/stopwatch.hpp"
 
 namespace orthopd {
@@ -123,8 +123,9 @@ std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
     // done by then (the run stops at that step all the same).
     const GripLoading& grips = model_.grips;
     const double t_new = double(state_.step + 1) * dt;
-    StepOpening opening{0.5 * dt / rho, dt, kick_pending_, opening_reach_, &grips, &grip_points_,
-                        grips.displacement(t_new), grips.speed(t_new)};
+    StepOpening opening{
+        0.5 * dt / rho,    dt, kick_pending_, opening_reach_, &grips, &grip_points_, grips.displacement(t_new),
+        grips.speed(t_new)};
     broke = forces(with_energy, &opening);
     force_seconds += seconds_since(t0);
     if (kick_pending_) {
@@ -199,8 +200,8 @@ bool VelocityVerlet::complete_step() {
     const auto t0 = Clock::now();
     kick_pending_ = false;
     const Decomposition& d = model_.domain;
-    state_.finite = all_finite(half_kick(f_, model_.dt, model_.scene.material.rho, std::int64_t(d.point_begin),
-                                   std::int64_t(d.point_end)));
+    state_.finite = all_finite(
+        half_kick(f_, model_.dt, model_.scene.material.rho, std::int64_t(d.point_begin), std::int64_t(d.point_end)));
     model_.grips.apply(time(), f_);
     integration_seconds += seconds_since(t0);
   }

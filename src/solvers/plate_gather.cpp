@@ -6,7 +6,10 @@
 namespace orthopd {
 
 PlateGather::PlateGather(Model& model, Fields& fields, double& seconds)
-    : m_(model), f_(fields), seconds_(seconds), world_(Communicator::world()),
+    : m_(model),
+      f_(fields),
+      seconds_(seconds),
+      world_(Communicator::world()),
       terms_(model.domain.distributed() ? model.lattice.size() : 0) {}
 
 void PlateGather::operator()(unsigned what) {

@@ -11,12 +11,12 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
-#include "orthopd/support/atomic_file.hpp"
-#include "orthopd/output/run_folder.hpp"
 #include "orthopd/kernels/denormals.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/kernels/forces.hpp"
+#include "orthopd/output/run_folder.hpp"
 #include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/support/atomic_file.hpp"
+#include "orthopd/support/errors.hpp"
 #include "support/format_g.hpp"
 #include "support/stopwatch.hpp"
 
@@ -29,8 +29,13 @@ namespace {
 class Equilibrium {
  public:
   Equilibrium(Model& m, const StaticSetup& setup, double F, Fields& f, const volatile std::sig_atomic_t* stop = nullptr)
-      : m_(m), setup_(setup), F_(F), n_(static_cast<std::int64_t>(f.size())),
-        V_(m.law.volume), by_(F / (double(setup.loaded.size()) * m.law.volume)), stop_(stop) {}
+      : m_(m),
+        setup_(setup),
+        F_(F),
+        n_(static_cast<std::int64_t>(f.size())),
+        V_(m.law.volume),
+        by_(F / (double(setup.loaded.size()) * m.law.volume)),
+        stop_(stop) {}
 
   // Called once per iteration of the solvers' loops (each costs a force evaluation or
   // more, so the check is free): a raised stop flag ends the solve.
@@ -241,8 +246,8 @@ std::int64_t conjugate_gradient(Model& m, const StaticSetup& setup, double F, Fi
       const double pap = eq.dot(px, ax, py, ay);
       if (!(pap > 0))
         throw NumericalError("the quasi-static solver found a direction of zero or negative stiffness "
-                             "(p.Kp = " + format_g(pap) + ") at F = " + format_g(F) +
-                             " N: is the beam held (quasi_static.clamp)?");
+                             "(p.Kp = " +
+                             format_g(pap) + ") at F = " + format_g(F) + " N: is the beam held (quasi_static.clamp)?");
       const double alpha = rz / pap;
 #pragma omp parallel for schedule(static)
       for (std::int64_t i = 0; i < n; ++i) {
@@ -286,8 +291,7 @@ StaticSetup build_static_setup(const Model& m) {
   setup.clamped.assign(n, 0);
   const double delta = s.horizon(), hx = 0.5 * s.plate.width;
   const bool left = q.clamp == ClampedEnd::left;
-  for (std::size_t i = 0; i < n; ++i)
-    setup.clamped[i] = left ? lat.x[i] <= -hx + delta : lat.x[i] >= hx - delta;
+  for (std::size_t i = 0; i < n; ++i) setup.clamped[i] = left ? lat.x[i] <= -hx + delta : lat.x[i] >= hx - delta;
   const std::int32_t column = left ? lat.nx - 1 : 0;
   for (std::int32_t j = 0; j < lat.ny; ++j) {
     const std::int32_t i = lat.find(column, j);

@@ -6,8 +6,8 @@
 
 #include "orthopd/observers/damage.hpp"
 #include "orthopd/observers/energy.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/observers/stability.hpp"
+#include "orthopd/support/errors.hpp"
 #include "support/format_g.hpp"
 #include "support/stopwatch.hpp"
 
@@ -38,15 +38,24 @@ std::vector<double> sorted(std::vector<double> v) {
 std::string series_line(const SeriesRow& s) {
   std::ostringstream row;
   row.precision(10);
-  row << s.t << ',' << s.broken_bonds << ',' << s.damage_points << ',' << s.grip_force << ',' << s.kinetic_energy
-      << ',' << s.strain_energy << ',' << s.grip_work << '\n';
+  row << s.t << ',' << s.broken_bonds << ',' << s.damage_points << ',' << s.grip_force << ',' << s.kinetic_energy << ','
+      << s.strain_energy << ',' << s.grip_work << '\n';
   return row.str();
 }
 
 Recorder::Recorder(Model& m, Fields& f, CrackObserver& observer, VelocityVerlet& verlet, PlateGather& gather,
                    RunRecord& record, PhaseTimes& phases, const SampleHook& hook, bool writes)
-    : m_(m), f_(f), observer_(observer), verlet_(verlet), gather_(gather), record_(record), phases_(phases),
-      hook_(hook), writes_(writes), damage_times_(sorted(m.scene.metrics.damage_at)), schedule_(m),
+    : m_(m),
+      f_(f),
+      observer_(observer),
+      verlet_(verlet),
+      gather_(gather),
+      record_(record),
+      phases_(phases),
+      hook_(hook),
+      writes_(writes),
+      damage_times_(sorted(m.scene.metrics.damage_at)),
+      schedule_(m),
       energy0_(kinetic_energy(m, f) + verlet.strain_energy()) {
   record_.broken_bonds = static_cast<std::int64_t>(broken_pairs(m.bonds));
 }
@@ -109,8 +118,8 @@ void Recorder::count_damage(double t, std::int64_t count) {
 
 void Recorder::write_sample(double t, std::int64_t count, double kinetic) {
   const auto t0 = Clock::now();
-  const SeriesRow s{t, record_.broken_bonds, count, verlet_.grip_force(), kinetic, verlet_.strain_energy(),
-                    verlet_.grip_work()};
+  const SeriesRow s{
+      t, record_.broken_bonds, count, verlet_.grip_force(), kinetic, verlet_.strain_energy(), verlet_.grip_work()};
   series_->write(series_line(s));
   record_.series.push_back(s);
   if (output_) output_->sample(s);
@@ -129,9 +138,9 @@ void Recorder::bonds_broke(double t, std::int64_t count) {
 void Recorder::stop_non_finite(std::int64_t step, double t) {
   gather_(PlateGather::motion);
   const std::int32_t bad = first_non_finite(m_, f_);
-  throw NumericalError("non-finite displacement or velocity at step " + std::to_string(step) + " (t = " +
-                       format_g(t) + " s), point " + std::to_string(bad) + " at (" + format_g(m_.lattice.x[bad]) +
-                       ", " + format_g(m_.lattice.y[bad]) + ") m; dt/dt_crit = " + format_g(m_.dt / m_.dt_crit, 4) +
+  throw NumericalError("non-finite displacement or velocity at step " + std::to_string(step) + " (t = " + format_g(t) +
+                       " s), point " + std::to_string(bad) + " at (" + format_g(m_.lattice.x[bad]) + ", " +
+                       format_g(m_.lattice.y[bad]) + ") m; dt/dt_crit = " + format_g(m_.dt / m_.dt_crit, 4) +
                        "; likely cause: " + likely_cause(m_));
 }
 

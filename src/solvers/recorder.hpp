@@ -6,11 +6,11 @@
 #include <cstdint>
 #include <vector>
 
-#include "orthopd/support/atomic_file.hpp"
-#include "orthopd/solvers/integrator.hpp"
 #include "orthopd/observers/metrics.hpp"
-#include "orthopd/solvers/run.hpp"
 #include "orthopd/output/run_output.hpp"
+#include "orthopd/solvers/integrator.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/support/atomic_file.hpp"
 #include "solvers/plate_gather.hpp"
 #include "solvers/run_record.hpp"
 
@@ -24,8 +24,8 @@ class Recorder {
   // writes: the run writes a run folder (on every rank of a run on several: their steps
   // must agree); the files themselves are attached on the root by attach().
   // The observer was made from the bonds at t = 0, before the integrator's first forces.
-  Recorder(Model& m, Fields& f, CrackObserver& observer, VelocityVerlet& verlet, PlateGather& gather,
-           RunRecord& record, PhaseTimes& phases, const SampleHook& hook, bool writes);
+  Recorder(Model& m, Fields& f, CrackObserver& observer, VelocityVerlet& verlet, PlateGather& gather, RunRecord& record,
+           PhaseTimes& phases, const SampleHook& hook, bool writes);
 
   void attach(StreamingFile* series, RunOutput* output);
 
@@ -59,10 +59,10 @@ class Recorder {
   PhaseTimes& phases_;
   const SampleHook& hook_;
   const bool writes_;
-  std::vector<double> phi_;            // damage of the last recording step; empty before
-  std::vector<double> damage_times_;   // metrics.damage_at, sorted
-  const OutputSchedule schedule_;      // on every rank: the steps at which the root writes
-  const double energy0_;               // the plate's energy at t = 0, for the blow-up check
+  std::vector<double> phi_;           // damage of the last recording step; empty before
+  std::vector<double> damage_times_;  // metrics.damage_at, sorted
+  const OutputSchedule schedule_;     // on every rank: the steps at which the root writes
+  const double energy0_;              // the plate's energy at t = 0, for the blow-up check
   StreamingFile* series_ = nullptr;
   RunOutput* output_ = nullptr;
 };

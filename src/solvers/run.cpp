@@ -3,24 +3,24 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <utility>
 #include <unistd.h>
+#include <utility>
 
-#include "orthopd/support/atomic_file.hpp"
-#include "orthopd/output/checkpoint.hpp"
 #include "orthopd/discretization/communicator.hpp"
-#include "orthopd/support/errors.hpp"
-#include "orthopd/solvers/integrator.hpp"
 #include "orthopd/discretization/loading.hpp"
+#include "orthopd/observers/stability.hpp"
+#include "orthopd/output/checkpoint.hpp"
 #include "orthopd/output/run_folder.hpp"
 #include "orthopd/output/run_output.hpp"
 #include "orthopd/scene/scene_loader.hpp"
-#include "orthopd/observers/stability.hpp"
-#include "support/format_g.hpp"
+#include "orthopd/solvers/integrator.hpp"
+#include "orthopd/support/atomic_file.hpp"
+#include "orthopd/support/errors.hpp"
 #include "solvers/plate_gather.hpp"
 #include "solvers/recorder.hpp"
 #include "solvers/run_record.hpp"
 #include "solvers/run_report.hpp"
+#include "support/format_g.hpp"
 #include "support/stopwatch.hpp"
 
 namespace orthopd {
@@ -31,7 +31,11 @@ namespace {
 class Progress {
  public:
   Progress(bool enabled, std::int64_t steps, double dt, std::int64_t first_step)
-      : enabled_(enabled && ::isatty(2)), steps_(steps), first_(first_step), dt_(dt), start_(Clock::now()),
+      : enabled_(enabled && ::isatty(2)),
+        steps_(steps),
+        first_(first_step),
+        dt_(dt),
+        start_(Clock::now()),
         last_(start_) {}
   void update(std::int64_t step, std::int64_t broken) {
     if (!enabled_) return;
@@ -79,9 +83,15 @@ Fields initial_fields(const Model& m) {
 class TimeLoop {
  public:
   TimeLoop(Model& m, const RunOptions& opt, const SampleHook& hook)
-      : m_(m), opt_(opt), writes_(!opt.out_dir.empty()), files_(writes_ && Communicator::world().root()),
-        checkpoint_path_(opt.out_dir + "/" + checkpoint_file_name), checkpoint_every_(checkpoint_every(m, writes_)),
-        f_(initial_fields(m)), observer_(m), gather_(m, f_, phases_.communication),
+      : m_(m),
+        opt_(opt),
+        writes_(!opt.out_dir.empty()),
+        files_(writes_ && Communicator::world().root()),
+        checkpoint_path_(opt.out_dir + "/" + checkpoint_file_name),
+        checkpoint_every_(checkpoint_every(m, writes_)),
+        f_(initial_fields(m)),
+        observer_(m),
+        gather_(m, f_, phases_.communication),
         verlet_(m, f_, tracks_energy()),
         recorder_(m, f_, observer_, verlet_, gather_, record_, phases_, hook, writes_) {
     if (opt.resume && !writes_) throw InputError("a resumed run needs its run folder");
@@ -134,8 +144,8 @@ class TimeLoop {
   }
 
   std::string stop_message() {
-    std::string message = std::string("stopped by ") + signal_name(stopped_by_) + " at step " +
-                          std::to_string(step_) + " (t = " + format_g(verlet_.time()) + " s)";
+    std::string message = std::string("stopped by ") + signal_name(stopped_by_) + " at step " + std::to_string(step_) +
+                          " (t = " + format_g(verlet_.time()) + " s)";
     if (!writes_) return message;
     save_checkpoint(step_);
     return message + "; checkpoint written: continue with orthopd run --resume " + opt_.out_dir;
@@ -210,8 +220,8 @@ class TimeLoop {
     series_->write(series_header);
     for (const SeriesRow& row : record_.series) series_->write(series_line(row));
     const auto t0 = Clock::now();
-    output_ = RunOutput::create(
-        m_, opt_.out_dir, opt_.resume ? std::optional<std::size_t>(record_.snapshots) : std::nullopt);
+    output_ =
+        RunOutput::create(m_, opt_.out_dir, opt_.resume ? std::optional<std::size_t>(record_.snapshots) : std::nullopt);
     if (output_)
       for (const SeriesRow& row : record_.series) output_->sample(row);
     phases_.output += seconds_since(t0);
@@ -287,8 +297,6 @@ class TimeLoop {
 
 }  // namespace
 
-RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) {
-  return TimeLoop(m, opt, hook).run();
-}
+RunResult run_model(Model& m, const RunOptions& opt, const SampleHook& hook) { return TimeLoop(m, opt, hook).run(); }
 
 }  // namespace orthopd

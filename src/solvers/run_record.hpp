@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "orthopd/model/archive.hpp"
-#include "orthopd/output/field_output.hpp"
 #include "orthopd/observers/metrics.hpp"
+#include "orthopd/output/field_output.hpp"
 #include "orthopd/solvers/run.hpp"
 
 namespace orthopd {

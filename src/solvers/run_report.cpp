@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
-#include "orthopd/model/archive.hpp"
 #include "orthopd/kernels/forces.hpp"
+#include "orthopd/model/archive.hpp"
 #include "orthopd/observers/stability.hpp"
 #include "solvers/run_report.hpp"
 
@@ -108,8 +108,8 @@ std::string decomposition_json(const Model& m, int ranks) {
   const std::size_t per_sample = m.lattice.size() * 2 * sizeof(double) + m.bonds.intact.size();
   j["bytes_per_sample"] = per_sample;
   j["sample_every_steps"] = m.sample_every;
-  j["bytes_per_step_with_samples_max"] =
-      double(16 * max_ghosts + 16 * grip_points.size()) + double(per_sample) / double(std::max<std::int64_t>(m.sample_every, 1));
+  j["bytes_per_step_with_samples_max"] = double(16 * max_ghosts + 16 * grip_points.size()) +
+                                         double(per_sample) / double(std::max<std::int64_t>(m.sample_every, 1));
   j["bytes_per_output_step"] = m.lattice.size() * 4 * sizeof(double);
   j["per_rank"] = per_rank;
   return j.dump(2);
@@ -195,8 +195,7 @@ void print_run_summary(const Model& m, const RunResult& r) {
     std::printf("  (the force pass also kicks and moves the points and holds the grips)\n");
   }
   std::printf("  memory %.1f MB (%.1f B per bond), bond layout: %s, ", double(m.bytes()) / 1e6,
-              double(m.bytes()) / double(std::max<std::size_t>(m.bonds.pairs(), 1)),
-              bond_layout_name(m.kernel));
+              double(m.bytes()) / double(std::max<std::size_t>(m.bonds.pairs(), 1)), bond_layout_name(m.kernel));
   const Lattice& lat = m.lattice;
   if (lat.strip_width >= lat.nx) {
     std::printf("points in rows\n");

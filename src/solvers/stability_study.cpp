@@ -7,12 +7,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "orthopd/observers/energy.hpp"
-#include "orthopd/support/errors.hpp"
-#include "orthopd/solvers/integrator.hpp"
 #include "orthopd/model/model.hpp"
-#include "orthopd/solvers/run.hpp"
+#include "orthopd/observers/energy.hpp"
 #include "orthopd/observers/stability.hpp"
+#include "orthopd/solvers/integrator.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/support/errors.hpp"
 #include "support/stopwatch.hpp"
 
 namespace orthopd {
@@ -200,15 +200,15 @@ std::vector<StabilityCase> stability_cases(const StabilityOptions& o, const std:
   return out;
 }
 
-std::vector<StabilityResult> run_stability_matrix(const std::vector<StabilityCase>& cases,
-                                                  const StabilityOptions& o, bool progress) {
+std::vector<StabilityResult> run_stability_matrix(const std::vector<StabilityCase>& cases, const StabilityOptions& o,
+                                                  bool progress) {
   std::vector<StabilityResult> out;
   for (const StabilityCase& c : cases) {
     out.push_back(run_stability_case(c, o));
     if (progress) {
       const StabilityResult& r = out.back();
-      std::fprintf(stderr, "E1/E2 = %g, m = %g, delta/dx = %g: blows up at %.4f dt_crit (%.1f s)\n",
-                   c.stiffness_ratio, c.weibull_m, c.horizon_ratio, r.blows_up_at, r.seconds);
+      std::fprintf(stderr, "E1/E2 = %g, m = %g, delta/dx = %g: blows up at %.4f dt_crit (%.1f s)\n", c.stiffness_ratio,
+                   c.weibull_m, c.horizon_ratio, r.blows_up_at, r.seconds);
     }
   }
   return out;

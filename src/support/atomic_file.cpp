@@ -89,9 +89,7 @@ void commit_part(std::FILE* f, const std::string& part, const std::string& path)
   rename_into_place(part, path);
 }
 
-StreamingFile::StreamingFile(std::string path) : path_(std::move(path)) {
-  file_ = create_part(path_ + ".part");
-}
+StreamingFile::StreamingFile(std::string path) : path_(std::move(path)) { file_ = create_part(path_ + ".part"); }
 
 StreamingFile::~StreamingFile() {
   if (file_) std::fclose(file_);  // left as .part: never mistaken for a complete file

@@ -67,7 +67,8 @@ void SetupProgress::finish() {
   std::string summary = part;
   for (std::size_t p = 0; p < phases_.size(); ++p) {
     const Clock::time_point until = p + 1 < phases_.size() ? phases_[p + 1].second : end;
-    std::snprintf(part, sizeof part, "%s %s %.1f s", p ? "," : "", phases_[p].first, seconds(until - phases_[p].second));
+    std::snprintf(part, sizeof part, "%s %s %.1f s", p ? "," : "", phases_[p].first,
+                  seconds(until - phases_[p].second));
     summary += part;
   }
   std::fprintf(stderr, "\r%-*s\n", int(width_ + 3), summary.c_str());

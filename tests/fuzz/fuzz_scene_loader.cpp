@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <string>
 
-#include "orthopd/support/errors.hpp"
 #include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/support/errors.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

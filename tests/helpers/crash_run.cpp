@@ -4,8 +4,8 @@
 #include <csignal>
 #include <cstdio>
 
-#include "../common/test_scenes.hpp"
 #include "orthopd/solvers/run.hpp"
+#include "../common/test_scenes.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {

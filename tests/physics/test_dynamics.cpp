@@ -6,12 +6,12 @@
 #include <omp.h>
 #include <random>
 
-#include "../common/test_scenes.hpp"
-#include "orthopd/observers/energy.hpp"
-#include "orthopd/support/errors.hpp"
-#include "orthopd/solvers/integrator.hpp"
 #include "orthopd/model/model.hpp"
+#include "orthopd/observers/energy.hpp"
+#include "orthopd/solvers/integrator.hpp"
 #include "orthopd/solvers/run.hpp"
+#include "orthopd/support/errors.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 

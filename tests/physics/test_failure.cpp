@@ -8,9 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../common/test_scenes.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/solvers/run.hpp"
+#include "orthopd/support/errors.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;

@@ -14,14 +14,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../common/test_files.hpp"
-#include "../common/test_scenes.hpp"
 #include "orthopd/observers/damage.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/output/hdf5_file.hpp"
-#include "orthopd/solvers/run.hpp"
 #include "orthopd/output/run_folder.hpp"
 #include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/support/errors.hpp"
+#include "../common/test_files.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;
@@ -172,7 +172,8 @@ TEST(FieldOutput, FileDoesNotDependOnTheStorageOrder) {
     const Hdf5File h5((dir / "fields.h5").string(), Hdf5File::Mode::read);
     data[which].push_back(h5.read_doubles("/points/xy"));
     for (const std::string& g : h5.children("/snapshots"))
-      for (const char* f : {"displacement", "damage", "velocity"}) data[which].push_back(h5.read_doubles("/snapshots/" + g + "/" + f));
+      for (const char* f : {"displacement", "damage", "velocity"})
+        data[which].push_back(h5.read_doubles("/snapshots/" + g + "/" + f));
     fs::remove_all(dir);
     ++which;
   }

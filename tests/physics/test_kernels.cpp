@@ -10,13 +10,13 @@
 #include <random>
 #include <string>
 
-#include "../common/bitwise.hpp"
-#include "../common/test_scenes.hpp"
-#include "orthopd/observers/damage.hpp"
 #include "orthopd/discretization/decomposition.hpp"
-#include "orthopd/observers/energy.hpp"
 #include "orthopd/kernels/forces.hpp"
 #include "orthopd/model/model.hpp"
+#include "orthopd/observers/damage.hpp"
+#include "orthopd/observers/energy.hpp"
+#include "../common/bitwise.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 using orthopd::test_support::same_bits;
@@ -86,48 +86,48 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
   const Isa isa = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Layout& layout : layouts)
-  for (const Variant v : {Variant{false, false}, Variant{true, false}, Variant{false, true}, Variant{true, true}}) {
-    for (const bool energy : {false, true}) {
-      SCOPED_TRACE(std::string(layout.name) + ", contact " + (v.contact ? "on" : "off") + ", weibull " +
-                   (v.weibull ? "on" : "off") + ", energy " + (energy ? "on" : "off"));
-      const ThreadCount threads(layout.threads);
-      const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.strip_width);
-      ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
-      if (layout.order == PointOrder::morton) {
-        EXPECT_LT(base.bonds.run_fraction(), 0.1);  // Morton order rarely puts 8 neighbours in a row
-      } else {
-        // Rows of tiles make most neighbour sets runs: fewer in narrow strips, whose edges
-        // break them (0.47 in strips of 16 columns, 0.31 of 10).
-        EXPECT_GT(base.bonds.run_fraction(), base.lattice.strip_width >= 32 ? 0.5 : 0.25);
+    for (const Variant v : {Variant{false, false}, Variant{true, false}, Variant{false, true}, Variant{true, true}}) {
+      for (const bool energy : {false, true}) {
+        SCOPED_TRACE(std::string(layout.name) + ", contact " + (v.contact ? "on" : "off") + ", weibull " +
+                     (v.weibull ? "on" : "off") + ", energy " + (energy ? "on" : "off"));
+        const ThreadCount threads(layout.threads);
+        const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.strip_width);
+        ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
+        if (layout.order == PointOrder::morton) {
+          EXPECT_LT(base.bonds.run_fraction(), 0.1);  // Morton order rarely puts 8 neighbours in a row
+        } else {
+          // Rows of tiles make most neighbour sets runs: fewer in narrow strips, whose edges
+          // break them (0.47 in strips of 16 columns, 0.31 of 10).
+          EXPECT_GT(base.bonds.run_fraction(), base.lattice.strip_width >= 32 ? 0.5 : 0.25);
+        }
+        Model ref = base, fast = base;
+        fast.kernel.isa = isa;
+        Fields f_ref = deformed_field(base, 3), f_fast = f_ref;
+        std::vector<double> e_ref(f_ref.size()), e_fast(f_ref.size());
+        const std::int64_t broke_ref =
+            compute_forces(ref.kernel, ref.stencil, ref.law, ref.bonds, f_ref, energy ? e_ref.data() : nullptr);
+        const std::int64_t broke_fast =
+            compute_forces(fast.kernel, fast.stencil, fast.law, fast.bonds, f_fast, energy ? e_fast.data() : nullptr);
+        EXPECT_GT(broke_ref, 50);
+        if (v.contact) {
+          EXPECT_GT(close_pairs(ref, f_ref), 20);
+        }
+        EXPECT_EQ(broke_fast, broke_ref);
+        EXPECT_EQ(fast.bonds.intact, ref.bonds.intact);
+        EXPECT_TRUE(same_bits(f_fast.fx, f_ref.fx));
+        EXPECT_TRUE(same_bits(f_fast.fy, f_ref.fy));
+        if (energy) {
+          EXPECT_TRUE(same_bits(e_fast, e_ref));
+          // The energy the kernel sums is the one energy.hpp defines.
+          EXPECT_EQ(canonical_sum(ref.lattice, e_ref), strain_energy(ref, f_ref));
+        }
+        std::vector<double> phi_ref, phi_fast;
+        compute_damage(ref, phi_ref);
+        compute_damage(fast, phi_fast);
+        EXPECT_TRUE(same_bits(phi_fast, phi_ref));
+        EXPECT_GT(*std::max_element(phi_ref.begin(), phi_ref.end()), 0.0);
       }
-      Model ref = base, fast = base;
-      fast.kernel.isa = isa;
-      Fields f_ref = deformed_field(base, 3), f_fast = f_ref;
-      std::vector<double> e_ref(f_ref.size()), e_fast(f_ref.size());
-      const std::int64_t broke_ref =
-          compute_forces(ref.kernel, ref.stencil, ref.law, ref.bonds, f_ref, energy ? e_ref.data() : nullptr);
-      const std::int64_t broke_fast =
-          compute_forces(fast.kernel, fast.stencil, fast.law, fast.bonds, f_fast, energy ? e_fast.data() : nullptr);
-      EXPECT_GT(broke_ref, 50);
-      if (v.contact) {
-        EXPECT_GT(close_pairs(ref, f_ref), 20);
-      }
-      EXPECT_EQ(broke_fast, broke_ref);
-      EXPECT_EQ(fast.bonds.intact, ref.bonds.intact);
-      EXPECT_TRUE(same_bits(f_fast.fx, f_ref.fx));
-      EXPECT_TRUE(same_bits(f_fast.fy, f_ref.fy));
-      if (energy) {
-        EXPECT_TRUE(same_bits(e_fast, e_ref));
-        // The energy the kernel sums is the one energy.hpp defines.
-        EXPECT_EQ(canonical_sum(ref.lattice, e_ref), strain_energy(ref, f_ref));
-      }
-      std::vector<double> phi_ref, phi_fast;
-      compute_damage(ref, phi_ref);
-      compute_damage(fast, phi_fast);
-      EXPECT_TRUE(same_bits(phi_fast, phi_ref));
-      EXPECT_GT(*std::max_element(phi_ref.begin(), phi_ref.end()), 0.0);
     }
-  }
 }
 
 TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
@@ -138,47 +138,47 @@ TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
   const Isa isa = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Layout& layout : layouts)
-  for (const int ranks : {2, 3, 5}) {
-    SCOPED_TRACE(std::string(layout.name) + ", " + std::to_string(ranks) + " ranks");
-    const ThreadCount threads(layout.threads);
-    Model ref = build_model(kernel_scene({true, true}), layout.order, Isa::scalar, layout.strip_width);
-    Model fast = ref;
-    fast.kernel.isa = isa;
-    Fields f_ref = deformed_field(ref, 5), f_split = f_ref;
-    std::vector<double> e_ref(f_ref.size()), e_split(f_ref.size(), -1.0);
-    const std::int64_t broke_ref = compute_forces(ref.kernel, ref.stencil, ref.law, ref.bonds, f_ref, e_ref.data());
-    std::vector<std::uint8_t> bits_split = fast.bonds.intact;
-    std::int64_t broke_split = 0;
-    const std::size_t K = fast.bonds.family;
-    for (int r = 0; r < ranks; ++r) {
-      const Decomposition d = decompose(fast.bonds, ranks, r, {});
-      Model rank_model = fast;
-      Fields f = f_split;
-      std::vector<bool> known(f.size(), false);
-      for (std::size_t i = d.point_begin; i < d.point_end; ++i) known[i] = true;
-      for (const Decomposition::Peer& p : d.peers)
-        for (std::int32_t j : p.recv) known[std::size_t(j)] = true;
-      for (std::size_t i = 0; i < f.size(); ++i)
-        if (!known[i]) f.ux[i] = f.uy[i] = std::nan("");
-      for (std::size_t b = 0; b < rank_model.bonds.intact.size(); ++b)
-        if (b / K < d.tiles.begin || b / K >= d.tiles.end) rank_model.bonds.intact[b] ^= 0xff;
-      std::vector<double> e(f.size(), -1.0);
-      broke_split += compute_forces(rank_model.kernel, rank_model.stencil, rank_model.law, rank_model.bonds, f,
-                                    e.data(), d.tiles);
-      for (std::size_t i = d.point_begin; i < d.point_end; ++i) {
-        f_split.fx[i] = f.fx[i];
-        f_split.fy[i] = f.fy[i];
-        e_split[i] = e[i];
+    for (const int ranks : {2, 3, 5}) {
+      SCOPED_TRACE(std::string(layout.name) + ", " + std::to_string(ranks) + " ranks");
+      const ThreadCount threads(layout.threads);
+      Model ref = build_model(kernel_scene({true, true}), layout.order, Isa::scalar, layout.strip_width);
+      Model fast = ref;
+      fast.kernel.isa = isa;
+      Fields f_ref = deformed_field(ref, 5), f_split = f_ref;
+      std::vector<double> e_ref(f_ref.size()), e_split(f_ref.size(), -1.0);
+      const std::int64_t broke_ref = compute_forces(ref.kernel, ref.stencil, ref.law, ref.bonds, f_ref, e_ref.data());
+      std::vector<std::uint8_t> bits_split = fast.bonds.intact;
+      std::int64_t broke_split = 0;
+      const std::size_t K = fast.bonds.family;
+      for (int r = 0; r < ranks; ++r) {
+        const Decomposition d = decompose(fast.bonds, ranks, r, {});
+        Model rank_model = fast;
+        Fields f = f_split;
+        std::vector<bool> known(f.size(), false);
+        for (std::size_t i = d.point_begin; i < d.point_end; ++i) known[i] = true;
+        for (const Decomposition::Peer& p : d.peers)
+          for (std::int32_t j : p.recv) known[std::size_t(j)] = true;
+        for (std::size_t i = 0; i < f.size(); ++i)
+          if (!known[i]) f.ux[i] = f.uy[i] = std::nan("");
+        for (std::size_t b = 0; b < rank_model.bonds.intact.size(); ++b)
+          if (b / K < d.tiles.begin || b / K >= d.tiles.end) rank_model.bonds.intact[b] ^= 0xff;
+        std::vector<double> e(f.size(), -1.0);
+        broke_split += compute_forces(rank_model.kernel, rank_model.stencil, rank_model.law, rank_model.bonds, f,
+                                      e.data(), d.tiles);
+        for (std::size_t i = d.point_begin; i < d.point_end; ++i) {
+          f_split.fx[i] = f.fx[i];
+          f_split.fy[i] = f.fy[i];
+          e_split[i] = e[i];
+        }
+        for (std::size_t b = d.tiles.begin * K; b < d.tiles.end * K; ++b) bits_split[b] = rank_model.bonds.intact[b];
       }
-      for (std::size_t b = d.tiles.begin * K; b < d.tiles.end * K; ++b) bits_split[b] = rank_model.bonds.intact[b];
+      EXPECT_GT(broke_ref, 50);
+      EXPECT_EQ(broke_split, broke_ref);
+      EXPECT_EQ(bits_split, ref.bonds.intact);
+      EXPECT_TRUE(same_bits(f_split.fx, f_ref.fx));
+      EXPECT_TRUE(same_bits(f_split.fy, f_ref.fy));
+      EXPECT_TRUE(same_bits(e_split, e_ref));
     }
-    EXPECT_GT(broke_ref, 50);
-    EXPECT_EQ(broke_split, broke_ref);
-    EXPECT_EQ(bits_split, ref.bonds.intact);
-    EXPECT_TRUE(same_bits(f_split.fx, f_ref.fx));
-    EXPECT_TRUE(same_bits(f_split.fy, f_ref.fy));
-    EXPECT_TRUE(same_bits(e_split, e_ref));
-  }
 }
 
 TEST_P(KernelBuilds, CarryANonFiniteDisplacementIntoTheForce) {

@@ -10,17 +10,17 @@
 #include <csignal>
 #include <fstream>
 #include <sstream>
-#include <thread>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <thread>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
-#include "../common/run_cli.hpp"
-#include "../common/test_files.hpp"
 #include "orthopd/output/checkpoint.hpp"
 #include "orthopd/support/errors.hpp"
+#include "../common/run_cli.hpp"
+#include "../common/test_files.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define ORTHOPD_TEST_ASAN 1
@@ -54,9 +54,10 @@ struct Measured {
 // 50 steps of which it runs one or two: it is stopped by SIGTERM once it has written
 // derived.json (the run has started), and writes its checkpoint at the end of that step.
 Measured stopped_run(const fs::path& dir, const std::string& threads, const std::vector<std::string>& sets) {
-  std::vector<std::string> args = {"run", fixture, "--out", dir.string(), "--threads", threads, "--no-images",
-                                   "--no-fields", "--set", "plate.width=1.0", "--set", "plate.height=0.6",
-                                   "--set", "time.end=1e-6", "--set", "metrics.damage_at=[]"};
+  std::vector<std::string> args = {"run",       fixture,           "--out",       dir.string(),
+                                   "--threads", threads,           "--no-images", "--no-fields",
+                                   "--set",     "plate.width=1.0", "--set",       "plate.height=0.6",
+                                   "--set",     "time.end=1e-6",   "--set",       "metrics.damage_at=[]"};
   for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
   const fs::path log = test_cli::log_path();
   const pid_t pid = test_cli::start_cli(args, log);

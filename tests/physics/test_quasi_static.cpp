@@ -20,12 +20,12 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
+#include "orthopd/output/run_folder.hpp"
+#include "orthopd/solvers/quasi_static.hpp"
+#include "orthopd/support/errors.hpp"
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
-#include "orthopd/support/errors.hpp"
-#include "orthopd/solvers/quasi_static.hpp"
-#include "orthopd/output/run_folder.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;
@@ -254,7 +254,8 @@ TEST(QuasiStatic, StopFlagStopsBothSolversBeforeAnyIncrement) {
       FAIL() << "the stop flag is up";
     } catch (const Stopped& e) {
       EXPECT_NE(std::string(e.what()).find("stopped by SIGTERM at F = 10000 N after 0 force evaluations"),
-                std::string::npos) << e.what();
+                std::string::npos)
+          << e.what();
     }
     const fs::path dir = test_files::fresh_dir("beam-stop-flag");
     RunOptions opt;
@@ -269,7 +270,8 @@ TEST(QuasiStatic, StopFlagStopsBothSolversBeforeAnyIncrement) {
     EXPECT_TRUE(j["load_N"].is_null());
     EXPECT_NE(j["error"].get<std::string>().find("stopped by SIGTERM at increment 1 of 1 (F = 10000 N, not converged; "
                                                  "0 increments done and written to load_deflection.csv)"),
-              std::string::npos) << j["error"];
+              std::string::npos)
+        << j["error"];
     std::ifstream csv(dir / "load_deflection.csv");
     std::string header, row;
     EXPECT_TRUE(std::getline(csv, header));
@@ -343,7 +345,8 @@ TEST(QuasiStatic, SigintStopsTheRunAndKeepsTheConvergedIncrements) {
   EXPECT_NE(m["error"].get<std::string>().find("cannot be resumed"), std::string::npos) << m["error"];
   EXPECT_EQ(m["load_N"], 1e3 * rows);
   EXPECT_NE(output.find("orthopd: " + reason), std::string::npos) << output;
-  for (const char* part : {"load_deflection.csv.part", "metrics.json.part"}) EXPECT_FALSE(fs::exists(dir / part)) << part;
+  for (const char* part : {"load_deflection.csv.part", "metrics.json.part"})
+    EXPECT_FALSE(fs::exists(dir / part)) << part;
 
   // A stopped quasi-static run has no checkpoint: --resume says why, not only what is missing.
   const test_cli::Outcome resumed = test_cli::run_cli({"run", "--resume", dir.string()});

@@ -12,21 +12,21 @@
 #include <functional>
 #include <random>
 #include <sstream>
-#include <thread>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <thread>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
 #include <zlib.h>
 
+#include "orthopd/output/checkpoint.hpp"
+#include "orthopd/output/hdf5_file.hpp"
+#include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/support/errors.hpp"
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
-#include "orthopd/output/checkpoint.hpp"
-#include "orthopd/support/errors.hpp"
-#include "orthopd/output/hdf5_file.hpp"
-#include "orthopd/solvers/run.hpp"
-#include "orthopd/scene/scene_loader.hpp"
 
 namespace fs = std::filesystem;
 using namespace orthopd;
@@ -39,13 +39,24 @@ const std::string fixture = std::string(ORTHOPD_SOURCE_DIR) + "/tests/fixtures/s
 // The fixture with every field, snapshots every 0.5 us, two images and a checkpoint every
 // 5 steps (1e-7 s at dt = 2e-8 s): 200 steps, 9 snapshots, 40 checkpoints.
 std::vector<std::string> run_args(const fs::path& dir) {
-  return {"run", fixture, "--out", dir.string(), "--threads", "2",
-          "--set", "output.fields=[\"displacement\",\"damage\",\"velocity\"]",
-          "--set", "output.snapshot_interval=5e-7",
-          "--set", "output.image_at=[1e-6,3e-6]",
-          "--checkpoint-interval", "1e-7"};
+  return {"run",
+          fixture,
+          "--out",
+          dir.string(),
+          "--threads",
+          "2",
+          "--set",
+          "output.fields=[\"displacement\",\"damage\",\"velocity\"]",
+          "--set",
+          "output.snapshot_interval=5e-7",
+          "--set",
+          "output.image_at=[1e-6,3e-6]",
+          "--checkpoint-interval",
+          "1e-7"};
 }
-std::vector<std::string> resume_args(const fs::path& dir) { return {"run", "--resume", dir.string(), "--threads", "2"}; }
+std::vector<std::string> resume_args(const fs::path& dir) {
+  return {"run", "--resume", dir.string(), "--threads", "2"};
+}
 
 pid_t start(const std::vector<std::string>& args) { return test_cli::start_cli(args, "/dev/null"); }
 
@@ -141,14 +152,13 @@ void expect_same_run_folders(const fs::path& reference, const fs::path& resumed)
   for (const char* image : {"images/damage-001.000us.png", "images/damage-003.000us.png"})
     EXPECT_EQ(read_text(reference / image), read_text(resumed / image)) << image;
   expect_same_field_files(reference / "fields.h5", resumed / "fields.h5");
-  for (const char* left : {checkpoint_file_name, "checkpoint.bin.part", "fields.h5.previous", "series.csv.part",
-                           "metrics.json.part"})
+  for (const char* left :
+       {checkpoint_file_name, "checkpoint.bin.part", "fields.h5.previous", "series.csv.part", "metrics.json.part"})
     EXPECT_FALSE(fs::exists(resumed / left)) << left;
 }
 
 bool complete(const fs::path& dir) {
-  return fs::exists(dir / "metrics.json") &&
-         nlohmann::json::parse(read_text(dir / "metrics.json"))["complete"] == true;
+  return fs::exists(dir / "metrics.json") && nlohmann::json::parse(read_text(dir / "metrics.json"))["complete"] == true;
 }
 
 }  // namespace
@@ -337,10 +347,13 @@ int resume_edited(const std::string& name, const std::function<void(std::string&
 // a struct) is refused by its version, whatever its content, with both versions named.
 TEST(Resume, RefusesACheckpointOfAnEarlierFormat) {
   std::string out;
-  const int code = resume_edited("format-1", [](std::string& text) {
-    const std::uint32_t one = 1;
-    std::memcpy(text.data() + std::string("ORTHOPD-CHECKPOINT\n").size(), &one, sizeof one);
-  }, out);
+  const int code = resume_edited(
+      "format-1",
+      [](std::string& text) {
+        const std::uint32_t one = 1;
+        std::memcpy(text.data() + std::string("ORTHOPD-CHECKPOINT\n").size(), &one, sizeof one);
+      },
+      out);
   EXPECT_EQ(code, exit_bad_input);
   EXPECT_NE(out.find("has format version 1, this OrthoPD reads version 2: start the run again"), std::string::npos)
       << out;
@@ -350,14 +363,16 @@ TEST(Resume, RefusesACheckpointOfAnEarlierFormat) {
 // another.
 TEST(Resume, RefusesACheckpointWhoseFieldsAreOutOfPlace) {
   std::string out;
-  const int code = resume_edited("renamed-field", [](std::string& text) {
-    const std::size_t at = text.find(std::string("\x0agrip_power", 11));
-    ASSERT_NE(at, std::string::npos);
-    text[at + 1] = 'G';
-  }, out);
+  const int code = resume_edited(
+      "renamed-field",
+      [](std::string& text) {
+        const std::size_t at = text.find(std::string("\x0agrip_power", 11));
+        ASSERT_NE(at, std::string::npos);
+        text[at + 1] = 'G';
+      },
+      out);
   EXPECT_EQ(code, exit_io);
-  EXPECT_NE(out.find("has the field 'Grip_power' (real) where 'grip_power' (real) belongs"), std::string::npos)
-      << out;
+  EXPECT_NE(out.find("has the field 'Grip_power' (real) where 'grip_power' (real) belongs"), std::string::npos) << out;
 }
 
 TEST(Resume, RefusesWhatItCannotResume) {

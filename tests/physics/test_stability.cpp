@@ -10,11 +10,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "orthopd/support/errors.hpp"
 #include "orthopd/model/model.hpp"
-#include "orthopd/solvers/run.hpp"
 #include "orthopd/observers/stability.hpp"
+#include "orthopd/solvers/run.hpp"
 #include "orthopd/solvers/stability_study.hpp"
+#include "orthopd/support/errors.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;
@@ -68,10 +68,10 @@ TEST(StabilityMatrix, NoBlowUpAtOrBelowDtCritAndTheThresholdIsAboveIt) {
       broken = run.broken_bonds;
     }
     std::printf("%6g %6g %8g  %.4e   %.3e              %.4f              %6zu       %.3f .. %.3f\n",
-                r.c.stiffness_ratio, r.c.weibull_m, r.c.horizon_ratio, r.dt_crit, drift, ratio, broken,
-                r.stable_below, r.blows_up_at);
+                r.c.stiffness_ratio, r.c.weibull_m, r.c.horizon_ratio, r.dt_crit, drift, ratio, broken, r.stable_below,
+                r.blows_up_at);
     EXPECT_LT(ratio, energy_ratio_bound);
-    EXPECT_GT(ratio, 0.5);  // the breaking runs did receive energy through the grips
+    EXPECT_GT(ratio, 0.5);                                   // the breaking runs did receive energy through the grips
     EXPECT_GT(broken, r.c.horizon_ratio < 3 ? 100u : 500u);  // and a crack grew (measured >= 122)
     // Eq. 29 is safe: the measured threshold is at or above it.
     EXPECT_GE(r.stable_below, 1.0);

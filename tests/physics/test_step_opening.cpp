@@ -14,11 +14,11 @@
 #include <vector>
 
 
+#include "orthopd/kernels/forces.hpp"
+#include "orthopd/model/model.hpp"
+#include "orthopd/solvers/integrator.hpp"
 #include "../common/bitwise.hpp"
 #include "../common/test_scenes.hpp"
-#include "orthopd/kernels/forces.hpp"
-#include "orthopd/solvers/integrator.hpp"
-#include "orthopd/model/model.hpp"
 
 using namespace orthopd;
 using orthopd::test_support::same_bits;
@@ -79,42 +79,42 @@ TEST_P(StepOpeningInTheForcePass, GivesTheIntegratorsStepsBitForBit) {
   const Isa isa = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Order& order : orders)
-  for (const bool clamp : {false, true})
-  for (const int threads : {1, 2, 3}) {
-    SCOPED_TRACE(std::string(order.name) + ", clamp " + (clamp ? "on" : "off") + ", " + std::to_string(threads) +
-                 " threads");
-    const ThreadCount count(threads);
-    const Model base = build_model(opening_scene(clamp), order.order, Isa::scalar, order.strip_width);
-    ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
-    Model ref = base, fast = base;
-    fast.kernel.isa = isa;
-    ASSERT_TRUE(steps_opened_in_force_pass(fast.kernel, false));
-    ASSERT_FALSE(steps_opened_in_force_pass(ref.kernel, false));
-    Fields f_ref = stretched_field(base), f_fast = f_ref;
-    VelocityVerlet v_ref(ref, f_ref, /*track_energy=*/true), v_fast(fast, f_fast, true);
-    const std::size_t broken_at_start = broken_pairs(ref.bonds);
-    advance(v_ref, 45);
-    advance(v_fast, 45);
-    ASSERT_TRUE(v_ref.finite());
-    ASSERT_TRUE(v_fast.complete_step() && v_ref.complete_step());
-    EXPECT_GT(broken_pairs(ref.bonds), broken_at_start + 50) << "the steps should break bonds";
-    EXPECT_EQ(v_fast.steps_done(), v_ref.steps_done());
-    EXPECT_EQ(fast.bonds.intact, ref.bonds.intact);
-    EXPECT_TRUE(same_bits(f_fast.ux, f_ref.ux));
-    EXPECT_TRUE(same_bits(f_fast.uy, f_ref.uy));
-    EXPECT_TRUE(same_bits(f_fast.vx, f_ref.vx));
-    EXPECT_TRUE(same_bits(f_fast.vy, f_ref.vy));
-    EXPECT_TRUE(same_bits(f_fast.fx, f_ref.fx));
-    EXPECT_TRUE(same_bits(f_fast.fy, f_ref.fy));
-    EXPECT_EQ(v_fast.strain_energy(), v_ref.strain_energy());
-    EXPECT_EQ(v_fast.grip_work(), v_ref.grip_work());
-    EXPECT_EQ(v_fast.grip_force(), v_ref.grip_force());
-    // The grips held their points on the ramp's path.
-    const double u = ref.grips.displacement(v_ref.time());
-    ASSERT_FALSE(ref.grips.positive.empty());
-    EXPECT_EQ(f_fast.uy[ref.grips.positive.front()], u);
-    EXPECT_EQ(f_fast.uy[ref.grips.negative.front()], -u);
-  }
+    for (const bool clamp : {false, true})
+      for (const int threads : {1, 2, 3}) {
+        SCOPED_TRACE(std::string(order.name) + ", clamp " + (clamp ? "on" : "off") + ", " + std::to_string(threads) +
+                     " threads");
+        const ThreadCount count(threads);
+        const Model base = build_model(opening_scene(clamp), order.order, Isa::scalar, order.strip_width);
+        ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
+        Model ref = base, fast = base;
+        fast.kernel.isa = isa;
+        ASSERT_TRUE(steps_opened_in_force_pass(fast.kernel, false));
+        ASSERT_FALSE(steps_opened_in_force_pass(ref.kernel, false));
+        Fields f_ref = stretched_field(base), f_fast = f_ref;
+        VelocityVerlet v_ref(ref, f_ref, /*track_energy=*/true), v_fast(fast, f_fast, true);
+        const std::size_t broken_at_start = broken_pairs(ref.bonds);
+        advance(v_ref, 45);
+        advance(v_fast, 45);
+        ASSERT_TRUE(v_ref.finite());
+        ASSERT_TRUE(v_fast.complete_step() && v_ref.complete_step());
+        EXPECT_GT(broken_pairs(ref.bonds), broken_at_start + 50) << "the steps should break bonds";
+        EXPECT_EQ(v_fast.steps_done(), v_ref.steps_done());
+        EXPECT_EQ(fast.bonds.intact, ref.bonds.intact);
+        EXPECT_TRUE(same_bits(f_fast.ux, f_ref.ux));
+        EXPECT_TRUE(same_bits(f_fast.uy, f_ref.uy));
+        EXPECT_TRUE(same_bits(f_fast.vx, f_ref.vx));
+        EXPECT_TRUE(same_bits(f_fast.vy, f_ref.vy));
+        EXPECT_TRUE(same_bits(f_fast.fx, f_ref.fx));
+        EXPECT_TRUE(same_bits(f_fast.fy, f_ref.fy));
+        EXPECT_EQ(v_fast.strain_energy(), v_ref.strain_energy());
+        EXPECT_EQ(v_fast.grip_work(), v_ref.grip_work());
+        EXPECT_EQ(v_fast.grip_force(), v_ref.grip_force());
+        // The grips held their points on the ramp's path.
+        const double u = ref.grips.displacement(v_ref.time());
+        ASSERT_FALSE(ref.grips.positive.empty());
+        EXPECT_EQ(f_fast.uy[ref.grips.positive.front()], u);
+        EXPECT_EQ(f_fast.uy[ref.grips.negative.front()], -u);
+      }
 }
 
 TEST_P(StepOpeningInTheForcePass, FailsThePendingStepOnANonFiniteVelocity) {

@@ -7,9 +7,9 @@
 #include <numbers>
 #include <random>
 
-#include "../common/test_scenes.hpp"
 #include "orthopd/kernels/forces.hpp"
 #include "orthopd/model/model.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 
@@ -48,9 +48,7 @@ Stiffness brute_force(const Scene& s) {
   const double E1 = s.material.E1, E2 = s.material.E2, pi = std::numbers::pi;
   const double theta = s.material.theta_deg * pi / 180.0;
   const int reach = int(s.lattice.horizon_ratio) + 1;
-  auto weight = [&](double L) {
-    return L <= delta - dx / 2 ? 1.0 : (delta + dx / 2 - L) / dx;
-  };
+  auto weight = [&](double L) { return L <= delta - dx / 2 ? 1.0 : (delta + dx / 2 - L) / dx; };
   auto is_fiber = [&](int a, int b) {
     const double angle = std::atan2(double(b), double(a));
     return std::abs(std::sin(angle - theta)) < 1e-9;
@@ -149,8 +147,8 @@ TEST(Stiffness, ApproachesContinuumAsHorizonGrows) {
       const double e11 = rel(D.D11, want.D11), e22 = rel(D.D22, want.D22), e12 = rel(D.D12, want.D12);
       const double e66 = rel(D.D66, want.D66);
       std::printf("theta %4.1f %s ratio %6.3f: D11 %+.4f D22 %+.4f D12 %+.4f D66 %+.4f\n", c.theta,
-                  c.ortho ? "ortho" : "iso  ", ratio, (D.D11 - want.D11) / want.D11,
-                  (D.D22 - want.D22) / want.D22, (D.D12 - want.D12) / want.D12, (D.D66 - want.D66) / want.D66);
+                  c.ortho ? "ortho" : "iso  ", ratio, (D.D11 - want.D11) / want.D11, (D.D22 - want.D22) / want.D22,
+                  (D.D12 - want.D12) / want.D12, (D.D66 - want.D66) / want.D66);
       if (ratio == 3.015) {
         EXPECT_LT(e11, c.bound_3dx_D11);
         EXPECT_LT(e22, c.bound_3dx_D11);

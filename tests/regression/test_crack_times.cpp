@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "orthopd/model/model.hpp"
-#include "orthopd/solvers/run.hpp"
 #include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/solvers/run.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -92,8 +92,8 @@ TEST_P(SceneCrackTimes, MatchGolden) {
   std::ifstream in(golden_path);
   const json golden = json::parse(in);
   EXPECT_EQ(golden["scene_hash"], scene_hash(scene))
-      << "scenes/" << name << ".toml changed since the golden file was made (revision "
-      << golden["revision"] << "): regenerate it on purpose";
+      << "scenes/" << name << ".toml changed since the golden file was made (revision " << golden["revision"]
+      << "): regenerate it on purpose";
   const json& want = golden["metrics"];
   const double time_tol = golden["tolerance"]["time_s"].get<double>() * (1 + 1e-9);
   for (const char* key : {"t_break", "t_init", "t_init_flaw", "t_edge", "t_fail"}) {

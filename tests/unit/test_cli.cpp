@@ -85,8 +85,8 @@ TEST(Cli, PointOrdersGiveTheSameResults) {
     if (k["isa"] != "scalar") EXPECT_EQ(k["bond_layout"], c.layout);  // "reference" on a CPU without SSE2
     EXPECT_EQ(k["point_order"], c.order);
     if (first.is_null()) first = m;
-    for (const char* key : {"t_break", "t_init", "t_init_flaw", "t_edge", "t_fail", "damage_points_at",
-                            "broken_bonds_final"}) {
+    for (const char* key :
+         {"t_break", "t_init", "t_init_flaw", "t_edge", "t_fail", "damage_points_at", "broken_bonds_final"}) {
       EXPECT_EQ(m[key], first[key]) << key;
     }
     fs::remove_all(out);
@@ -176,7 +176,8 @@ TEST(Cli, OutputIsWrittenOnlyWhenAskedAndTheFlagsTurnItOff) {
   std::ifstream in(out / "scene.toml");
   std::stringstream text;
   text << in.rdbuf();
-  EXPECT_NE(text.str().find("[output]\nfields = []\nsnapshot_at = []\nimages = false\n"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("[output]\nfields = []\nsnapshot_at = []\nimages = false\n"), std::string::npos)
+      << text.str();
   fs::remove_all(out);
 }
 

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "../common/test_scenes.hpp"
 #include "orthopd/discretization/bonds.hpp"
 #include "orthopd/discretization/crack_cut.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 
@@ -46,9 +46,7 @@ TEST(CrackCut, PointOnTheCrackBelongsToTheLeftFace) {
   EXPECT_TRUE(crack_cuts(vertical, {-1e-14, 0.0}, {0.5, 0.3}, tol));
 }
 
-TEST(CrackCut, BondAlongTheCrackIsNotCut) {
-  EXPECT_FALSE(crack_cuts(vertical, {0.0, -0.5}, {0.0, 0.5}, tol));
-}
+TEST(CrackCut, BondAlongTheCrackIsNotCut) { EXPECT_FALSE(crack_cuts(vertical, {0.0, -0.5}, {0.0, 0.5}, tol)); }
 
 TEST(CrackCut, CrackThroughLatticePointsCutsSymmetrically) {
   // The paper's 45 deg cracks pass exactly through lattice points (dx = 0.2 mm).

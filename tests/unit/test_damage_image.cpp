@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <set>
 
-#include "../common/test_scenes.hpp"
 #include "orthopd/output/bitmap_font.hpp"
 #include "orthopd/output/damage_image.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/output/png_file.hpp"
+#include "orthopd/support/errors.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;
@@ -48,9 +48,9 @@ TEST(BitmapFont, EveryPrintableCharacterHasItsOwnGlyph) {
 TEST(Raster, TextLinesAndCirclesLandWhereAsked) {
   IndexedImage img(40, 20, {{255, 255, 255}, {0, 0, 0}});
   img.text(1, 1, "H", 1, 2);
-  EXPECT_EQ(img.at(1, 1), 1);   // top-left of H: ink, 2x2
+  EXPECT_EQ(img.at(1, 1), 1);  // top-left of H: ink, 2x2
   EXPECT_EQ(img.at(2, 2), 1);
-  EXPECT_EQ(img.at(3, 1), 0);   // second column of H is blank
+  EXPECT_EQ(img.at(3, 1), 0);  // second column of H is blank
   EXPECT_EQ(IndexedImage::text_width("H", 2), 10);
   EXPECT_EQ(IndexedImage::text_width("HH", 1), 11);
   img.line(0.5, 19.5, 39.5, 19.5, 1);
@@ -115,7 +115,9 @@ TEST(DamageImage, EverySiteShowsItsDamageAndTheFlawsAreOutlined) {
     const Rgb want = damage_colour(phi[i]);
     const Rgb got = site_centre(ix, iy);
     // The palette holds 252 levels: within one level of the exact colour.
-    EXPECT_LE(std::abs(int(got.r) - int(want.r)) + std::abs(int(got.g) - int(want.g)) + std::abs(int(got.b) - int(want.b)), 12)
+    EXPECT_LE(
+        std::abs(int(got.r) - int(want.r)) + std::abs(int(got.g) - int(want.g)) + std::abs(int(got.b) - int(want.b)),
+        12)
         << "site " << ix << "," << iy;
     ++checked;
   }

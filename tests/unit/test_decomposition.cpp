@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <set>
 
-#include "../common/test_scenes.hpp"
 #include "orthopd/discretization/decomposition.hpp"
 #include "orthopd/model/model.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 
@@ -59,7 +59,8 @@ TEST(Decomposition, OwnsEveryTileOnceAndKnowsBothEndsOfEveryBond) {
           m.bonds.for_each_bond(i, [&](std::size_t, std::int32_t j) {
             if (std::size_t(j) >= d.point_begin && std::size_t(j) < d.point_end) return;
             const int owner = d.owner(std::size_t(j));
-            const auto peer = std::find_if(d.peers.begin(), d.peers.end(), [&](const auto& p) { return p.rank == owner; });
+            const auto peer =
+                std::find_if(d.peers.begin(), d.peers.end(), [&](const auto& p) { return p.rank == owner; });
             ASSERT_NE(peer, d.peers.end()) << "point " << j;
             EXPECT_TRUE(std::binary_search(peer->recv.begin(), peer->recv.end(), j)) << j;
             EXPECT_TRUE(std::binary_search(peer->send.begin(), peer->send.end(), std::int32_t(i))) << i;

@@ -8,11 +8,11 @@
 #include <numbers>
 #include <random>
 
-#include "../common/test_scenes.hpp"
 #include "orthopd/discretization/bonds.hpp"
 #include "orthopd/discretization/crack_cut.hpp"
 #include "orthopd/discretization/flaw_grid.hpp"
 #include "orthopd/model/model.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 
@@ -30,7 +30,8 @@ std::size_t bonds_unlike_every_crack(const Scene& s, PointOrder order) {
   for (std::size_t i = 0; i < bonds.points; ++i) {
     bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
       bool brute = false;
-      for (const Crack& c : s.cracks) brute = brute || crack_cuts(c, {lat.x[i], lat.y[i]}, {lat.x[j], lat.y[j]}, cut_tolerance(s));
+      for (const Crack& c : s.cracks)
+        brute = brute || crack_cuts(c, {lat.x[i], lat.y[i]}, {lat.x[j], lat.y[j]}, cut_tolerance(s));
       unlike += bonds.is_intact(i, k) == brute;
       cut += brute;
     });
@@ -68,10 +69,10 @@ Scene cracked_plate(std::uint32_t seed) {
     s.cracks.push_back({{cx - 0.5 * len * std::cos(a), cy - 0.5 * len * std::sin(a)},
                         {cx + 0.5 * len * std::cos(a), cy + 0.5 * len * std::sin(a)}});
   };
-  for (int c = 0; c < 300; ++c) polar(x(rng), y(rng), length(rng), angle(rng));  // many short ones
+  for (int c = 0; c < 300; ++c) polar(x(rng), y(rng), length(rng), angle(rng));   // many short ones
   for (int c = 0; c < 4; ++c) s.cracks.push_back({{x(rng), -hy}, {x(rng), hy}});  // long, edge to edge
-  s.cracks.push_back({{-hx, -hy}, {hx, hy}});                                    // the diagonals
-  s.cracks.push_back({{hx, -hy}, {-hx, hy + 5 * dx}});                           // beyond the plate
+  s.cracks.push_back({{-hx, -hy}, {hx, hy}});                                     // the diagonals
+  s.cracks.push_back({{hx, -hy}, {-hx, hy + 5 * dx}});                            // beyond the plate
   // Along the edges of the grid's cells (4 and 5 sites a side, for bonds and near_flaw),
   // along lattice rows and columns (through points) and half-way between them.
   for (double side : {4 * dx, 5 * dx}) {

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <limits>
 
-#include "orthopd/support/errors.hpp"
 #include "orthopd/output/hdf5_file.hpp"
+#include "orthopd/support/errors.hpp"
 
 using namespace orthopd;
 namespace fs = std::filesystem;
@@ -51,7 +51,8 @@ TEST(Hdf5File, DatasetsAndAttributesReadBackExactly) {
   EXPECT_EQ(h5.dims("/a/xy"), (std::vector<hsize_t>{3, 2}));
   const std::vector<double> back = h5.read_doubles("/a/xy");
   ASSERT_EQ(back.size(), xy.size());
-  for (std::size_t i = 0; i < xy.size(); ++i) EXPECT_EQ(std::bit_cast<std::uint64_t>(back[i]), std::bit_cast<std::uint64_t>(xy[i]));
+  for (std::size_t i = 0; i < xy.size(); ++i)
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(back[i]), std::bit_cast<std::uint64_t>(xy[i]));
   EXPECT_EQ(h5.read_doubles("/a/b/packed"), xy);
   EXPECT_EQ(h5.read_integers("/ids"), (std::vector<std::int64_t>{7, -1, 2147483647}));
   EXPECT_EQ(h5.read_doubles("/series"), (std::vector<double>{1, 2, 3}));

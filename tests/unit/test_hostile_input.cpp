@@ -4,15 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <omp.h>
 #include <fstream>
+#include <omp.h>
 #include <unistd.h>
 
-#include "../common/run_cli.hpp"
-#include "../common/test_files.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/model/model.hpp"
 #include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/support/errors.hpp"
+#include "../common/run_cli.hpp"
+#include "../common/test_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace orthopd;
@@ -50,9 +50,10 @@ TEST(HostileInput, LatticeNeedingMoreMemoryThanTheMachineIsRefusedWithTheEstimat
   if (estimate <= machine_memory()) GTEST_SKIP() << "this machine has " << machine_memory() << " bytes";
   const Outcome r = run_cli("info " + fixture + " --set lattice.dx=5e-7");
   EXPECT_EQ(r.code, exit_bad_input) << r.output;
-  for (const std::string& part : {fixture + ": lattice.dx = 5e-07 m gives 9.6e+08 lattice sites with 28 bond slots",
-                                  std::string("the run needs about 2"), std::string("at its peak (writing a checkpoint included)"),
-                                  std::string("more than this machine's")})
+  for (const std::string& part :
+       {fixture + ": lattice.dx = 5e-07 m gives 9.6e+08 lattice sites with 28 bond slots",
+        std::string("the run needs about 2"), std::string("at its peak (writing a checkpoint included)"),
+        std::string("more than this machine's")})
     EXPECT_NE(r.output.find(part), std::string::npos) << part << "\n" << r.output;
 }
 

@@ -5,9 +5,9 @@
 #include <string>
 #include <tuple>
 
-#include "../common/test_scenes.hpp"
 #include "orthopd/discretization/lattice.hpp"
 #include "orthopd/discretization/morton.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 
@@ -46,9 +46,7 @@ TEST(Lattice, ColumnStripsAreEqualAndStoredRowByRow) {
     ASSERT_EQ(lat.size(), 240u);
     EXPECT_EQ(lat.strip_width, c.width);
     for (std::size_t p = 1; p < lat.size(); ++p) {
-      const auto key = [&](std::size_t q) {
-        return std::tuple(lat.strip(lat.ix[q]), lat.iy[q], lat.ix[q]);
-      };
+      const auto key = [&](std::size_t q) { return std::tuple(lat.strip(lat.ix[q]), lat.iy[q], lat.ix[q]); };
       EXPECT_LT(key(p - 1), key(p));
     }
   }

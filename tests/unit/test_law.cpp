@@ -6,9 +6,9 @@
 #include <numbers>
 #include <random>
 
-#include "../common/test_scenes.hpp"
 #include "orthopd/law/law.hpp"
 #include "orthopd/law/stencil.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 
@@ -27,7 +27,7 @@ TEST(PartialVolume, PaperEquation27) {
 
 TEST(Stencil, FamilyAtThePaperHorizon) {
   const Stencil st = build_stencil(1.0, 3.015);
-  EXPECT_EQ(st.size(), 28u);  // 4 x (3 axial + 1 + 2 + 1) offsets
+  EXPECT_EQ(st.size(), 28u);                            // 4 x (3 axial + 1 + 2 + 1) offsets
   const Stencil on_horizon = build_stencil(2e-3, 3.0);  // the beam: |xi| = 3 dx is inside
   EXPECT_EQ(on_horizon.size(), 28u);
   for (std::size_t k = 0; k < on_horizon.size(); ++k) {
@@ -47,8 +47,7 @@ TEST(Micromodulus, ClassicalAndImprovedIsotropic) {
   for (std::size_t k = 0; k < st.size(); ++k) {
     const double q = st.length[k] / d;
     EXPECT_DOUBLE_EQ(improved.micromodulus[k], improved.c0 * (1 - q * q) * (1 - q * q));
-    EXPECT_DOUBLE_EQ(improved.force_coef[k], improved.micromodulus[k] * st.weight[k] * s.lattice.dx *
-                                                 s.lattice.dx * h);
+    EXPECT_DOUBLE_EQ(improved.force_coef[k], improved.micromodulus[k] * st.weight[k] * s.lattice.dx * s.lattice.dx * h);
   }
   s.material.model = MaterialModel::classical_isotropic;
   BondLaw classical = build_law(s, st);
@@ -145,7 +144,8 @@ TEST(BondLaw, BreaksWhenTheStretchExceedsItsCriticalValueAndPullsWithKs) {
     EXPECT_EQ(breaks(b.q, break_q_of(s0)), over) << "stretch " << s << " s0 " << s0;
     // |F| = k s: the two forms differ by rounding only, a few ulp of 1 + s in the stretch
     // (both take a difference of numbers near 1).
-    const double magnitude = force_per_length(k_coef * st.inv_length[k], st.rest_root[k], b.root) * std::hypot(b.ex, b.ey);
+    const double magnitude =
+        force_per_length(k_coef * st.inv_length[k], st.rest_root[k], b.root) * std::hypot(b.ex, b.ey);
     EXPECT_NEAR(magnitude, k_coef * s, k_coef * 2e-15 * (1 + s)) << "stretch " << s;
     // And s is l/L - 1.
     EXPECT_NEAR(s, std::hypot(b.ex, b.ey) / st.length[k] - 1, 2e-15 * (1 + s));
@@ -170,8 +170,12 @@ TEST(BondDeformation, RootIsWithinTwoUlpInsideAndOutsideTheBand) {
     ++count[b.near];
     const long double l = std::sqrt(static_cast<long double>(b.ex) * b.ex + static_cast<long double>(b.ey) * b.ey);
     const double ratio = double(l / st.length[k]);
-    if (std::abs(ratio - 1) < 0.0249) { EXPECT_TRUE(b.near) << ratio; }
-    if (std::abs(ratio - 1) > 0.0251) { EXPECT_FALSE(b.near) << ratio; }
+    if (std::abs(ratio - 1) < 0.0249) {
+      EXPECT_TRUE(b.near) << ratio;
+    }
+    if (std::abs(ratio - 1) > 0.0251) {
+      EXPECT_FALSE(b.near) << ratio;
+    }
   }
   EXPECT_GT(count[1], 50000);
   EXPECT_GT(count[0], 50000);

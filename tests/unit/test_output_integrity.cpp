@@ -7,14 +7,14 @@
 #include <cstdlib>
 #include <sstream>
 #include <string>
-#include <vector>
 #include <sys/resource.h>
 #include <unistd.h>
+#include <vector>
 
+#include "orthopd/output/hdf5_file.hpp"
+#include "orthopd/support/errors.hpp"
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
-#include "orthopd/support/errors.hpp"
-#include "orthopd/output/hdf5_file.hpp"
 
 namespace fs = std::filesystem;
 using test_cli::Outcome;
@@ -29,9 +29,8 @@ const std::string fixture = std::string(ORTHOPD_SOURCE_DIR) + "/tests/fixtures/s
 // about 1.6 MB of fields.h5), optionally under a file size limit (bytes; SIGXFSZ ignored, so
 // a write past it fails with EFBIG as on a full disk).
 Outcome run_into(const fs::path& out, long file_size_limit = 0) {
-  return run_cli({"run", fixture, "--out", out.string(), "--threads", "2",
-                  "--set", "output.fields=[\"displacement\",\"damage\",\"velocity\"]",
-                  "--set", "output.snapshot_interval=1e-7"},
+  return run_cli({"run", fixture, "--out", out.string(), "--threads", "2", "--set",
+                  "output.fields=[\"displacement\",\"damage\",\"velocity\"]", "--set", "output.snapshot_interval=1e-7"},
                  [file_size_limit] {
                    if (file_size_limit > 0) {
                      std::signal(SIGXFSZ, SIG_IGN);

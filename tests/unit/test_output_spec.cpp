@@ -4,10 +4,10 @@
 
 #include <string>
 
-#include "../common/test_scenes.hpp"
-#include "orthopd/support/errors.hpp"
-#include "orthopd/solvers/run.hpp"
 #include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/support/errors.hpp"
+#include "../common/test_scenes.hpp"
 
 namespace orthopd {
 namespace {
@@ -26,8 +26,9 @@ std::string error_of(const std::string& output) {
   return "";
 }
 
-#define EXPECT_HAS(haystack, needle) EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
-    << "message: " << (haystack) << "\nexpected to contain: " << (needle)
+#define EXPECT_HAS(haystack, needle)                               \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
+      << "message: " << (haystack) << "\nexpected to contain: " << (needle)
 
 }  // namespace
 
@@ -42,8 +43,8 @@ TEST(OutputSpec, NothingIsWrittenByDefault) {
 }
 
 TEST(OutputSpec, FieldsAndTimesAreRead) {
-  const Scene s = with_output(
-      "fields = [\"damage\", \"displacement\"]\nsnapshot_at = [1e-6, 2e-5]\nsnapshot_interval = 5e-6\n");
+  const Scene s =
+      with_output("fields = [\"damage\", \"displacement\"]\nsnapshot_at = [1e-6, 2e-5]\nsnapshot_interval = 5e-6\n");
   EXPECT_TRUE(s.output.displacement);
   EXPECT_TRUE(s.output.damage);
   EXPECT_FALSE(s.output.velocity);
@@ -83,7 +84,8 @@ TEST(OutputSpec, BadValuesNameTheKeyAndTheRange) {
   EXPECT_HAS(error_of("images = true\n"), "output.images = true needs output.image_at");
   EXPECT_HAS(error_of("image_at = [1e-6]\nimage_scale = 0\n"),
              "output.image_scale = 0 is out of range: must be in [1, 16] (pixels per lattice spacing)");
-  EXPECT_HAS(error_of("image_at = [1e-6]\nimage_scale = 2.0\n"), "output.image_scale = 2 has the wrong type: expected an integer, got a float");
+  EXPECT_HAS(error_of("image_at = [1e-6]\nimage_scale = 2.0\n"),
+             "output.image_scale = 2 has the wrong type: expected an integer, got a float");
   EXPECT_HAS(error_of("images = 1\nimage_at = [1e-6]\n"), "output.images = 1 has the wrong type");
   // Every message starts with the file and says where the value came from.
   EXPECT_EQ(error_of("images = true\n").rfind("out.toml: ", 0), 0u);
@@ -102,8 +104,8 @@ TEST(OutputSpec, ImagesWiderThanTheLimitAreRefused) {
 }
 
 TEST(OutputSpec, OverridesReachTheOutputTable) {
-  const Scene s = parse_scene(kBase, "out.toml",
-                              {{"output.fields", "[\"velocity\"]"}, {"output.snapshot_interval", "1e-6"}});
+  const Scene s =
+      parse_scene(kBase, "out.toml", {{"output.fields", "[\"velocity\"]"}, {"output.snapshot_interval", "1e-6"}});
   EXPECT_TRUE(s.output.velocity);
   try {
     parse_scene(kBase, "out.toml", {{"output.image_at", "[1.0]"}});

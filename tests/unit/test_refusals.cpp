@@ -13,14 +13,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include "orthopd/model/model.hpp"
+#include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/solvers/quasi_static.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/support/errors.hpp"
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
-#include "orthopd/support/errors.hpp"
-#include "orthopd/model/model.hpp"
-#include "orthopd/solvers/quasi_static.hpp"
-#include "orthopd/solvers/run.hpp"
-#include "orthopd/scene/scene_loader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -57,10 +57,12 @@ std::string text_of(const fs::path& file) {
   return s.str();
 }
 
-#define EXPECT_HAS(haystack, needle) EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
-    << "text: " << (haystack) << "\nexpected to contain: " << (needle)
-#define EXPECT_LACKS(haystack, needle) EXPECT_EQ(std::string(haystack).find(needle), std::string::npos) \
-    << "text: " << (haystack) << "\nexpected not to contain: " << (needle)
+#define EXPECT_HAS(haystack, needle)                               \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
+      << "text: " << (haystack) << "\nexpected to contain: " << (needle)
+#define EXPECT_LACKS(haystack, needle)                             \
+  EXPECT_EQ(std::string(haystack).find(needle), std::string::npos) \
+      << "text: " << (haystack) << "\nexpected not to contain: " << (needle)
 
 }  // namespace
 
@@ -88,7 +90,8 @@ TEST(Refusals, ImagesOffAreNotCheckedAgainstTheScene) {
              "output.image_at[0] = -1e-06 s is out of range: must be >= 0");
   EXPECT_HAS(error_of(kBase + "\n[output]\nimage_at = [0.0]\nimage_scale = 17\n", {true, false}),
              "output.image_scale = 17 is out of range: must be in [1, 16]");
-  EXPECT_HAS(error_of(kBase + "\n[output]\nimages = \"no\"\n", {true, false}), "output.images = \"no\" has the wrong type");
+  EXPECT_HAS(error_of(kBase + "\n[output]\nimages = \"no\"\n", {true, false}),
+             "output.images = \"no\" has the wrong type");
 }
 
 TEST(Refusals, FieldsOffAreNotCheckedAgainstTheScene) {
@@ -114,7 +117,7 @@ TEST(Refusals, FieldsOffAreNotCheckedAgainstTheScene) {
 TEST(Refusals, NoImagesRefusesAHugePlateForItsSizeNotForItsImageWidth) {
   const fs::path out = test_files::fresh_dir("huge-no-images");
   const std::vector<std::string> huge = {"--set", "plate.width=10.0", "--set", "plate.height=10.0",
-                                         "--set", "lattice.dx=1e-4", "--set", "output.image_at=[1e-6]"};
+                                         "--set", "lattice.dx=1e-4",  "--set", "output.image_at=[1e-6]"};
   std::vector<std::string> args = {"run", fixture, "--out", out.string()};
   args.insert(args.end(), huge.begin(), huge.end());
   for (const bool no_images : {false, true}) {
@@ -126,16 +129,16 @@ TEST(Refusals, NoImagesRefusesAHugePlateForItsSizeNotForItsImageWidth) {
   }
   EXPECT_FALSE(fs::exists(out));
   // 10,000 x 10 sites: 10,000 pixels at image_scale 1, above the 8192 a PNG row may have.
-  const std::vector<std::string> wide_plate = {"info", fixture, "--set", "plate.width=5.0", "--set",
-                                               "plate.height=5e-3", "--set", "cracks=[]", "--set",
-                                               "output.image_at=[1e-6]", "--set", "output.image_scale=1"};
+  const std::vector<std::string> wide_plate = {
+      "info",  fixture,     "--set", "plate.width=5.0",        "--set", "plate.height=5e-3",
+      "--set", "cracks=[]", "--set", "output.image_at=[1e-6]", "--set", "output.image_scale=1"};
   const test_cli::Outcome with_images = test_cli::run_cli(wide_plate);
   EXPECT_EQ(with_images.code, exit_bad_input) << with_images.output;
   EXPECT_HAS(with_images.output, "gives a plate 10000 pixels wide");
   std::vector<std::string> without = wide_plate;
   without[0] = "run";
-  without.insert(without.end(), {"--no-images", "--out", out.string(), "--set", "time.end=1e-7", "--set",
-                                 "metrics.damage_at=[]"});
+  without.insert(without.end(),
+                 {"--no-images", "--out", out.string(), "--set", "time.end=1e-7", "--set", "metrics.damage_at=[]"});
   const test_cli::Outcome no_images = test_cli::run_cli(without);
   EXPECT_EQ(no_images.code, exit_ok) << no_images.output;
   fs::remove_all(out);
@@ -145,9 +148,9 @@ TEST(Refusals, NoImagesRefusesAHugePlateForItsSizeNotForItsImageWidth) {
 // it runs, writes neither, and its scene.toml says so and runs again.
 TEST(Refusals, NoImagesAndNoFieldsRunAsceneWhoseOutputTimesLieAfterTheEnd) {
   const fs::path out = test_files::fresh_dir("no-output");
-  const test_cli::Outcome r = test_cli::run_cli(
-      {"run", fixture, "--out", out.string(), "--threads", "2", "--no-images", "--no-fields", "--set",
-       "output.image_at=[1e-3]", "--set", "output.fields=[\"damage\"]", "--set", "output.snapshot_at=[1e-3]"});
+  const test_cli::Outcome r = test_cli::run_cli({"run", fixture, "--out", out.string(), "--threads", "2", "--no-images",
+                                                 "--no-fields", "--set", "output.image_at=[1e-3]", "--set",
+                                                 "output.fields=[\"damage\"]", "--set", "output.snapshot_at=[1e-3]"});
   ASSERT_EQ(r.code, exit_ok) << r.output;
   EXPECT_FALSE(fs::exists(out / "fields.h5"));
   EXPECT_FALSE(fs::exists(out / "images"));
@@ -195,12 +198,12 @@ TEST(Refusals, DerivedValuesCarryTheirUnits) {
   for (const char* unitless : {"c0", "c_m", "c_a", "fiber_sum_S"}) EXPECT_FALSE(d.contains(unitless)) << unitless;
   // improved-isotropic: c0 = 315 E / (8 pi h delta^3) (docs/scene-format.md), in N/m^6.
   const double E = 8.6e9, h = 1e-3, delta = 3.015 * 0.5e-3;
-  EXPECT_NEAR(d["c0_N_per_m6"].get<double>() / (315 * E / (8 * std::numbers::pi * h * std::pow(delta, 3))), 1.0,
-              1e-12);
+  EXPECT_NEAR(d["c0_N_per_m6"].get<double>() / (315 * E / (8 * std::numbers::pi * h * std::pow(delta, 3))), 1.0, 1e-12);
   EXPECT_EQ(d["c_a_N_per_m6"].get<double>(), 0.0);  // no fibers
   EXPECT_EQ(d["fiber_sum_S_m4"].get<double>(), 0.0);
   // The quasi-static scenes' derived values name the micromodulus the same way.
-  const Model beam = build_model(load_scene(std::string(ORTHOPD_SOURCE_DIR) + "/scenes/quasi-static/beam-classical.toml"));
+  const Model beam =
+      build_model(load_scene(std::string(ORTHOPD_SOURCE_DIR) + "/scenes/quasi-static/beam-classical.toml"));
   const nlohmann::json q = nlohmann::json::parse(static_derived_json(beam, build_static_setup(beam)));
   EXPECT_FALSE(q.contains("c0"));
   EXPECT_GT(q["c0_N_per_m6"].get<double>(), 0.0);

@@ -13,9 +13,9 @@
 #include <sys/wait.h>
 #include <thread>
 
+#include "orthopd/support/errors.hpp"
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
-#include "orthopd/support/errors.hpp"
 
 namespace fs = std::filesystem;
 using test_cli::Outcome;
@@ -55,7 +55,8 @@ std::map<std::string, std::string> snapshot(const fs::path& root) {
 // (a scene.toml with comments, results, an image) that no run may touch.
 struct Sandbox {
   fs::path root, work, outside;
-  explicit Sandbox(const std::string& name) : root(fresh_dir(name)), work(root / "work" / "deep"), outside(root / "outside") {
+  explicit Sandbox(const std::string& name)
+      : root(fresh_dir(name)), work(root / "work" / "deep"), outside(root / "outside") {
     fs::create_directories(work);
     write_text(outside / "scene.toml", "# my own scene, with comments\nname = \"mine\"\n");
     write_text(outside / "metrics.json", "{\"mine\": true}\n");
@@ -87,8 +88,8 @@ TEST(RunFolder, SceneNamesThatArePathsOrControlCharactersAreRefused) {
   const Sandbox box("names");
   const auto before = snapshot(box.root);
   const std::string too_long(101, 'a');
-  for (const std::string name : {"../../outside/x", "..", ".", "/tmp/orthopd-absolute", "a/b", ".hidden",
-                                 "x\ny", "tab\there", too_long.c_str(), "\"a\\u0000b\""}) {
+  for (const std::string name : {"../../outside/x", "..", ".", "/tmp/orthopd-absolute", "a/b", ".hidden", "x\ny",
+                                 "tab\there", too_long.c_str(), "\"a\\u0000b\""}) {
     const Outcome r = box.cli(run_args({"--set", "name=" + name}));
     EXPECT_EQ(r.code, orthopd::exit_bad_input) << name << "\n" << r.output;
     EXPECT_NE(r.output.find("a scene name is 1 to 100 letters, digits"), std::string::npos) << r.output;
@@ -144,9 +145,9 @@ TEST(RunFolder, LinksPlantedInTheFolderAreReplacedNeverFollowed) {
   }
   fs::create_symlink(box.outside / "images", run / "images");
   const auto before = snapshot(box.outside);
-  const Outcome r = box.cli({"run", fixture, "--out", run.string(), "--threads", "2", "--set",
-                             "output.fields=[\"damage\"]", "--set", "output.snapshot_at=[0.0,2e-6]", "--set",
-                             "output.image_at=[1e-6]", "--checkpoint-interval", "1e-6"});
+  const Outcome r =
+      box.cli({"run", fixture, "--out", run.string(), "--threads", "2", "--set", "output.fields=[\"damage\"]", "--set",
+               "output.snapshot_at=[0.0,2e-6]", "--set", "output.image_at=[1e-6]", "--checkpoint-interval", "1e-6"});
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(snapshot(box.outside), before);
   EXPECT_FALSE(fs::is_symlink(run / "images"));

@@ -16,9 +16,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../common/test_scenes.hpp"
-#include "orthopd/support/errors.hpp"
 #include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/support/errors.hpp"
+#include "../common/test_scenes.hpp"
 
 namespace orthopd {
 namespace {
@@ -114,12 +114,14 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   return text;
 }
 
-#define EXPECT_HAS(haystack, needle) EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
-    << "message: " << (haystack) << "\nexpected to contain: " << (needle)
+#define EXPECT_HAS(haystack, needle)                               \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
+      << "message: " << (haystack) << "\nexpected to contain: " << (needle)
 
 // Bit-exact, so that -0.0 and 0.0 or a last-digit difference would show.
-#define EXPECT_SAME_DOUBLE(a, b) EXPECT_EQ(std::bit_cast<std::uint64_t>(double(a)), \
-    std::bit_cast<std::uint64_t>(double(b))) << #a << " = " << (a) << " vs " << (b)
+#define EXPECT_SAME_DOUBLE(a, b)                                                              \
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(double(a)), std::bit_cast<std::uint64_t>(double(b))) \
+      << #a << " = " << (a) << " vs " << (b)
 
 void expect_same_scene(const Scene& x, const Scene& y) {
   EXPECT_EQ(x.name, y.name);
@@ -297,7 +299,8 @@ TEST(SceneLoader, ThetaAcceptsEveryLatticeBondDirection) {
   std::ostringstream exact;
   exact.precision(17);
   exact << atan_half;
-  for (const std::string& theta : std::vector<std::string>{"0.0", "90", "45", "-45", "135", "180", "-90", exact.str(), "153.43494882292202"})
+  for (const std::string& theta :
+       std::vector<std::string>{"0.0", "90", "45", "-45", "135", "180", "-90", exact.str(), "153.43494882292202"})
     EXPECT_EQ(error_of(replaced(ortho, "THETA", theta)), "") << "theta = " << theta;
   // (3, 1) is only inside a horizon of radius >= sqrt(10).
   const std::string t18 = replaced(ortho, "THETA", "18.43494882292201");
@@ -306,8 +309,8 @@ TEST(SceneLoader, ThetaAcceptsEveryLatticeBondDirection) {
 }
 
 TEST(SceneLoader, ThetaWithoutABondListsTheAvailableAngles) {
-  const std::string ortho4 = replaced(replaced(kOrtho, "theta = 45.0", "theta = 30"),
-                                      "horizon_ratio = 3.015", "horizon_ratio = 4");
+  const std::string ortho4 =
+      replaced(replaced(kOrtho, "theta = 45.0", "theta = 30"), "horizon_ratio = 3.015", "horizon_ratio = 4");
   const std::string msg = error_of(ortho4);
   EXPECT_HAS(msg, kOrigin + ": material.theta = 30 deg is out of range");
   EXPECT_HAS(msg, "available (rounded): 0, 18.43, 26.57, 33.69, 45, 56.31,");
@@ -317,8 +320,8 @@ TEST(SceneLoader, ThetaWithoutABondListsTheAvailableAngles) {
 }
 
 TEST(SceneLoader, CrackMayEndOnThePlateEdge) {
-  const std::string vertical = replaced(kIso, "[time]",
-                                        "[[cracks]]\ncenter = [0.0, 5e-4]\nlength = 1e-3\nangle = 90\n\n[time]");
+  const std::string vertical =
+      replaced(kIso, "[time]", "[[cracks]]\ncenter = [0.0, 5e-4]\nlength = 1e-3\nangle = 90\n\n[time]");
   const Scene s = parse(vertical);
   ASSERT_EQ(s.cracks.size(), 1u);
   EXPECT_DOUBLE_EQ(s.cracks[0].b[1], 1e-3);
@@ -404,11 +407,10 @@ TEST(SceneOverride, ParseOverrideSplitsAtTheFirstEquals) {
 }
 
 TEST(SceneOverride, ValuesAreTomlOrElseAPlainString) {
-  const Scene s = parse(kIso, {parse_override("time.dt=5e-9"), parse_override("contact.enabled=false"),
-                               parse_override("metrics.damage_at=[1e-5,1.13e-5]"),
-                               parse_override("loading.mode=strain-rate"),
-                               parse_override("material.model=\"classical-isotropic\""),
-                               parse_override("description=two words")});
+  const Scene s =
+      parse(kIso, {parse_override("time.dt=5e-9"), parse_override("contact.enabled=false"),
+                   parse_override("metrics.damage_at=[1e-5,1.13e-5]"), parse_override("loading.mode=strain-rate"),
+                   parse_override("material.model=\"classical-isotropic\""), parse_override("description=two words")});
   EXPECT_EQ(*s.time.dt, 5e-9);
   EXPECT_FALSE(s.contact.enabled);
   EXPECT_EQ(s.metrics.damage_at, (std::vector<double>{1e-5, 1.13e-5}));
@@ -470,7 +472,7 @@ TEST(SceneRoundTrip, OrthotropicSceneWithFlawsAndWeibull) {
   SCOPED_TRACE(text);
   expect_same_scene(parse(text), s);
   EXPECT_EQ(to_toml(parse(text)), text);  // a fixed point
-  EXPECT_HAS(text, "[[cracks]]\na = [");   // cracks are written as end points
+  EXPECT_HAS(text, "[[cracks]]\na = [");  // cracks are written as end points
 }
 
 TEST(SceneRoundTrip, IsotropicScenesKeepG0OrS0) {
@@ -480,8 +482,8 @@ TEST(SceneRoundTrip, IsotropicScenesKeepG0OrS0) {
   EXPECT_HAS(t0, "\ns0 = 0.02\n");
   EXPECT_HAS(t0, "\nname = \"test-scene\"\n");
 
-  const Scene with_g0 = parse(replaced(replaced(kIso, "s0 = 0.02", "G0 = 50.0"), "improved-isotropic",
-                                       "classical-isotropic"));
+  const Scene with_g0 =
+      parse(replaced(replaced(kIso, "s0 = 0.02", "G0 = 50.0"), "improved-isotropic", "classical-isotropic"));
   const std::string t1 = to_toml(with_g0);
   expect_same_scene(parse(t1), with_g0);
   EXPECT_HAS(t1, "\nG0 = 50.0\n");

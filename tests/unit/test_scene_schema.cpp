@@ -11,10 +11,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "orthopd/support/errors.hpp"
-#include "orthopd/solvers/run.hpp"
 #include "orthopd/scene/scene_loader.hpp"
 #include "orthopd/scene/scene_schema.hpp"
+#include "orthopd/solvers/run.hpp"
+#include "orthopd/support/errors.hpp"
 
 namespace fs = std::filesystem;
 using namespace orthopd;

@@ -13,10 +13,10 @@
 #include <pty.h>
 #include <unistd.h>
 
+#include "orthopd/support/setup_progress.hpp"
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
-#include "orthopd/support/setup_progress.hpp"
 
 using namespace orthopd;
 using namespace std::chrono_literals;
@@ -47,7 +47,8 @@ const std::regex bar(R"(\[[#-]{30}\] +[0-9]+ %)");
 // The minimal scene on a 300 x 300 mm plate at dx = 0.2 mm, 2.25 million points (390 MB): its build takes over
 // a second (1.6 to 2.5 s measured, most of it the lattice).
 std::string big_plate_scene() {
-  const auto file = std::filesystem::temp_directory_path() / ("orthopd-big-plate-" + std::to_string(::getpid()) + ".toml");
+  const auto file =
+      std::filesystem::temp_directory_path() / ("orthopd-big-plate-" + std::to_string(::getpid()) + ".toml");
   const std::string small_plate = "width = 4e-3\nheight = 2e-3";
   std::string text = scenes::minimal_toml + "\n[[cracks]]\ncenter = [0.0, 0.0]\nlength = 0.02\nangle = 30.0\n";
   text.replace(text.find(small_plate), small_plate.size(), "width = 0.3\nheight = 0.3");
@@ -113,7 +114,8 @@ TEST(SetupProgress, CommandLineShowsTheBuildOnATerminalOnly) {
   const std::string scene = big_plate_scene();
   const auto log = test_cli::log_path();
   const auto start = std::chrono::steady_clock::now();
-  const std::string command = "script -qfec \"" + std::string(ORTHOPD_CLI) + " info " + scene + " > /dev/null\" /dev/null > " + log.string();
+  const std::string command =
+      "script -qfec \"" + std::string(ORTHOPD_CLI) + " info " + scene + " > /dev/null\" /dev/null > " + log.string();
   ASSERT_EQ(std::system(command.c_str()), 0);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const std::string terminal = test_cli::take_text(log);

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <map>
 
-#include "../common/test_scenes.hpp"
 #include "orthopd/discretization/bonds.hpp"
 #include "orthopd/discretization/weibull.hpp"
+#include "../common/test_scenes.hpp"
 
 using namespace orthopd;
 
@@ -59,8 +59,7 @@ TEST(Weibull, BondCriticalStretchDoesNotDependOnStorageOrder) {
     std::map<std::tuple<int, int, int>, double> out;  // (site i, site j, offset) -> (1 + s0)^2
     for (std::size_t i = 0; i < lat.size(); ++i)
       bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
-        out[{lat.site(lat.ix[i], lat.iy[i]), lat.site(lat.ix[j], lat.iy[j]), int(k)}] =
-            bonds.break_q[bonds.slot(i, k)];
+        out[{lat.site(lat.ix[i], lat.iy[i]), lat.site(lat.ix[j], lat.iy[j]), int(k)}] = bonds.break_q[bonds.slot(i, k)];
       });
     return out;
   };

@@ -25,20 +25,20 @@
 #include <cstdint>
 #include <vector>
 
-#include "orthopd/support/aligned_vector.hpp"
 #include "orthopd/discretization/lattice.hpp"
 #include "orthopd/law/law.hpp"
-#include "orthopd/scene/scene.hpp"
 #include "orthopd/law/stencil.hpp"
+#include "orthopd/scene/scene.hpp"
+#include "orthopd/support/aligned_vector.hpp"
 
 namespace orthopd {
 
 struct Bonds {
   static constexpr std::size_t tile = 8;  // points per tile: 8 doubles, one AVX-512 vector
 
-  std::size_t points = 0;   // stored points
-  std::size_t family = 0;   // slots per point (stencil offsets)
-  std::size_t tiles = 0;    // ceil(points / tile); lanes past the last point are empty slots
+  std::size_t points = 0;                // stored points
+  std::size_t family = 0;                // slots per point (stencil offsets)
+  std::size_t tiles = 0;                 // ceil(points / tile); lanes past the last point are empty slots
   std::size_t pair_count = 0;            // bonds, each pair once
   std::size_t cut_by_cracks = 0;         // pairs broken at t = 0 by pre-existing cracks
   AlignedVector<std::int32_t> neighbor;  // per slot: j, or the point itself (no bond)
@@ -48,20 +48,14 @@ struct Bonds {
   // kernel gathers them one by one). Row-major storage makes most of them runs, Morton
   // order few.
   std::vector<std::int32_t> run_start;
-  AlignedVector<double> break_q;         // per slot: (1 + s0)^2; empty unless the scene is heterogeneous
+  AlignedVector<double> break_q;  // per slot: (1 + s0)^2; empty unless the scene is heterogeneous
 
-  std::size_t slot(std::size_t i, std::size_t k) const {
-    return ((i / tile) * family + k) * tile + i % tile;
-  }
+  std::size_t slot(std::size_t i, std::size_t k) const { return ((i / tile) * family + k) * tile + i % tile; }
   std::size_t flag_byte(std::size_t i, std::size_t k) const { return (i / tile) * family + k; }
   std::uint8_t flag_bit(std::size_t i) const { return std::uint8_t(1u << (i % tile)); }
 
-  bool exists(std::size_t i, std::size_t k) const {
-    return neighbor[slot(i, k)] != static_cast<std::int32_t>(i);
-  }
-  bool is_intact(std::size_t i, std::size_t k) const {
-    return (intact[flag_byte(i, k)] & flag_bit(i)) != 0;
-  }
+  bool exists(std::size_t i, std::size_t k) const { return neighbor[slot(i, k)] != static_cast<std::int32_t>(i); }
+  bool is_intact(std::size_t i, std::size_t k) const { return (intact[flag_byte(i, k)] & flag_bit(i)) != 0; }
   void set_intact(std::size_t i, std::size_t k, bool value) {
     std::uint8_t& byte = intact[flag_byte(i, k)];
     byte = value ? std::uint8_t(byte | flag_bit(i)) : std::uint8_t(byte & ~flag_bit(i));
@@ -89,8 +83,8 @@ class SetupProgress;
 // near each point, flaw_grid.hpp: the same bonds as testing every crack), and draws the
 // per-bond critical stretch when the scene has Weibull heterogeneity. Reports its phases
 // to `progress` when given (setup_progress.hpp).
-Bonds build_bonds(const Scene& scene, const Lattice& lattice, const Stencil& stencil,
-                  const BondLaw& law, SetupProgress* progress = nullptr);
+Bonds build_bonds(const Scene& scene, const Lattice& lattice, const Stencil& stencil, const BondLaw& law,
+                  SetupProgress* progress = nullptr);
 
 // Number of broken pairs (cut by cracks included).
 std::size_t broken_pairs(const Bonds& bonds);

@@ -23,9 +23,9 @@ struct TileRange {
 
 struct Decomposition {
   int ranks = 1, rank = 0;
-  std::vector<std::size_t> first_tile;  // rank r owns tiles [first_tile[r], first_tile[r + 1])
-  std::vector<std::size_t> first_point; // and stored points [first_point[r], first_point[r + 1])
-  TileRange tiles;                      // this rank's
+  std::vector<std::size_t> first_tile;   // rank r owns tiles [first_tile[r], first_tile[r + 1])
+  std::vector<std::size_t> first_point;  // and stored points [first_point[r], first_point[r + 1])
+  TileRange tiles;                       // this rank's
   std::size_t point_begin = 0, point_end = 0;
 
   // Points exchanged with one other rank every step, sorted by stored index.

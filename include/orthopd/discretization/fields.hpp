@@ -13,8 +13,7 @@ struct Fields {
   FieldArray vx, vy;  // m/s
   FieldArray fx, fy;  // N/m^3
 
-  explicit Fields(std::size_t n = 0)
-      : ux(n, 0.0), uy(n, 0.0), vx(n, 0.0), vy(n, 0.0), fx(n, 0.0), fy(n, 0.0) {}
+  explicit Fields(std::size_t n = 0) : ux(n, 0.0), uy(n, 0.0), vx(n, 0.0), vy(n, 0.0), fx(n, 0.0), fy(n, 0.0) {}
   std::size_t size() const { return ux.size(); }
 };
 

@@ -16,7 +16,7 @@ enum class PointOrder { column_strips, row_major, morton };
 
 struct Lattice {
   double dx = 0;
-  std::int32_t nx = 0, ny = 0;       // lattice sites along x and y (before holes)
+  std::int32_t nx = 0, ny = 0;  // lattice sites along x and y (before holes)
   // Columns per strip when points are stored row by row inside vertical strips (nx for
   // row-major order); 0 for Morton order.
   std::int32_t strip_width = 0;
@@ -60,7 +60,6 @@ inline const char* point_order_name(const Lattice& lattice) {
 // maximum, so that tiles start at a strip's edge); one strip when the plate is no wider.
 // The model takes the maximum from the kernel's cache budget (forces.hpp); 0 sets
 // no maximum.
-Lattice build_lattice(const Scene& scene, PointOrder order = default_point_order,
-                      std::int32_t max_strip_width = 0);
+Lattice build_lattice(const Scene& scene, PointOrder order = default_point_order, std::int32_t max_strip_width = 0);
 
 }  // namespace orthopd

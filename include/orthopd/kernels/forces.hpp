@@ -12,10 +12,10 @@
 #include "orthopd/discretization/bonds.hpp"
 #include "orthopd/discretization/decomposition.hpp"
 #include "orthopd/discretization/fields.hpp"
-#include "orthopd/law/law.hpp"
 #include "orthopd/kernels/simd_isa.hpp"
-#include "orthopd/law/stencil.hpp"
 #include "orthopd/kernels/step_opening.hpp"
+#include "orthopd/law/law.hpp"
+#include "orthopd/law/stencil.hpp"
 
 namespace orthopd {
 
@@ -51,9 +51,8 @@ inline bool steps_opened_in_force_pass(const KernelOptions& options, bool distri
 // values are left as they are, and only the displacements of their neighbours are read.
 // With opening (steps_opened_in_force_pass, all tiles), the step's opening first, point
 // by point.
-std::int64_t compute_forces(const KernelOptions& options, const Stencil& stencil,
-                            const BondLaw& law, Bonds& bonds, Fields& fields,
-                            double* point_energy = nullptr, std::optional<TileRange> tiles = {},
+std::int64_t compute_forces(const KernelOptions& options, const Stencil& stencil, const BondLaw& law, Bonds& bonds,
+                            Fields& fields, double* point_energy = nullptr, std::optional<TileRange> tiles = {},
                             StepOpening* opening = nullptr);
 
 // The widest column strip (lattice.hpp) whose displacements over a horizon's rows either
@@ -63,7 +62,7 @@ std::int64_t compute_forces(const KernelOptions& options, const Stencil& stencil
 std::int32_t per_point_strip_columns(const Stencil& stencil);
 
 // Local damage (damage.hpp) with the given kernel build.
-void compute_damage(Isa isa, const Bonds& bonds, const BondLaw& law,
-                    const std::vector<double>& damage_norm, std::vector<double>& phi);
+void compute_damage(Isa isa, const Bonds& bonds, const BondLaw& law, const std::vector<double>& damage_norm,
+                    std::vector<double>& phi);
 
 }  // namespace orthopd

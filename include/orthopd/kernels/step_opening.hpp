@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "orthopd/law/law.hpp"
 #include "orthopd/discretization/loading.hpp"
+#include "orthopd/law/law.hpp"
 
 namespace orthopd {
 
@@ -42,16 +42,16 @@ inline T kick_kick_drift(T& vx, T& vy, T& ux, T& uy, const T& fx, const T& fy, c
 // first bond that reads it, so a step makes one pass over the points instead of two.
 // Per point, the same operations as the integrator's own loops, so the same bits.
 struct StepOpening {
-  double kick = 0;    // dt / (2 rho)
+  double kick = 0;  // dt / (2 rho)
   double dt = 0;
   // Also the last step's closing half kick (v += 2 kicks, as kick, kick, drift), and a
   // point whose closed velocity is not finite is not moved; not_finite then turns NaN.
   bool closes_last_step = false;
-  std::int64_t reach = 0;  // the largest |j - i| of any slot (bond_reach)
-  const GripLoading* grips = nullptr;                    // required, as are its points
+  std::int64_t reach = 0;                               // the largest |j - i| of any slot (bond_reach)
+  const GripLoading* grips = nullptr;                   // required, as are its points
   const std::vector<GripPoint>* grip_points = nullptr;  // in storage order
-  double grip_u = 0, grip_v = 0;                         // at the step's new time
-  double not_finite = 0;  // out: 0 when every closed velocity is finite
+  double grip_u = 0, grip_v = 0;                        // at the step's new time
+  double not_finite = 0;                                // out: 0 when every closed velocity is finite
 };
 
 }  // namespace orthopd

@@ -12,9 +12,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "orthopd/law/stencil.hpp"
 #include "orthopd/scene/material_constants.hpp"
 #include "orthopd/scene/scene.hpp"
-#include "orthopd/law/stencil.hpp"
 
 namespace orthopd {
 
@@ -22,9 +22,9 @@ struct BondLaw {
   double volume = 0;  // m^3, V = dx^2 h, the same for every point
   double delta = 0;
   // Derived constants, reported with every run.
-  double c0 = 0;          // micromodulus without the kernel: c_ij = c0 g(xi) (+ c_a on fibers)
-  double c_a = 0;         // fiber micromodulus (0 without fibers)
-  double fiber_sum = 0;   // S = sum over fiber offsets of |xi| w V (0 without fibers)
+  double c0 = 0;         // micromodulus without the kernel: c_ij = c0 g(xi) (+ c_a on fibers)
+  double c_a = 0;        // fiber micromodulus (0 without fibers)
+  double fiber_sum = 0;  // S = sum over fiber offsets of |xi| w V (0 without fibers)
   std::size_t fiber_offsets = 0;
 
   // Per stencil offset.
@@ -38,7 +38,7 @@ struct BondLaw {
   std::vector<double> break_q;         // (1 + s0)^2
   std::vector<double> contact_q;       // (d / L)^2
   std::vector<double> contact_ratio;   // d / L
-  std::vector<double> damage_weight; // w V: weight of the bond in the damage sum
+  std::vector<double> damage_weight;   // w V: weight of the bond in the damage sum
   std::vector<std::uint8_t> is_fiber;
 };
 
@@ -132,7 +132,8 @@ template <class T>
   root = root * (T(1.5) - (T(0.5) * q) * (root * root));
   const auto in_band = Lanes::between(q, T(near_band_low), T(near_band_high));
   b.near = Lanes::all(in_band);
-  if (!b.near) [[unlikely]] root = Lanes::select(in_band, root, inverse_sqrt(q));
+  if (!b.near) [[unlikely]]
+    root = Lanes::select(in_band, root, inverse_sqrt(q));
   b.q = q;
   b.root = root;
   return b;
@@ -189,8 +190,8 @@ inline T contact_gap(const T& d, const T& L, const DeformedBond<T>& b) {
 struct OffsetLaw {
   double xi_x, xi_y, inv_length_sq, rest_root;
   double break_q, force_per_root, contact_q, contact_ratio, contact_coef;  // break_q: (1 + s0)^2
-  double energy_coef, contact_energy_coef;  // bond_energy_coef, contact_energy_coef
-  double contact_dist, length;              // for the contact gap d - l (energy only)
+  double energy_coef, contact_energy_coef;                                 // bond_energy_coef, contact_energy_coef
+  double contact_dist, length;                                             // for the contact gap d - l (energy only)
 };
 
 inline OffsetLaw offset_law(const BondLaw& law, const Stencil& st, std::size_t k) {

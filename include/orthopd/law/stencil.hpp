@@ -19,15 +19,15 @@ struct ReferenceBond {
 
 struct Stencil {
   double dx = 0, delta = 0;
-  std::vector<std::int32_t> a, b;   // lattice offset of j from i
-  std::vector<double> xi_x, xi_y;   // m, reference bond vector
-  std::vector<double> length;       // m, |xi|
-  std::vector<double> inv_length;   // 1/m, y0 = 1/|xi| to a few ulp (inverse_sqrt of |xi|^2)
+  std::vector<std::int32_t> a, b;     // lattice offset of j from i
+  std::vector<double> xi_x, xi_y;     // m, reference bond vector
+  std::vector<double> length;         // m, |xi|
+  std::vector<double> inv_length;     // 1/m, y0 = 1/|xi| to a few ulp (inverse_sqrt of |xi|^2)
   std::vector<double> inv_length_sq;  // y0^2: it turns l^2 into q = (l/L)^2 (law.hpp: deform)
   // deform's L/l at rest, 1 to a few ulp: the law takes it for 1 so that a bond at rest
   // has exactly no stretch and no force.
   std::vector<double> rest_root;
-  std::vector<double> weight;       // partial-volume weight w in (0, 1]
+  std::vector<double> weight;          // partial-volume weight w in (0, 1]
   std::vector<std::uint16_t> reverse;  // index of the offset (-a, -b)
   // 1 for the half of the offsets with b > 0, or b = 0 and a > 0: a pair belongs to the
   // end that sees it along a forward offset (its break and its energy are counted there).

@@ -17,8 +17,8 @@
 #include <string_view>
 #include <vector>
 
-#include "orthopd/support/aligned_vector.hpp"
 #include "orthopd/scene/scene.hpp"
+#include "orthopd/support/aligned_vector.hpp"
 
 namespace orthopd {
 

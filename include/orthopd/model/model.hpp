@@ -7,14 +7,14 @@
 
 #include "orthopd/discretization/bonds.hpp"
 #include "orthopd/discretization/decomposition.hpp"
-#include "orthopd/kernels/forces.hpp"
 #include "orthopd/discretization/lattice.hpp"
-#include "orthopd/law/law.hpp"
 #include "orthopd/discretization/loading.hpp"
+#include "orthopd/kernels/forces.hpp"
+#include "orthopd/kernels/simd_isa.hpp"
+#include "orthopd/law/law.hpp"
+#include "orthopd/law/stencil.hpp"
 #include "orthopd/scene/scene.hpp"
 #include "orthopd/support/setup_progress.hpp"
-#include "orthopd/kernels/simd_isa.hpp"
-#include "orthopd/law/stencil.hpp"
 
 namespace orthopd {
 
@@ -26,10 +26,10 @@ struct Model {
   Bonds bonds;
   GripLoading grips;
   KernelOptions kernel;
-  double dt_crit = 0;  // s, paper Eq. 29, minimum over all points
-  double dt = 0;       // s, the step the run uses
-  std::int64_t steps = 0;         // number of steps to reach time.end
-  std::int64_t sample_every = 0;  // steps between metric samples
+  double dt_crit = 0;                   // s, paper Eq. 29, minimum over all points
+  double dt = 0;                        // s, the step the run uses
+  std::int64_t steps = 0;               // number of steps to reach time.end
+  std::int64_t sample_every = 0;        // steps between metric samples
   std::vector<std::uint8_t> near_flaw;  // within delta of a hole or crack
   std::vector<std::uint8_t> near_edge;  // within delta of an outer edge
   std::vector<double> damage_norm;      // sum_j w_ij V_j over the full family, per point
@@ -68,7 +68,6 @@ double estimated_bytes_per_point(const Scene& scene, std::size_t family);
 // (flaw_grid.hpp), so the build's time grows with the points, not with points x flaws.
 // With `progress`, it reports its phases there (setup_progress.hpp: a bar on a terminal).
 Model build_model(const Scene& scene, PointOrder order = default_point_order, Isa isa = best_isa(),
-                  std::int32_t max_strip_width = 0,
-                  SetupProgress* progress = nullptr);
+                  std::int32_t max_strip_width = 0, SetupProgress* progress = nullptr);
 
 }  // namespace orthopd

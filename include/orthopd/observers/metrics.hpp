@@ -11,13 +11,13 @@
 namespace orthopd {
 
 struct CrackTimes {
-  std::optional<double> t_break;     // first bond broken by stretch
-  Vec2 break_where{0, 0};            // midpoint of that bond (first in canonical order)
-  std::optional<double> t_init;      // damage points first exceed their count at t = 0
-  std::optional<double> t_init_flaw; // same, counting points within delta of a flaw
-  std::optional<double> t_edge;      // a damaged cluster from a flaw comes within delta of an edge
-  std::optional<double> t_fail;      // no path of undamaged points joins the grips
-  void visit(Archive& a);  // for checkpoints
+  std::optional<double> t_break;      // first bond broken by stretch
+  Vec2 break_where{0, 0};             // midpoint of that bond (first in canonical order)
+  std::optional<double> t_init;       // damage points first exceed their count at t = 0
+  std::optional<double> t_init_flaw;  // same, counting points within delta of a flaw
+  std::optional<double> t_edge;       // a damaged cluster from a flaw comes within delta of an edge
+  std::optional<double> t_fail;       // no path of undamaged points joins the grips
+  void visit(Archive& a);             // for checkpoints
 };
 
 // Where the cracks run, from the bonds broken by stretch: a bond breaks across its crack,
@@ -25,11 +25,11 @@ struct CrackTimes {
 struct CrackPath {
   double at = 0;                      // s, when it was taken: at t_fail, or at the end
   std::size_t broken_by_stretch = 0;  // pairs
-  double direction_deg = 0;  // crack direction from +x, in [0, 180)
-  double alignment = 0;      // 0: broken bonds in all directions, 1: all parallel
-  double damage_y_rms = 0;   // m, rms distance from y = 0 of the new damage points
-  double damage_x_rms = 0;   // m, the same from x = 0
-  void visit(Archive& a);    // for checkpoints
+  double direction_deg = 0;           // crack direction from +x, in [0, 180)
+  double alignment = 0;               // 0: broken bonds in all directions, 1: all parallel
+  double damage_y_rms = 0;            // m, rms distance from y = 0 of the new damage points
+  double damage_x_rms = 0;            // m, the same from x = 0
+  void visit(Archive& a);             // for checkpoints
 };
 
 struct DamageCount {

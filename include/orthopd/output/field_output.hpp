@@ -24,10 +24,10 @@
 #include <string>
 #include <vector>
 
-#include "orthopd/model/archive.hpp"
 #include "orthopd/discretization/fields.hpp"
-#include "orthopd/output/hdf5_file.hpp"
+#include "orthopd/model/archive.hpp"
 #include "orthopd/model/model.hpp"
+#include "orthopd/output/hdf5_file.hpp"
 #include "orthopd/output/xdmf.hpp"
 
 namespace orthopd {
@@ -64,7 +64,7 @@ class FieldFile {
   void write_series();
   void write_xdmf() const;
   void gather(std::span<const double> x, std::span<const double> y);  // -> pair_
-  void gather(std::span<const double> v);                            // -> single_
+  void gather(std::span<const double> v);                             // -> single_
 
   const Model& model_;
   std::string dir_;

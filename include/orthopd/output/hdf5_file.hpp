@@ -89,11 +89,10 @@ class Hdf5File {
   void check(herr_t status, const std::string& what) const;
   H5Handle open_object(const std::string& object) const;
   H5Handle open_dataset(const std::string& dataset) const;
-  H5Handle open_attribute_for_write(const std::string& object, const std::string& name, hid_t type,
-                                    hid_t space);
+  H5Handle open_attribute_for_write(const std::string& object, const std::string& name, hid_t type, hid_t space);
   H5Handle open_attribute(const std::string& object, const std::string& name) const;
-  void write_data(const std::string& dataset, hid_t mem_type, hid_t file_type, const void* data,
-                  std::size_t count, const std::vector<hsize_t>& dims, bool compress);
+  void write_data(const std::string& dataset, hid_t mem_type, hid_t file_type, const void* data, std::size_t count,
+                  const std::vector<hsize_t>& dims, bool compress);
   void append_data(const std::string& dataset, hid_t mem_type, const void* data, std::size_t count);
   void read_data(const std::string& dataset, hid_t mem_type, void* out, std::size_t count) const;
   std::size_t element_count(const std::string& dataset) const;

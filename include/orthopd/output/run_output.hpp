@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "orthopd/output/field_output.hpp"
 #include "orthopd/discretization/fields.hpp"
 #include "orthopd/model/model.hpp"
+#include "orthopd/output/field_output.hpp"
 
 namespace orthopd {
 

@@ -39,19 +39,19 @@ struct LatticeSpec {
 enum class MaterialModel { classical_isotropic, improved_isotropic, improved_orthotropic };
 
 struct Weibull {
-  double m = 0;        // shape parameter (> 0)
+  double m = 0;  // shape parameter (> 0)
   std::uint64_t seed = 0;
 };
 
 struct Material {
   MaterialModel model = MaterialModel::improved_isotropic;
   // Isotropic models use E1 == E2 == E; the orthotropic model E1 (fiber) and E2 (matrix).
-  double E1 = 0;         // Pa
-  double E2 = 0;         // Pa
-  double theta_deg = 0;  // fiber angle from +x, degrees (orthotropic only)
-  double rho = 0;        // kg/m^3
-  double s_m0 = 0;       // critical stretch of matrix bonds (isotropic: of every bond)
-  double s_a0 = 0;       // critical stretch of fiber bonds (orthotropic only)
+  double E1 = 0;             // Pa
+  double E2 = 0;             // Pa
+  double theta_deg = 0;      // fiber angle from +x, degrees (orthotropic only)
+  double rho = 0;            // kg/m^3
+  double s_m0 = 0;           // critical stretch of matrix bonds (isotropic: of every bond)
+  double s_a0 = 0;           // critical stretch of fiber bonds (orthotropic only)
   std::optional<double> G0;  // J/m^2: when given, s_m0 was derived from it (isotropic only)
   std::optional<Weibull> weibull;
 };
@@ -62,15 +62,15 @@ enum class LoadMode { edge_velocity, strain_rate };
 struct Loading {
   Grips grips = Grips::top_bottom;
   LoadMode mode = LoadMode::edge_velocity;
-  double velocity = 0;             // m/s, each grip moves outward at this speed
-  double ramp = 0;                 // s, linear ramp of the grip speed from 0 (0: none)
-  bool clamp_transverse = false;   // grip points also held in the other direction
+  double velocity = 0;            // m/s, each grip moves outward at this speed
+  double ramp = 0;                // s, linear ramp of the grip speed from 0 (0: none)
+  bool clamp_transverse = false;  // grip points also held in the other direction
 };
 
 struct TimeControl {
-  std::optional<double> dt;  // s; absent: dt = dt_fraction * dt_crit
-  double dt_fraction = 0.8;  // used only when dt is absent
-  double end = 0;            // s
+  std::optional<double> dt;        // s; absent: dt = dt_fraction * dt_crit
+  double dt_fraction = 0.8;        // used only when dt is absent
+  double end = 0;                  // s
   bool allow_unstable_dt = false;  // run even when dt > dt_crit (stability studies)
 };
 
@@ -79,8 +79,8 @@ struct Contact {
 };
 
 struct MetricsSpec {
-  double interval = 1e-7;            // s, sampling interval of metrics and series
-  std::vector<double> damage_at;     // s, times at which the damage-point count is reported
+  double interval = 1e-7;         // s, sampling interval of metrics and series
+  std::vector<double> damage_at;  // s, times at which the damage-point count is reported
 };
 
 // What a run writes besides its metrics (docs/scene-format.md, [output]). Nothing by
@@ -88,11 +88,11 @@ struct MetricsSpec {
 // leaves it out.
 struct OutputSpec {
   bool displacement = false, damage = false, velocity = false;  // fields in fields.h5
-  std::vector<double> snapshot_at;           // s, field snapshots
-  std::optional<double> snapshot_interval;   // s, also a snapshot every interval from t = 0
-  bool images = false;                       // damage images at image_at
-  std::vector<double> image_at;              // s
-  int image_scale = 1;                       // pixels per lattice spacing
+  std::vector<double> snapshot_at;                              // s, field snapshots
+  std::optional<double> snapshot_interval;                      // s, also a snapshot every interval from t = 0
+  bool images = false;                                          // damage images at image_at
+  std::vector<double> image_at;                                 // s
+  int image_scale = 1;                                          // pixels per lattice spacing
   // s, a checkpoint (checkpoint.hpp) every interval of simulated time; absent: none
   // (SIGINT, SIGTERM and SIGHUP still write one).
   std::optional<double> checkpoint_interval;
@@ -151,7 +151,8 @@ struct Scene {
 
 // Points are indexed with 32-bit integers; a lattice of more sites is refused, in these words.
 constexpr double max_lattice_sites = 2147483647.0;
-constexpr const char* max_lattice_sites_reason = "OrthoPD indexes points with 32-bit integers, at most 2147483647 points";
+constexpr const char* max_lattice_sites_reason =
+    "OrthoPD indexes points with 32-bit integers, at most 2147483647 points";
 
 const char* to_string(MaterialModel);
 const char* to_string(Grips);

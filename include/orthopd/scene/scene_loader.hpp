@@ -41,8 +41,8 @@ Scene load_scene(const std::string& path, const std::vector<Override>& overrides
                  const OutputSwitches& switches = {});
 
 // Same, from TOML text; `origin` names the source in messages.
-Scene parse_scene(const std::string& toml_text, const std::string& origin,
-                  const std::vector<Override>& overrides = {}, const OutputSwitches& switches = {});
+Scene parse_scene(const std::string& toml_text, const std::string& origin, const std::vector<Override>& overrides = {},
+                  const OutputSwitches& switches = {});
 
 // The fully resolved scene (every default written out) as TOML text that
 // load_scene accepts again and that gives the same Scene.

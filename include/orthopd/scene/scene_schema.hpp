@@ -21,9 +21,9 @@ enum class KeyType {
   table,        // [plate]
   table_array,  // [[holes]]
   string,
-  choice,       // one of the names of `choices`
+  choice,  // one of the names of `choices`
   boolean,
-  number,       // a float or an integer
+  number,  // a float or an integer
   integer,
   point,        // [x, y]
   times,        // an array of numbers (s)
@@ -66,14 +66,14 @@ struct KeySpec {
   std::string_view key;  // dotted; "holes[].radius" is the key of every [[holes]] entry
   KeyType type;
   std::string_view unit = {};  // as messages print it ("m", "kg/m^3"; "" for a pure number)
-  Bounds range = {};      // numbers and integers (each element of `times`)
+  Bounds range = {};           // numbers and integers (each element of `times`)
   Need need;
   std::string_view fallback = {};  // Need::defaulted: the TOML text; Need::derived: in words
-  std::string_view doc = {};  // one line, for the key reference
+  std::string_view doc = {};       // one line, for the key reference
   ForModel model = ForModel::any;
   // The allowed values in words where `range` does not say it all ("refused", "1/3").
   std::string_view allowed = {};
-  std::vector<std::string> (*choices)() = nullptr;       // KeyType::choice, field_names
+  std::vector<std::string> (*choices)() = nullptr;                  // KeyType::choice, field_names
   KeyValue (*resolved)(const Scene&, std::size_t entry) = nullptr;  // null: never written
   bool physics = true;  // false: left out of physics_toml and the scene hash ([output])
 
@@ -98,8 +98,8 @@ std::vector<std::string> keys_of(std::string_view table, ForModel model = ForMod
 // The message for a key `name` that table `table` does not have, shown as `shown`
 // ("holes[0].radiu"): "unknown key 'shown' (did you mean '...'?)". `preferred` (the chosen
 // model's keys) is searched for the hint first.
-std::string unknown_key_message(std::string_view table, std::string_view name, const std::string& shown,
-                                bool is_table, ForModel preferred = ForModel::any);
+std::string unknown_key_message(std::string_view table, std::string_view name, const std::string& shown, bool is_table,
+                                ForModel preferred = ForModel::any);
 
 // The key reference of docs/scene-format.md (Markdown), rendered from scene_keys().
 std::string render_key_reference();

@@ -10,8 +10,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "orthopd/model/archive.hpp"
 #include "orthopd/discretization/fields.hpp"
+#include "orthopd/model/archive.hpp"
 #include "orthopd/model/model.hpp"
 
 namespace orthopd {

@@ -33,10 +33,10 @@
 namespace orthopd {
 
 struct StaticSetup {
-  std::vector<std::uint8_t> clamped;     // per point: 1 within delta of the clamped end
-  std::vector<std::int32_t> loaded;      // the last column of the free end
-  std::vector<std::int32_t> midpoint;    // one or two points of that column at mid-height
-  double span = 0;                       // m, L of Eq. 30: the plate width
+  std::vector<std::uint8_t> clamped;   // per point: 1 within delta of the clamped end
+  std::vector<std::int32_t> loaded;    // the last column of the free end
+  std::vector<std::int32_t> midpoint;  // one or two points of that column at mid-height
+  double span = 0;                     // m, L of Eq. 30: the plate width
 };
 
 StaticSetup build_static_setup(const Model& model);
@@ -47,10 +47,10 @@ StaticSetup build_static_setup(const Model& model);
 double timoshenko_deflection(const Scene& scene, double F);
 
 struct Increment {
-  double load = 0;         // N
-  double deflection = 0;   // m, downward positive
-  double eq30 = 0;         // m, Eq. 30 at this load
-  double residual = 0;     // |r|_2 / F at convergence
+  double load = 0;        // N
+  double deflection = 0;  // m, downward positive
+  double eq30 = 0;        // m, Eq. 30 at this load
+  double residual = 0;    // |r|_2 / F at convergence
   std::int64_t force_evaluations = 0;
   double wall_s = 0;
 };

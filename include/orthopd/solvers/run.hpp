@@ -16,19 +16,19 @@
 #include <functional>
 #include <string>
 
-#include "orthopd/model/archive.hpp"
 #include "orthopd/discretization/fields.hpp"
-#include "orthopd/observers/metrics.hpp"
+#include "orthopd/model/archive.hpp"
 #include "orthopd/model/model.hpp"
+#include "orthopd/observers/metrics.hpp"
 #include "orthopd/output/provenance.hpp"
 
 namespace orthopd {
 
 struct RunOptions {
-  std::string out_dir;       // empty: write nothing (tests)
-  bool progress = false;     // progress line on stderr
-  bool log = true;           // summary and phase table on stdout
-  bool track_energy = false; // strain energy at sampling steps without writing (always when writing)
+  std::string out_dir;        // empty: write nothing (tests)
+  bool progress = false;      // progress line on stderr
+  bool log = true;            // summary and phase table on stdout
+  bool track_energy = false;  // strain energy at sampling steps without writing (always when writing)
   // Continue the run in out_dir from its checkpoint.bin (checkpoint.hpp) instead of
   // starting it; the model must be built from the run folder's scene.toml.
   bool resume = false;
@@ -54,15 +54,15 @@ struct RunResult {
   CrackPath path;
   std::int64_t steps = 0;
   double t_end = 0;
-  double wall_s = 0;   // whole run, including building the model
-  double loop_s = 0;   // the time loop alone
+  double wall_s = 0;              // whole run, including building the model
+  double loop_s = 0;              // the time loop alone
   double bond_updates_per_s = 0;  // pairs x steps / loop_s
   PhaseTimes phases;
   // Largest energy (kinetic + strain; kinetic alone when the run does not track energy) over
   // the energy given (at t = 0 plus grip work) at the sampling steps: the blow-up detector
   // stops a run above blow_up_energy_factor (stability.hpp).
   double max_energy_ratio = 0;
-  Fields fields;       // final state
+  Fields fields;  // final state
 };
 
 // Called at every sampling step (tests look inside a run through it).
@@ -79,8 +79,7 @@ std::string derived_json(const Model& model);
 std::string decomposition_json(const Model& model, int ranks);
 
 // Metrics of a finished (or failed) run as JSON text.
-std::string metrics_json(const Model& model, const RunResult& result, bool complete,
-                         const std::string& error);
+std::string metrics_json(const Model& model, const RunResult& result, bool complete, const std::string& error);
 
 
 // The name of a stop signal in messages: "SIGINT", "SIGTERM", "SIGHUP", else "a signal".

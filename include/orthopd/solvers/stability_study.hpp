@@ -41,19 +41,19 @@ struct StabilityOptions {
   std::vector<double> weibull_ms{1, 2, 5, 100};
   std::vector<double> horizon_ratios{2.015, 3.015, 4.015, 5.015};
   std::vector<double> dt_factors{0.5, 0.9, 1.0, 1.1};
-  int elastic_steps = 2000;     // steps of each elastic run
-  int bisection_steps = 1000;   // steps of each bisection run
+  int elastic_steps = 2000;            // steps of each elastic run
+  int bisection_steps = 1000;          // steps of each bisection run
   double bisection_tolerance = 0.005;  // in dt_crit
-  double breaking_end = 8e-6;   // s, simulated time of each breaking run
+  double breaking_end = 8e-6;          // s, simulated time of each breaking run
 };
 
 struct StabilityRun {
   double dt_over_crit = 0;
   // elastic free vibration
   bool elastic_finite = true;
-  double energy_drift = 0;        // max |E - E0| / E0
-  double energy_growth = 0;       // peak E of the second half of the run / of the first half
-  bool elastic_blew_up = false;   // E > factor x E0 or non-finite
+  double energy_drift = 0;       // max |E - E0| / E0
+  double energy_growth = 0;      // peak E of the second half of the run / of the first half
+  bool elastic_blew_up = false;  // E > factor x E0 or non-finite
   // breaking run under the grips
   std::int64_t breaking_steps = 0;
   std::size_t broken_bonds = 0;
@@ -67,9 +67,9 @@ struct StabilityResult {
   StabilityCase c;
   double dt_crit = 0;  // s
   std::vector<StabilityRun> runs;
-  double stable_below = 0;   // largest dt / dt_crit measured stable in the bisection
-  double blows_up_at = 0;    // smallest dt / dt_crit measured to blow up
-  double seconds = 0;        // wall time of the case
+  double stable_below = 0;  // largest dt / dt_crit measured stable in the bisection
+  double blows_up_at = 0;   // smallest dt / dt_crit measured to blow up
+  double seconds = 0;       // wall time of the case
 };
 
 // The plate of one case (exposed for tests): breaking = false gives the elastic plate.

@@ -23,7 +23,7 @@ namespace orthopd {
 class SetupProgress {
  public:
   static constexpr std::size_t check_every = 4096;  // rows between two reports of at()
-  static constexpr double quiet_seconds = 1.0;     // nothing is drawn before
+  static constexpr double quiet_seconds = 1.0;      // nothing is drawn before
   static constexpr double redraw_seconds = 0.2;
 
   explicit SetupProgress(bool enabled);
@@ -49,7 +49,7 @@ class SetupProgress {
   const bool active_;
   const Clock::time_point start_;
   std::atomic<const char*> phase_{"start"};
-  std::atomic<double> fraction_{-1};  // of the phase; < 0: not reported
+  std::atomic<double> fraction_{-1};                               // of the phase; < 0: not reported
   std::vector<std::pair<const char*, Clock::time_point>> phases_;  // the building thread's
   std::mutex mutex_;
   std::condition_variable wake_;
