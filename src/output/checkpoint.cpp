@@ -235,6 +235,8 @@ const char* tag_name(Tag t) {
   return k < std::size(names) ? names[k] : "unknown";
 }
 
+// The writer and the reader are the two directions of one format: each field kind has its
+// overload in both, writing the tag and value that the other reads and checks.
 class ArchiveWriter final : public Archive {
  public:
   ArchiveWriter(Writer& w, const Lattice& lat) : w_(w), lat_(lat) {}

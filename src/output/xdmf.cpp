@@ -6,6 +6,7 @@ namespace orthopd {
 
 namespace {
 
+// XML's five entities (the scene's TOML strings escape another set: scene_text.hpp).
 std::string escaped(const std::string& s) {
   std::string out;
   for (char c : s) {

@@ -18,7 +18,8 @@ namespace {
 // The loops run over the points [begin, n) this process computes (all, or a rank's).
 // The kick is v += (dt / 2 rho) f: one multiplication, since a division costs as much as
 // the rest of the loop. The loops take plain pointers so that they vectorise (the
-// compiler cannot otherwise rule out that the field vectors overlap).
+// compiler cannot otherwise rule out that the field vectors overlap); each loop names its
+// own __restrict pointers, since GCC does not carry restrict through a struct of them.
 
 // Returns false when a velocity became NaN or Inf: checked here, where the values are in
 // registers anyway, so a failing run stops at the step it fails. v * 0 is 0 for a finite

@@ -3,6 +3,9 @@
 // field, each under its name, so the file does not depend on how a compiler lays out a
 // struct, and a field added, renamed or moved is found out (the reader names it) instead of
 // being read as another. A state names its fields once, in visit(Archive&), for both ways.
+// The visit functions of the components are alike in shape (a list of a.field(name,
+// member) lines) but each lists its own state; metrics.json's blocks of the same values
+// (run_report.cpp) carry other keys, with units.
 //
 // Each field is its name (u8 length, then its bytes), a type tag (u8) and its value:
 //   integer (i64), real (f64), flag (u8), optional real (u8 present, f64), text (u64 length,
