@@ -101,6 +101,14 @@ CrackTimes times_after(const Model& m, const std::vector<double>& phi) {
   return obs.times();
 }
 
+// Whether t_fail fires for a crack along row iy of a 10 x 20 plate, across its width.
+bool crack_along_row_separates(int iy) {
+  Model m = plate(10, 20);
+  const std::vector<Site> band = row(iy, 0, 9);
+  cut_along(m, band, [iy](Site s) { return s.iy - iy; });
+  return bool(times_after(m, field(m, band)).t_fail);
+}
+
 }  // namespace
 
 // ---- t_fail. docs/model.md section 13: "t_fail fires at the first time that the points that
@@ -201,29 +209,20 @@ TEST(CrackMetrics, DiagonalOnePointWideBandWithBondsOverItIntactDoesNotSeparate)
 TEST(CrackMetrics, CrackAlongTheGripsInnerFaceSeparates) {
   // Row 3 is the first row outside the lower grip (rows 0-2): a crack along it touches the
   // grip layer and leaves every undamaged grip point below it.
-  Model m = plate(10, 20);
-  const std::vector<Site> band = row(3, 0, 9);
-  cut_along(m, band, [](Site s) { return s.iy - 3; });
-  EXPECT_TRUE(times_after(m, field(m, band)).t_fail);
+  EXPECT_TRUE(crack_along_row_separates(3));
 }
 
 TEST(CrackMetrics, CrackThroughTheInnermostGripRowSeparates) {
   // Row 2 is the lower grip's inner row: its points are damage points, and the grip's rows
   // 0-1 are cut off, so no undamaged point of that grip connects to the other one.
-  Model m = plate(10, 20);
-  const std::vector<Site> band = row(2, 0, 9);
-  cut_along(m, band, [](Site s) { return s.iy - 2; });
-  EXPECT_TRUE(times_after(m, field(m, band)).t_fail);
+  EXPECT_TRUE(crack_along_row_separates(2));
 }
 
 TEST(CrackMetrics, CrackInsideTheGripLeavesTheGripConnected) {
   // Row 1 lies inside the lower grip: the grip's row 2 is undamaged, belongs to the grip
   // ("the set of points whose centre lies within delta of its edge", section 11) and still
   // connects to the other grip, so the definition does not see a separation.
-  Model m = plate(10, 20);
-  const std::vector<Site> band = row(1, 0, 9);
-  cut_along(m, band, [](Site s) { return s.iy - 1; });
-  EXPECT_FALSE(times_after(m, field(m, band)).t_fail);
+  EXPECT_FALSE(crack_along_row_separates(1));
 }
 
 TEST(CrackMetrics, CrackThatStopsOnePointShortDoesNotSeparate) {
@@ -406,9 +405,14 @@ TEST(CrackMetrics, ClusterJoinsPointsAcrossAGapShorterThanTheHorizon) {
 }
 
 TEST(CrackMetrics, ClusterThresholdIsStrict) {
-  // phi = 0.2 is not above 0.2.
+  // phi = 0.2 is not above 0.2: the cluster (13-16, 10) at phi = 0.3 stops before (17, 10),
+  // the only point of the row near the edge, at phi = 0.2.
   Model m = plate_with_hole();
-  EXPECT_FALSE(times_after(m, field(m, row(10, 13, 17), 0.2)).t_edge);
+  std::vector<double> phi = field(m, row(10, 13, 16), 0.3);
+  phi[std::size_t(at(m, {17, 10}))] = 0.2;
+  EXPECT_FALSE(times_after(m, phi).t_edge);
+  phi[std::size_t(at(m, {17, 10}))] = 0.21;
+  EXPECT_TRUE(times_after(m, phi).t_edge);
 }
 
 TEST(CrackMetrics, DamageAtTheEdgeAloneIsNotACrackFromAFlaw) {
