@@ -21,7 +21,7 @@ flags=(-std=c++20 -O1 -g -DNDEBUG -fsanitize=fuzzer,address,undefined -fno-sanit
        -fno-sanitize-recover=all -DTOML_HEADER_ONLY=1 -Iinclude -Isrc)
 objects=()
 for src in tests/fuzz/fuzz_scene_loader.cpp src/scene/scene_reader.cpp src/scene/scene_overrides.cpp src/scene/scene_schema.cpp \
-           src/scene/scene_writer.cpp src/law/law.cpp src/law/stencil.cpp; do
+           src/scene/scene_writer.cpp src/scene/material_constants.cpp; do
   obj=build-fuzz/$(basename "$src" .cpp).o
   if [ ! -e "$obj" ] || [ "$src" -nt "$obj" ] || [ tools/fuzz.sh -nt "$obj" ] ||
      [ -n "$(find include -newer "$obj" -name '*.hpp')" ]; then
