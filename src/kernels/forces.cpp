@@ -28,8 +28,7 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
   const double* uy = a.fields.uy.data();
   double* fx = a.fields.fx.data();
   double* fy = a.fields.fy.data();
-  std::vector<OffsetLaw> rows(bonds.family);
-  for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = offset_law(law, st, k);
+  const std::vector<OffsetLaw> rows = offset_laws(law, st);
   std::int64_t broke = 0;
 
   // Threads take whole tiles: the 8 points of a tile share their intact bytes, and two

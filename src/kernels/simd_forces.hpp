@@ -63,8 +63,7 @@ struct OffsetTables {
   const OffsetLaw* c;
   const double* bond_break_q;
   const std::uint8_t* forward;
-  explicit OffsetTables(const ForceArgs& a) : rows(a.stencil.xi_x.size()) {
-    for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = offset_law(a.law, a.stencil, k);
+  explicit OffsetTables(const ForceArgs& a) : rows(offset_laws(a.law, a.stencil)) {
     c = rows.data();
     bond_break_q = a.bonds.break_q.data();
     forward = a.stencil.forward.data();

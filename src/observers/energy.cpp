@@ -34,8 +34,7 @@ double strain_energy_of(const Model& m, const Fields& f) {
   std::vector<double> e(n);
   const Bonds& bonds = m.bonds;
   const Stencil& st = m.stencil;
-  std::vector<OffsetLaw> rows(bonds.family);
-  for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = offset_law(m.law, st, k);
+  const std::vector<OffsetLaw> rows = offset_laws(m.law, st);
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
     double sum = 0;

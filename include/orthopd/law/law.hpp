@@ -210,6 +210,13 @@ inline OffsetLaw offset_law(const BondLaw& law, const Stencil& st, std::size_t k
           st.length[k]};
 }
 
+// Every offset's row, in stencil order: the table each kernel call and the energy sum take.
+inline std::vector<OffsetLaw> offset_laws(const BondLaw& law, const Stencil& st) {
+  std::vector<OffsetLaw> rows(st.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = offset_law(law, st, k);
+  return rows;
+}
+
 // What a bond adds to its point: the force density per unit of deformed bond vector
 // (its force is per_length * (xi + eta)), and, with energy, the pair's strain energy and
 // contact potential per unit volume (which only the pair's forward end adds).
