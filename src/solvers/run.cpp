@@ -182,8 +182,8 @@ class TimeLoop {
   // The loop's and the run's wall-clock time so far move into the record, and the clocks
   // count on from `now`: the record plus the clock is the time so far, at every moment.
   void restart_clocks(Clock::time_point now) {
-    record_.earlier_loop_s += std::chrono::duration<double>(now - loop_start_).count();
-    record_.earlier_wall_s += std::chrono::duration<double>(now - start_).count();
+    record_.earlier_loop_s += seconds_between(loop_start_, now);
+    record_.earlier_wall_s += seconds_between(start_, now);
     loop_start_ = start_ = now;
   }
 
