@@ -52,12 +52,12 @@ GripLoading build_grips(const Scene& scene, const Lattice& lat) {
   g.ramp = scene.loading.ramp;
   g.clamp_transverse = scene.loading.clamp_transverse;
   const double half = 0.5 * (g.axis == 0 ? scene.plate.width : scene.plate.height);
-  const double delta = scene.horizon();
+  const double depth = scene.grip_depth();
   const std::vector<double>& coord = g.axis == 0 ? lat.x : lat.y;
   // Canonical order, so the grip lists do not depend on the storage order.
   for (std::int32_t i : lat.canonical) {
-    if (coord[i] <= -half + delta) g.negative.push_back(i);
-    if (coord[i] >= half - delta) g.positive.push_back(i);
+    if (coord[i] <= -half + depth) g.negative.push_back(i);
+    if (coord[i] >= half - depth) g.positive.push_back(i);
   }
   return g;
 }

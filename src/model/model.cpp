@@ -185,7 +185,9 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
   m.grips = build_grips(scene, m.lattice);
   for (std::int32_t i : m.grips.negative) {
     if (std::find(m.grips.positive.begin(), m.grips.positive.end(), i) != m.grips.positive.end()) {
-      throw InputError(scene.source_path + ": the two grips (the points within delta = " + format_g(scene.horizon()) +
+      throw InputError(scene.source_path + ": the two grips (the points within " +
+                       (scene.loading.grip_depth ? "loading.grip_depth" : "delta") + " = " +
+                       format_g(scene.grip_depth()) +
                        " m of opposite edges) overlap: the plate is too "
                        "small along the load axis for loading.grips = '" +
                        to_string(scene.loading.grips) + "'");

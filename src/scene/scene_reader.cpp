@@ -171,7 +171,9 @@ class Reader {
       read_quasi_static(qs, s);
       read_contact(table(top, "contact"), s.contact);
     } else {
-      read_loading(table(top, "loading"), s.loading);
+      const Section loading = table(top, "loading");
+      read_loading(loading, s.loading);
+      check_grip_depth(loading, s);
       time_ = table(top, "time");
       read_time(time_, s.time);
       read_contact(table(top, "contact"), s.contact);
@@ -547,9 +549,17 @@ class Reader {
     load.velocity = number(l, "velocity");
     load.ramp = opt_number(l, "ramp");
     load.clamp_transverse = opt_bool(l, "clamp_transverse");
+    if (l.get("grip_depth")) load.grip_depth = number(l, "grip_depth");
     if (load.mode == LoadMode::strain_rate && load.ramp > 0)
       out_of_range(l.get("ramp"), l.key("ramp"), fmt(load.ramp), "s",
                    "must be 0 with mode 'strain-rate' (the plate starts at full speed)");
+  }
+
+  // A grip must hold at least one row of points (the rows sit dx/2 in from each edge).
+  void check_grip_depth(const Section& l, const Scene& s) const {
+    if (s.loading.grip_depth && !(*s.loading.grip_depth >= 0.5 * s.lattice.dx))
+      out_of_range(l.get("grip_depth"), l.key("grip_depth"), fmt(*s.loading.grip_depth), "m",
+                   "must be >= dx/2 = " + fmt(0.5 * s.lattice.dx) + " m (one row of points)");
   }
 
   void read_quasi_static(const Section& q, Scene& s) const {

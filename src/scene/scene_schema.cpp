@@ -210,7 +210,7 @@ const KeySpec table[] = {
     {.key = "loading", .type = KeyType::table, .need = Need::required, .doc = "The grips (not in a quasi-static scene)",
      .resolved = WRITES(entries(dynamic(s)))},
     {.key = "loading.grips", .type = KeyType::choice, .need = Need::required,
-     .doc = "The layers within delta of these edges are pulled apart",
+     .doc = "The layers within grip_depth of these edges are pulled apart",
      .choices = [] { return detail::names_of(detail::grips_names); }, .resolved = WRITES(std::string(to_string(s.loading.grips)))},
     {.key = "loading.mode", .type = KeyType::choice, .need = Need::defaulted, .fallback = "\"edge-velocity\"",
      .doc = "How the plate is driven (docs/model.md section 11)",
@@ -222,6 +222,9 @@ const KeySpec table[] = {
      .resolved = WRITES(s.loading.ramp)},
     {.key = "loading.clamp_transverse", .type = KeyType::boolean, .need = Need::defaulted, .fallback = "false",
      .doc = "Grip points also held in the other direction", .resolved = WRITES(s.loading.clamp_transverse)},
+    {.key = "loading.grip_depth", .type = KeyType::number, .unit = "m", .range = positive, .need = Need::derived,
+     .fallback = "delta", .doc = "Depth of each grip layer from its edge; >= dx/2 (one row of points)",
+     .resolved = WRITES(maybe(s.loading.grip_depth))},
 
     {.key = "time", .type = KeyType::table, .need = Need::required, .doc = "Time stepping (not in a quasi-static scene)",
      .resolved = WRITES(entries(dynamic(s)))},

@@ -62,9 +62,10 @@ enum class LoadMode { edge_velocity, strain_rate };
 struct Loading {
   Grips grips = Grips::top_bottom;
   LoadMode mode = LoadMode::edge_velocity;
-  double velocity = 0;            // m/s, each grip moves outward at this speed
-  double ramp = 0;                // s, linear ramp of the grip speed from 0 (0: none)
-  bool clamp_transverse = false;  // grip points also held in the other direction
+  double velocity = 0;               // m/s, each grip moves outward at this speed
+  double ramp = 0;                   // s, linear ramp of the grip speed from 0 (0: none)
+  bool clamp_transverse = false;     // grip points also held in the other direction
+  std::optional<double> grip_depth;  // m from each gripped edge; absent: the horizon delta
 };
 
 struct TimeControl {
@@ -141,6 +142,8 @@ struct Scene {
   std::optional<QuasiStatic> quasi_static;  // set: a quasi-static scene (loading, time unused)
 
   double horizon() const { return lattice.horizon_ratio * lattice.dx; }
+  // How deep each grip layer reaches in from its edge (docs/model.md section 11).
+  double grip_depth() const { return loading.grip_depth.value_or(horizon()); }
   bool has_fibers() const { return material.model == MaterialModel::improved_orthotropic; }
   bool has_flaws() const { return !holes.empty() || !cracks.empty(); }
   // The lattice's columns and rows (a point at the centre of each dx cell), in double: an
