@@ -88,7 +88,7 @@ def check_page(c, repo, tmp):
         return
     text = out.read_text()
     calls = (Path(tmp) / "calls.log").read_text().splitlines()
-    c.check(len(calls) == 12 + 2 + 13 + 2, f"both grids and two neighbours each: {len(calls)} runs")
+    c.check(len(calls) == 12 + 2 + 14 + 2, f"both grids and two neighbours each: {len(calls)} runs")
     s6, _, s52 = text.partition("## Section 5.2: plate-crack-0")
     c.check("## Section 6: concrete-iso" in s6 and s52, "the page has both sections")
     c.check("**edge-velocity, 33 m/s each grip, ramp 0.5 us**: score 0.000" in s6, "section 6's best")

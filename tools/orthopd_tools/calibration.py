@@ -109,6 +109,7 @@ SECTION_5_2 = Calibration(
         ("strain-rate", 45.0, 0.0),
         ("strain-rate", 50.0, 0.0),
         ("strain-rate", 55.0, 0.0),
+        ("strain-rate", 57.5, 0.0),
         ("strain-rate", 60.0, 0.0),
         ("strain-rate", 65.0, 0.0),
         ("strain-rate", 70.0, 0.0),
