@@ -217,9 +217,11 @@ def build_page(runs, out_dir, page):
         "holes and pre-existing cracks; below each frame the count of damage points (phi > 0.5).",
         "",
         "How OrthoPD differs from the paper, in general (numbers: [results.md](results.md)): the paper's "
-        "load (\"0.03 mm/s\") is read as an edge velocity of 33 m/s per grip with a 0.5 µs ramp, "
-        "calibrated on concrete-iso alone ([model.md](model.md), section 11); every "
-        "other case runs it unchanged, so its crack times are results, not fits. The paper's figures "
+        "load (\"0.03 mm/s\") is read as a grip speed calibrated once per section "
+        "([model.md](model.md), section 11): an edge velocity of 33 m/s per grip with a 0.5 µs ramp, "
+        "calibrated on concrete-iso alone, for section 6, and a strain-rate start at 57.5 m/s per grip, "
+        "calibrated on plate-crack-0 alone, for section 5.2; every other case runs its section's "
+        "loading unchanged, so its crack times are results, not fits. The paper's figures "
         "are its own renderings (and, for section 5.2, photographs of the experiments, panel (d)), "
         "which this page does not reproduce; below each figure are the paper's caption and what its "
         "text says the figure shows, then OrthoPD's frames at the same times and what OrthoPD's run "

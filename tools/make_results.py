@@ -151,10 +151,11 @@ def header_section(runs_shown, all_runs):
     out += table(["grips", "mode", "velocity (m/s, each grip)", "ramp (us)",
                   "clamp_transverse", "end (us)", "runs"], rows)
     out.append("")
-    out.append("The loading was chosen by calibrating on concrete-iso alone against the paper's "
-               "initiation, failure and damage-point count ([calibration.md](calibration.md), made by "
-               "`python3 tools/calibrate.py --set time.end=16e-6`); every other scene runs it unchanged. "
-               "Why an edge velocity and not a strain-rate start, and how sensitive the choice is: "
+    out.append("Each section's loading was chosen by calibrating on one of its scenes alone: section 6 "
+               "on concrete-iso against the paper's initiation, failure and damage-point count, section 5.2 "
+               "on plate-crack-0 against its initiation and the crack reaching the boundary "
+               "([calibration.md](calibration.md), made by `python3 tools/calibrate.py`); every other scene "
+               "of the section runs it unchanged. Why each mode, and how sensitive the choice is: "
                "[model.md](model.md), section 11. Differences from the paper below "
                "are results, not tuned away.")
     out.append("")
