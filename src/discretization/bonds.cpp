@@ -14,7 +14,8 @@ namespace orthopd {
 
 std::size_t Bonds::bytes() const {
   return neighbor.size() * sizeof(neighbor[0]) + intact.size() * sizeof(intact[0]) +
-         run_start.size() * sizeof(run_start[0]) + break_q.size() * sizeof(double);
+         run_start.size() * sizeof(run_start[0]) + break_q.size() * sizeof(double) +
+         stiffness_scale.size() * sizeof(double);
 }
 
 double Bonds::run_fraction() const {

@@ -20,7 +20,7 @@ struct ForceArgs {
   Bonds& bonds;
   Fields& fields;
   double* point_energy;  // null: no energy
-  bool contact, per_bond_stretch;
+  bool contact, per_bond_stretch, per_bond_stiffness;
   std::size_t tile_begin, tile_end;  // the tiles whose points get forces
   StepOpening* opening;              // null, or the step's opening to do first (vector builds only)
   std::size_t point_begin() const { return std::min(tile_begin * Bonds::tile, bonds.points); }
@@ -34,15 +34,21 @@ struct DamageArgs {
   std::vector<double>& phi;
 };
 
-// Calls f(contact, per_bond_stretch, energy) with each option as a std::bool_constant, so
-// a kernel is instantiated once per combination and a scene runs the one it needs.
+// Calls f(contact, per_bond_stretch, per_bond_stiffness, energy) with each option as a
+// std::bool_constant, so a kernel is instantiated once per combination and a scene runs the
+// one it needs.
 template <class F>
 decltype(auto) with_options(const ForceArgs& a, F&& f) {
-  auto energy = [&](auto contact, auto stretch) -> decltype(auto) {
-    return a.point_energy ? f(contact, stretch, std::true_type{}) : f(contact, stretch, std::false_type{});
+  auto energy = [&](auto contact, auto stretch, auto scaled) -> decltype(auto) {
+    return a.point_energy ? f(contact, stretch, scaled, std::true_type{})
+                          : f(contact, stretch, scaled, std::false_type{});
+  };
+  auto scaled = [&](auto contact, auto stretch) -> decltype(auto) {
+    return a.per_bond_stiffness ? energy(contact, stretch, std::true_type{})
+                                : energy(contact, stretch, std::false_type{});
   };
   auto stretch = [&](auto contact) -> decltype(auto) {
-    return a.per_bond_stretch ? energy(contact, std::true_type{}) : energy(contact, std::false_type{});
+    return a.per_bond_stretch ? scaled(contact, std::true_type{}) : scaled(contact, std::false_type{});
   };
   return a.contact ? stretch(std::true_type{}) : stretch(std::false_type{});
 }

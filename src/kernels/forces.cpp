@@ -10,7 +10,7 @@
 namespace orthopd {
 
 KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa) {
-  return KernelOptions{contact_enabled, !bonds.break_q.empty(), isa};
+  return KernelOptions{contact_enabled, !bonds.break_q.empty(), !bonds.stiffness_scale.empty(), isa};
 }
 
 namespace kernels {
@@ -19,7 +19,7 @@ namespace {
 
 // The reference: one point at a time, its bonds in stencil order. The options are
 // template parameters, so a scene that does not need a feature pays nothing for it.
-template <bool kContact, bool kPerBondStretch, bool kEnergy>
+template <bool kContact, bool kPerBondStretch, bool kScaled, bool kEnergy>
 std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) {
   const Stencil& st = a.stencil;
   const BondLaw& law = a.law;
@@ -54,7 +54,8 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
           intact = false;
           broke += st.forward[k];
         }
-        const BondTerms<double> terms = bond_terms<kContact, kEnergy>(rows[k], d, intact);
+        const double scale = kScaled ? bonds.stiffness_scale[b] : 1.0;
+        const BondTerms<double> terms = bond_terms<kContact, kEnergy, kScaled>(rows[k], d, intact, scale);
         // A pair's energy is counted once, at its forward end.
         if constexpr (kEnergy) {
           if (st.forward[k]) energy = energy + terms.strain_energy + terms.contact_energy;
@@ -73,8 +74,9 @@ std::int64_t force_loop(const ForceArgs& a, std::size_t begin, std::size_t end) 
 
 std::int64_t forces_scalar(const ForceArgs& a, std::size_t begin, std::size_t end) {
   if (begin >= end) return 0;
-  return with_options(a, [&](auto contact, auto stretch, auto energy) {
-    return force_loop<decltype(contact)::value, decltype(stretch)::value, decltype(energy)::value>(a, begin, end);
+  return with_options(a, [&](auto contact, auto stretch, auto scaled, auto energy) {
+    return force_loop<decltype(contact)::value, decltype(stretch)::value, decltype(scaled)::value,
+                      decltype(energy)::value>(a, begin, end);
   });
 }
 
@@ -126,8 +128,9 @@ std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const B
                   !opening->grips || !opening->grip_points)) {
     throw std::invalid_argument("compute_forces: a step's opening needs a vector build on every tile, and the grips");
   }
-  const kernels::ForceArgs a{st,          law,       bonds,  fld, point_energy, opt.contact, opt.per_bond_stretch,
-                             range.begin, range.end, opening};
+  const kernels::ForceArgs a{
+      st,          law,       bonds,  fld, point_energy, opt.contact, opt.per_bond_stretch, opt.per_bond_stiffness,
+      range.begin, range.end, opening};
   switch (opt.isa) {
     case Isa::sse2: return kernels::forces_sse2(a);
     case Isa::avx2: return kernels::forces_avx2(a);

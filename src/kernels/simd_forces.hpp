@@ -62,10 +62,12 @@ struct OffsetTables {
   std::vector<OffsetLaw> rows;
   const OffsetLaw* c;
   const double* bond_break_q;
+  const double* bond_scale;
   const std::uint8_t* forward;
   explicit OffsetTables(const ForceArgs& a) : rows(offset_laws(a.law, a.stencil)) {
     c = rows.data();
     bond_break_q = a.bonds.break_q.data();
+    bond_scale = a.bonds.stiffness_scale.data();
     forward = a.stencil.forward.data();
   }
 };
@@ -80,7 +82,7 @@ struct BondForce {
 
 // The bond law on the k-th bonds of the N points from lane i0 on: stretch, breaking
 // (the intact bits of this (tile, offset) byte, from bit g on), then bond_terms (law.hpp).
-template <class A, bool kContact, bool kPerBondStretch, bool kEnergy>
+template <class A, bool kContact, bool kPerBondStretch, bool kScaled, bool kEnergy>
 [[gnu::always_inline]] inline BondForce<xsimd::batch<double, A>> bond_force(
     const OffsetTables& o, std::size_t k, std::size_t slot, std::size_t g, const xsimd::batch<double, A>& uxj,
     const xsimd::batch<double, A>& uyj, const xsimd::batch<double, A>& uxi, const xsimd::batch<double, A>& uyi,
@@ -99,7 +101,8 @@ template <class A, bool kContact, bool kPerBondStretch, bool kEnergy>
     flags = std::uint8_t(bits & ~(breaking << g));
     if (o.forward[k]) broke += std::popcount(breaking);
   }
-  const BondTerms<B> terms = bond_terms<kContact, kEnergy>(row, d, was_intact && !over);
+  const B scale = kScaled ? B::load_unaligned(o.bond_scale + slot) : B(1.0);
+  const BondTerms<B> terms = bond_terms<kContact, kEnergy, kScaled>(row, d, was_intact && !over, scale);
   BondForce<B> out;
   out.fx = terms.per_length * d.ex;
   out.fy = terms.per_length * d.ey;
@@ -182,7 +185,7 @@ double open_points(const StepOpening& o, Fields& f, std::size_t begin, std::size
 // thread opens its first and last `zone` tiles (which its neighbours' threads read) before
 // a barrier, and the others `zone` tiles ahead of the tile it computes; every point is
 // still opened before its own old force is overwritten.
-template <class A, bool kContact, bool kPerBondStretch, bool kEnergy>
+template <class A, bool kContact, bool kPerBondStretch, bool kScaled, bool kEnergy>
 std::int64_t simd_force_loop(const ForceArgs& a) {
   using B = xsimd::batch<double, A>;
   constexpr std::size_t N = B::size, T = Bonds::tile;
@@ -250,7 +253,7 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
           const std::size_t slot = (std::size_t(t) * K + k) * T + g;
           B uxj, uyj;
           neighbour_displacements<A>(ux, uy, neighbors + slot, runs[std::size_t(t) * K + k], g, uxj, uyj);
-          const BondForce<B> b = bond_force<A, kContact, kPerBondStretch, kEnergy>(
+          const BondForce<B> b = bond_force<A, kContact, kPerBondStretch, kScaled, kEnergy>(
               o, k, slot, g, uxj, uyj, uxi, uyi, flags_of[std::size_t(t) * K + k], broke);
           sum_x += b.fx;
           sum_y += b.fy;
@@ -271,9 +274,10 @@ std::int64_t simd_force_loop(const ForceArgs& a) {
 
 template <class A>
 std::int64_t simd_forces(const ForceArgs& a) {
-  return with_options(a, [&](auto contact, auto stretch, auto energy) {
-    constexpr bool c = decltype(contact)::value, w = decltype(stretch)::value, e = decltype(energy)::value;
-    return simd_force_loop<A, c, w, e>(a);
+  return with_options(a, [&](auto contact, auto stretch, auto scaled, auto energy) {
+    constexpr bool c = decltype(contact)::value, w = decltype(stretch)::value, g = decltype(scaled)::value,
+                   e = decltype(energy)::value;
+    return simd_force_loop<A, c, w, g, e>(a);
   });
 }
 

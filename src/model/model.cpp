@@ -9,6 +9,7 @@
 #include "orthopd/discretization/communicator.hpp"
 #include "orthopd/discretization/crack_cut.hpp"
 #include "orthopd/discretization/flaw_grid.hpp"
+#include "orthopd/discretization/surface_correction.hpp"
 #include "orthopd/support/errors.hpp"
 #include "orthopd/support/setup_progress.hpp"
 #include "support/format_g.hpp"
@@ -45,9 +46,11 @@ double run_peak_bytes(const Scene& scene, const RunSizes& z) {
   const OutputSpec& out = scene.output;
   // The model: positions (x, y), lattice coordinates and canonical order (3 x int32),
   // near_flaw and near_edge, the damage norm; the site index; per bond slot the neighbour,
-  // the intact bit, the run start (per 8 slots) and the Weibull threshold.
+  // the intact bit, the run start (per 8 slots), the Weibull threshold and the surface
+  // correction's factor.
+  const bool corrected = scene.material.surface_correction != SurfaceCorrection::none;
   const double model = z.points * (2 * 8 + 3 * 4 + 2 + 8) + z.sites * 4 +
-                       z.slots * (4 + 1.0 / 8 + 4.0 / 8 + (scene.material.weibull ? 8 : 0));
+                       z.slots * (4 + 1.0 / 8 + 4.0 / 8 + (scene.material.weibull ? 8 : 0) + (corrected ? 8 : 0));
   // The run: the fields (6 doubles), the damage phi, each point's strain energy (a run that
   // writes tracks it), the crack observer's bits at t = 0 and its initial damage, a rank's
   // kinetic energy terms, the field file's buffers of pairs and single values.
@@ -92,7 +95,9 @@ double min_dt_crit(const Model& m, SetupProgress& progress) {
   for (std::size_t i = 0; i < m.bonds.points; ++i) {
     progress.at(i, m.bonds.points);
     double sum = 0;
-    m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) { sum += m.law.force_coef[k] / m.stencil.length[k]; });
+    m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) {
+      sum += m.law.force_coef[k] / m.stencil.length[k] * m.bonds.stiffness_of(i, k);
+    });
     worst = std::max(worst, sum);
   }
   return std::sqrt(2.0 * m.scene.material.rho / worst);
@@ -173,6 +178,11 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
   m.lattice = build_lattice(scene, order, max_strip_width > 0 ? max_strip_width : per_point_strip_columns(m.stencil));
   m.law = build_law(scene, m.stencil);
   m.bonds = build_bonds(scene, m.lattice, m.stencil, m.law, &progress);
+  if (scene.material.surface_correction == SurfaceCorrection::energy) {
+    progress.phase("surface correction");
+    m.bonds.stiffness_scale =
+        surface_bond_factors(m.stencil, m.bonds, surface_point_factors(m.stencil, m.law, m.bonds));
+  }
   if (scene.quasi_static) {
     // No grips, no time step, no metrics: the quasi-static solver (quasi_static.hpp)
     // builds its clamp and its load from the lattice.

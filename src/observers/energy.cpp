@@ -28,7 +28,7 @@ void kinetic_energy_terms(const Model& m, const Fields& f, std::size_t begin, st
 namespace {
 // Each pair counted once, at its forward end, from its bit as it is (no breaking test):
 // bond_terms's strain energy and contact potential, as the force kernel sums them.
-template <bool kContact>
+template <bool kContact, bool kScaled>
 double strain_energy_of(const Model& m, const Fields& f) {
   const std::int64_t n = static_cast<std::int64_t>(f.size());
   std::vector<double> e(n);
@@ -41,7 +41,8 @@ double strain_energy_of(const Model& m, const Fields& f) {
     bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
       if (!st.forward[k]) return;
       const DeformedBond<double> d = deform(st.reference(k), f.ux[j] - f.ux[i], f.uy[j] - f.uy[i]);
-      const BondTerms<double> terms = bond_terms<kContact, true>(rows[k], d, bonds.is_intact(i, k));
+      const double scale = kScaled ? bonds.stiffness_scale[bonds.slot(i, k)] : 1.0;
+      const BondTerms<double> terms = bond_terms<kContact, true, kScaled>(rows[k], d, bonds.is_intact(i, k), scale);
       sum = sum + terms.strain_energy + terms.contact_energy;
     });
     e[i] = sum * m.law.volume;
@@ -51,7 +52,9 @@ double strain_energy_of(const Model& m, const Fields& f) {
 }  // namespace
 
 double strain_energy(const Model& m, const Fields& f) {
-  return m.kernel.contact ? strain_energy_of<true>(m, f) : strain_energy_of<false>(m, f);
+  if (m.kernel.per_bond_stiffness)
+    return m.kernel.contact ? strain_energy_of<true, true>(m, f) : strain_energy_of<false, true>(m, f);
+  return m.kernel.contact ? strain_energy_of<true, false>(m, f) : strain_energy_of<false, false>(m, f);
 }
 
 }  // namespace orthopd

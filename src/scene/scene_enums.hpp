@@ -21,6 +21,10 @@ inline constexpr EnumName<MaterialModel> model_names[] = {
     {MaterialModel::improved_isotropic, "improved-isotropic"},
     {MaterialModel::improved_orthotropic, "improved-orthotropic"},
 };
+inline constexpr EnumName<SurfaceCorrection> surface_correction_names[] = {
+    {SurfaceCorrection::none, "none"},
+    {SurfaceCorrection::energy, "energy"},
+};
 inline constexpr EnumName<Grips> grips_names[] = {
     {Grips::top_bottom, "top-bottom"},
     {Grips::left_right, "left-right"},

@@ -38,6 +38,7 @@ using detail::model_names;
 using detail::grips_names;
 using detail::mode_names;
 using detail::clamp_names;
+using detail::surface_correction_names;
 using detail::solver_names;
 
 namespace {
@@ -465,6 +466,8 @@ class Reader {
       mat.s_a0 = mat.s_m0;
       mat.theta_deg = 0;
     }
+
+    mat.surface_correction = choice(m, "surface_correction", surface_correction_names);
 
     const Section w = table(m, "weibull");
     if (w.table) {

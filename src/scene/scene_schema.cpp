@@ -14,6 +14,7 @@
 namespace orthopd {
 
 const char* to_string(MaterialModel m) { return detail::name_of(m, detail::model_names); }
+const char* to_string(SurfaceCorrection c) { return detail::name_of(c, detail::surface_correction_names); }
 const char* to_string(Grips g) { return detail::name_of(g, detail::grips_names); }
 const char* to_string(LoadMode m) { return detail::name_of(m, detail::mode_names); }
 const char* to_string(ClampedEnd c) { return detail::name_of(c, detail::clamp_names); }
@@ -170,6 +171,15 @@ const KeySpec table[] = {
      .allowed = "1/3 (within 1e-3)"},
     {.key = "material.G12", .type = KeyType::number, .unit = "Pa", .range = finite, .need = Need::optional,
      .doc = "Not an input: the model derives the shear modulus (D66 = D12)", .allowed = "refused"},
+    {.key = "material.surface_correction", .type = KeyType::choice, .need = Need::defaulted, .fallback = "\"none\"",
+     .doc = "Surface correction of the micromodulus: 'energy' scales each bond so that points near edges, holes "
+            "and cracks store the bulk strain energy (docs/model.md section 17)",
+     .choices = [] { return detail::names_of(detail::surface_correction_names); },
+     // Written only when on, so the resolved scene of a scene without it (and the hash its
+     // golden file records) is what it was before the key existed.
+     .resolved = WRITES(s.material.surface_correction == SurfaceCorrection::none
+                            ? KeyValue{}
+                            : KeyValue{std::string(to_string(s.material.surface_correction))})},
 
     {.key = "material.weibull", .type = KeyType::table, .need = Need::optional,
      .doc = "Heterogeneous critical stretch (paper Eq. 31)", .resolved = WRITES(entries(s.material.weibull.has_value()))},

@@ -122,7 +122,7 @@ std::vector<double> relaxation_masses(const Model& m) {
   for (std::size_t i = 0; i < lambda.size(); ++i) {
     double rx = 0, ry = 0;
     m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) {
-      const double kl = m.law.force_coef[k] / m.stencil.length[k];
+      const double kl = m.law.force_coef[k] / m.stencil.length[k] * m.bonds.stiffness_of(i, k);
       const double ex = m.stencil.xi_x[k] / m.stencil.length[k], ey = m.stencil.xi_y[k] / m.stencil.length[k];
       rx += kl * (ex * ex + std::abs(ex * ey));
       ry += kl * (ey * ey + std::abs(ex * ey));
@@ -190,7 +190,7 @@ std::int64_t conjugate_gradient(Model& m, const StaticSetup& setup, double F, Fi
   for (std::int64_t i = 0; i < n; ++i) {
     double sx = 0, sy = 0;
     m.bonds.for_each_bond(static_cast<std::size_t>(i), [&](std::size_t k, std::int32_t) {
-      const double kl = m.law.force_coef[k] / m.stencil.length[k];
+      const double kl = m.law.force_coef[k] / m.stencil.length[k] * m.bonds.stiffness_of(std::size_t(i), k);
       const double ex = m.stencil.xi_x[k] / m.stencil.length[k], ey = m.stencil.xi_y[k] / m.stencil.length[k];
       sx += kl * ex * ex;
       sy += kl * ey * ey;

@@ -65,7 +65,19 @@ std::string derived_json(const Model& m) {
                  {"point_order", point_order_name(m.lattice)},
                  {"strip_columns", m.lattice.strip_width},
                  {"contact", m.kernel.contact},
-                 {"per_bond_critical_stretch", m.kernel.per_bond_stretch}};
+                 {"per_bond_critical_stretch", m.kernel.per_bond_stretch},
+                 {"per_bond_stiffness", m.kernel.per_bond_stiffness}};
+  if (!m.bonds.stiffness_scale.empty()) {
+    // The surface correction's bond factors (docs/model.md section 17), over the bonds.
+    double lo = 1, hi = 1;
+    for (std::size_t i = 0; i < m.bonds.points; ++i)
+      m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) {
+        lo = std::min(lo, m.bonds.stiffness_of(i, k));
+        hi = std::max(hi, m.bonds.stiffness_of(i, k));
+      });
+    d["surface_factor_min"] = lo;
+    d["surface_factor_max"] = hi;
+  }
   d["memory_bytes"] = m.bytes();
   d["peak_memory_bytes_estimate"] = m.peak_bytes();  // of `orthopd run`, a checkpoint included
   d["bond_bytes"] = m.bonds.bytes();

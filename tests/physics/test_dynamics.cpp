@@ -57,9 +57,10 @@ TEST(Dynamics, PWaveArrivesAtTheSpeedFromD22) {
   EXPECT_NEAR(speed, expected, 0.05 * expected);  // the bound; measured -0.15 %
 }
 
-TEST(Dynamics, EnergyIsConservedOver2000Steps) {
-  // Kinetic + strain - work of the grips stays at its initial value.
-  Scene s = scenes::elastic_plate(20e-3, 20e-3, 0.5e-3);
+namespace {
+// Kinetic + strain - work of the grips over 2000 steps at 0.8 dt_crit: the worst drift
+// from its initial value over the largest grip work, printed with `what`.
+double energy_drift_over_work(Scene s, const char* what) {
   s.time.dt = 0.8 * build_model(s).dt_crit;
   s.metrics.interval = *s.time.dt;
   Model m = build_model(s);
@@ -75,10 +76,25 @@ TEST(Dynamics, EnergyIsConservedOver2000Steps) {
       worst = std::max(worst, std::abs(balance));
     }
   }
-  ASSERT_GT(work, 0.0);
-  std::printf("energy balance: worst drift %.3e J against %.3e J of grip work (%.4f %%)\n", worst, work,
+  EXPECT_GT(work, 0.0);
+  std::printf("energy balance%s: worst drift %.3e J against %.3e J of grip work (%.4f %%)\n", what, worst, work,
               100 * worst / work);
-  EXPECT_LT(worst, 0.01 * work);  // the bound; measured 1e-4 % of the grip work
+  return work > 0 ? worst / work : INFINITY;
+}
+}  // namespace
+
+TEST(Dynamics, EnergyIsConservedOver2000Steps) {
+  // Kinetic + strain - work of the grips stays at its initial value.
+  EXPECT_LT(energy_drift_over_work(scenes::elastic_plate(20e-3, 20e-3, 0.5e-3), ""),
+            0.01);  // the bound; measured 1e-4 % of the grip work
+}
+
+TEST(Dynamics, EnergyIsConservedWithTheSurfaceCorrection) {
+  // The strain energy scales each bond by its factor as the force does (docs/model.md
+  // section 17), so the balance holds as without it.
+  Scene s = scenes::elastic_plate(20e-3, 20e-3, 0.5e-3);
+  s.material.surface_correction = SurfaceCorrection::energy;
+  EXPECT_LT(energy_drift_over_work(s, " with the surface correction"), 0.01);
 }
 
 namespace {

@@ -25,7 +25,7 @@ using orthopd::test_support::ThreadCount;
 namespace {
 
 struct Variant {
-  bool contact, weibull;
+  bool contact, weibull, surface = false;
 };
 
 Scene kernel_scene(const Variant& v) {
@@ -34,6 +34,7 @@ Scene kernel_scene(const Variant& v) {
   s.cracks.push_back({{-6e-3, -4e-3}, {-1e-3, -2e-3}});
   s.material.s_m0 = s.material.s_a0 = 2e-3;
   if (v.weibull) s.material.weibull = Weibull{5.0, 11};
+  if (v.surface) s.material.surface_correction = SurfaceCorrection::energy;
   s.contact.enabled = v.contact;
   return s;
 }
@@ -86,10 +87,12 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
   const Isa isa = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Layout& layout : layouts)
-    for (const Variant v : {Variant{false, false}, Variant{true, false}, Variant{false, true}, Variant{true, true}}) {
+    for (const Variant v : {Variant{false, false}, Variant{true, false}, Variant{false, true}, Variant{true, true},
+                            Variant{false, false, true}, Variant{true, false, true}, Variant{true, true, true}}) {
       for (const bool energy : {false, true}) {
         SCOPED_TRACE(std::string(layout.name) + ", contact " + (v.contact ? "on" : "off") + ", weibull " +
-                     (v.weibull ? "on" : "off") + ", energy " + (energy ? "on" : "off"));
+                     (v.weibull ? "on" : "off") + ", surface correction " + (v.surface ? "on" : "off") + ", energy " +
+                     (energy ? "on" : "off"));
         const ThreadCount threads(layout.threads);
         const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.strip_width);
         ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
@@ -138,47 +141,49 @@ TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
   const Isa isa = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Layout& layout : layouts)
-    for (const int ranks : {2, 3, 5}) {
-      SCOPED_TRACE(std::string(layout.name) + ", " + std::to_string(ranks) + " ranks");
-      const ThreadCount threads(layout.threads);
-      Model ref = build_model(kernel_scene({true, true}), layout.order, Isa::scalar, layout.strip_width);
-      Model fast = ref;
-      fast.kernel.isa = isa;
-      Fields f_ref = deformed_field(ref, 5), f_split = f_ref;
-      std::vector<double> e_ref(f_ref.size()), e_split(f_ref.size(), -1.0);
-      const std::int64_t broke_ref = compute_forces(ref.kernel, ref.stencil, ref.law, ref.bonds, f_ref, e_ref.data());
-      std::vector<std::uint8_t> bits_split = fast.bonds.intact;
-      std::int64_t broke_split = 0;
-      const std::size_t K = fast.bonds.family;
-      for (int r = 0; r < ranks; ++r) {
-        const Decomposition d = decompose(fast.bonds, ranks, r, {});
-        Model rank_model = fast;
-        Fields f = f_split;
-        std::vector<bool> known(f.size(), false);
-        for (std::size_t i = d.point_begin; i < d.point_end; ++i) known[i] = true;
-        for (const Decomposition::Peer& p : d.peers)
-          for (std::int32_t j : p.recv) known[std::size_t(j)] = true;
-        for (std::size_t i = 0; i < f.size(); ++i)
-          if (!known[i]) f.ux[i] = f.uy[i] = std::nan("");
-        for (std::size_t b = 0; b < rank_model.bonds.intact.size(); ++b)
-          if (b / K < d.tiles.begin || b / K >= d.tiles.end) rank_model.bonds.intact[b] ^= 0xff;
-        std::vector<double> e(f.size(), -1.0);
-        broke_split += compute_forces(rank_model.kernel, rank_model.stencil, rank_model.law, rank_model.bonds, f,
-                                      e.data(), d.tiles);
-        for (std::size_t i = d.point_begin; i < d.point_end; ++i) {
-          f_split.fx[i] = f.fx[i];
-          f_split.fy[i] = f.fy[i];
-          e_split[i] = e[i];
+    for (const int ranks : {2, 3, 5})
+      for (const bool surface : {false, true}) {
+        SCOPED_TRACE(std::string(layout.name) + ", " + std::to_string(ranks) + " ranks, surface correction " +
+                     (surface ? "on" : "off"));
+        const ThreadCount threads(layout.threads);
+        Model ref = build_model(kernel_scene({true, true, surface}), layout.order, Isa::scalar, layout.strip_width);
+        Model fast = ref;
+        fast.kernel.isa = isa;
+        Fields f_ref = deformed_field(ref, 5), f_split = f_ref;
+        std::vector<double> e_ref(f_ref.size()), e_split(f_ref.size(), -1.0);
+        const std::int64_t broke_ref = compute_forces(ref.kernel, ref.stencil, ref.law, ref.bonds, f_ref, e_ref.data());
+        std::vector<std::uint8_t> bits_split = fast.bonds.intact;
+        std::int64_t broke_split = 0;
+        const std::size_t K = fast.bonds.family;
+        for (int r = 0; r < ranks; ++r) {
+          const Decomposition d = decompose(fast.bonds, ranks, r, {});
+          Model rank_model = fast;
+          Fields f = f_split;
+          std::vector<bool> known(f.size(), false);
+          for (std::size_t i = d.point_begin; i < d.point_end; ++i) known[i] = true;
+          for (const Decomposition::Peer& p : d.peers)
+            for (std::int32_t j : p.recv) known[std::size_t(j)] = true;
+          for (std::size_t i = 0; i < f.size(); ++i)
+            if (!known[i]) f.ux[i] = f.uy[i] = std::nan("");
+          for (std::size_t b = 0; b < rank_model.bonds.intact.size(); ++b)
+            if (b / K < d.tiles.begin || b / K >= d.tiles.end) rank_model.bonds.intact[b] ^= 0xff;
+          std::vector<double> e(f.size(), -1.0);
+          broke_split += compute_forces(rank_model.kernel, rank_model.stencil, rank_model.law, rank_model.bonds, f,
+                                        e.data(), d.tiles);
+          for (std::size_t i = d.point_begin; i < d.point_end; ++i) {
+            f_split.fx[i] = f.fx[i];
+            f_split.fy[i] = f.fy[i];
+            e_split[i] = e[i];
+          }
+          for (std::size_t b = d.tiles.begin * K; b < d.tiles.end * K; ++b) bits_split[b] = rank_model.bonds.intact[b];
         }
-        for (std::size_t b = d.tiles.begin * K; b < d.tiles.end * K; ++b) bits_split[b] = rank_model.bonds.intact[b];
+        EXPECT_GT(broke_ref, 50);
+        EXPECT_EQ(broke_split, broke_ref);
+        EXPECT_EQ(bits_split, ref.bonds.intact);
+        EXPECT_TRUE(same_bits(f_split.fx, f_ref.fx));
+        EXPECT_TRUE(same_bits(f_split.fy, f_ref.fy));
+        EXPECT_TRUE(same_bits(e_split, e_ref));
       }
-      EXPECT_GT(broke_ref, 50);
-      EXPECT_EQ(broke_split, broke_ref);
-      EXPECT_EQ(bits_split, ref.bonds.intact);
-      EXPECT_TRUE(same_bits(f_split.fx, f_ref.fx));
-      EXPECT_TRUE(same_bits(f_split.fy, f_ref.fy));
-      EXPECT_TRUE(same_bits(e_split, e_ref));
-    }
 }
 
 TEST_P(KernelBuilds, CarryANonFiniteDisplacementIntoTheForce) {

@@ -20,7 +20,8 @@
 // gather through it and gets zero stretch). The intact flags are bits: one byte per
 // (tile, offset), bit = lane. Bonds cut by a pre-existing crack exist and are broken.
 // A per-bond critical stretch exists only in scenes with Weibull heterogeneity, stored as the
-// threshold the kernels test, (1 + s0)^2 (law.hpp: breaks).
+// threshold the kernels test, (1 + s0)^2 (law.hpp: breaks). A per-bond stiffness factor exists
+// only in scenes with a surface correction.
 
 #include <cstdint>
 #include <vector>
@@ -49,6 +50,9 @@ struct Bonds {
   // order few.
   std::vector<std::int32_t> run_start;
   AlignedVector<double> break_q;  // per slot: (1 + s0)^2; empty unless the scene is heterogeneous
+  // Per slot: the factor on the bond's micromodulus (surface_correction.hpp); empty unless
+  // the scene asks for a surface correction.
+  AlignedVector<double> stiffness_scale;
 
   std::size_t slot(std::size_t i, std::size_t k) const { return ((i / tile) * family + k) * tile + i % tile; }
   std::size_t flag_byte(std::size_t i, std::size_t k) const { return (i / tile) * family + k; }
@@ -59,6 +63,11 @@ struct Bonds {
   void set_intact(std::size_t i, std::size_t k, bool value) {
     std::uint8_t& byte = intact[flag_byte(i, k)];
     byte = value ? std::uint8_t(byte | flag_bit(i)) : std::uint8_t(byte & ~flag_bit(i));
+  }
+
+  // The factor on the micromodulus of the bond in slot (i, k): 1 without a surface correction.
+  double stiffness_of(std::size_t i, std::size_t k) const {
+    return stiffness_scale.empty() ? 1.0 : stiffness_scale[slot(i, k)];
   }
 
   // Calls f(k, j) for every bond of point i, in stencil order.

@@ -23,9 +23,10 @@ namespace orthopd {
 // feature runs no branch and reads no array for it. Fibers need no option: they are
 // constants of their stencil offsets.
 struct KernelOptions {
-  bool contact = false;           // short-range repulsive force
-  bool per_bond_stretch = false;  // Weibull critical stretch per bond
-  Isa isa = Isa::scalar;          // which build of the kernel runs
+  bool contact = false;             // short-range repulsive force
+  bool per_bond_stretch = false;    // Weibull critical stretch per bond
+  bool per_bond_stiffness = false;  // surface correction: a stiffness factor per bond
+  Isa isa = Isa::scalar;            // which build of the kernel runs
 };
 
 // The options of a run with these bonds. The vector builds visit each bond from both of

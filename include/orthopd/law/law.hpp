@@ -231,18 +231,25 @@ struct BondTerms {
 // than d, and with kEnergy the two energy terms (0 in a lane without them). A bond in
 // deform's near band (in every lane) is farther apart than d <= 0.9 L, so it skips the
 // contact test: the same result. Always inlined and filled member by member, as deform.
-template <bool kContact, bool kEnergy, class T, class Mask>
-[[gnu::always_inline]] inline BondTerms<T> bond_terms(const OffsetLaw& c, const DeformedBond<T>& d,
-                                                      const Mask& intact) {
+// With kScaled, the bond's own stiffness factor (the surface correction, docs/model.md
+// section 17) multiplies its force and its strain energy, not its contact: without it the
+// factor is never read, so a scene without the correction runs the same operations.
+template <bool kContact, bool kEnergy, bool kScaled = false, class T, class Mask>
+[[gnu::always_inline]] inline BondTerms<T> bond_terms(const OffsetLaw& c, const DeformedBond<T>& d, const Mask& intact,
+                                                      const T& scale = T(1.0)) {
   using Lanes = LaneSelect<T>;
   BondTerms<T> out;
   const T rest_root(c.rest_root);
-  out.per_length = Lanes::select(intact, force_per_length(T(c.force_per_root), rest_root, d.root), T(0.0));
+  T per_length = force_per_length(T(c.force_per_root), rest_root, d.root);
+  if constexpr (kScaled) per_length = per_length * scale;
+  out.per_length = Lanes::select(intact, per_length, T(0.0));
   out.strain_energy = T(0.0);
   out.contact_energy = T(0.0);
   if constexpr (kEnergy) {
     const T s = stretch(d, rest_root);
-    out.strain_energy = Lanes::select(intact, T(c.energy_coef) * s * s, T(0.0));
+    T energy = T(c.energy_coef) * s * s;
+    if constexpr (kScaled) energy = energy * scale;
+    out.strain_energy = Lanes::select(intact, energy, T(0.0));
   }
   if constexpr (kContact) {
     if (!d.near) [[unlikely]] {

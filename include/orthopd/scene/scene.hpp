@@ -37,6 +37,8 @@ struct LatticeSpec {
 };
 
 enum class MaterialModel { classical_isotropic, improved_isotropic, improved_orthotropic };
+// Correction of the softer points near free surfaces (docs/model.md section 17).
+enum class SurfaceCorrection { none, energy };
 
 struct Weibull {
   double m = 0;  // shape parameter (> 0)
@@ -54,6 +56,7 @@ struct Material {
   double s_a0 = 0;           // critical stretch of fiber bonds (orthotropic only)
   std::optional<double> G0;  // J/m^2: when given, s_m0 was derived from it (isotropic only)
   std::optional<Weibull> weibull;
+  SurfaceCorrection surface_correction = SurfaceCorrection::none;
 };
 
 enum class Grips { top_bottom, left_right };
@@ -155,6 +158,7 @@ constexpr const char* max_lattice_sites_reason =
     "OrthoPD indexes points with 32-bit integers, at most 2147483647 points";
 
 const char* to_string(MaterialModel);
+const char* to_string(SurfaceCorrection);
 const char* to_string(Grips);
 const char* to_string(LoadMode);
 const char* to_string(ClampedEnd);
