@@ -23,7 +23,8 @@ using namespace orthopd;
 namespace {
 
 // The scene variants a kernel specialises for: the homogeneous isotropic plate with and
-// without contact, Weibull critical stretch per bond, and fibers (orthotropic, theta = 0).
+// without contact, Weibull critical stretch per bond, fibers (orthotropic, theta = 0), and
+// the surface correction's stiffness factor per bond.
 struct SceneVariant {
   const char* name;
   const char* scene;
@@ -34,6 +35,7 @@ const SceneVariant variants[] = {
     {"iso-no-contact", "concrete-iso", {"contact.enabled=false"}},
     {"weibull", "concrete-iso-m10", {}},
     {"fiber", "concrete-0", {}},
+    {"iso-surface", "concrete-iso", {"material.surface_correction=\"energy\""}},
 };
 
 // 0.1 % stretch along y plus noise: every bond loaded, none past s0 = 0.02.

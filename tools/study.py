@@ -350,8 +350,8 @@ def report(beam, solvers, concrete, threads, docs, fig7):
                   "changes). *Share of delta* is the rest of the error at dx = 2 mm: everything that",
                   "scales with delta, the clamped layer inside the 1.2 m and the softer points within",
                   f"delta of the free top and bottom surfaces together. It is at most {100 * max(shares):.0f} % of the error",
-                  "at dx = 2 mm in every row, so the surface points do not dominate the error and no",
-                  "surface correction (the energy method of Madenci and Oterkus) was added. The free-span",
+                  "at dx = 2 mm in every row, so the surface points do not dominate the error, and the",
+                  "surface correction (the energy method, docs/model.md section 17) stays off. The free-span",
                   "column moves the other way with dx than the error: measured from the clamp's face, L",
                   "over-corrects (the beam does not start exactly there), so the paper's L = 1.2 m is kept.",
                   f"Eq. 30 itself takes kappa = 2/3; with Cowper's {cowper:.3f} for this nu its deflection would",
@@ -410,6 +410,8 @@ def report(beam, solvers, concrete, threads, docs, fig7):
             lines.append(f"| {100 * b:g} % | {' | '.join(cells)} |")
         lines.append("")
     lines += advice(beam, concrete)
+    # The surface correction's figures are measured by hand (docs/model.md section 17).
+    lines += (docs / "accuracy" / "surface-correction.md").read_text().rstrip("\n").split("\n") + [""]
     lines += accuracy_section(json.loads(STABILITY.read_text())).split("\n")
     write_atomic(docs / "accuracy.md", "\n".join(lines))
 
