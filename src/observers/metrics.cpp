@@ -1,5 +1,6 @@
 #include "orthopd/observers/metrics.hpp"
 
+#include "orthopd/discretization/bonds.hpp"
 #include "orthopd/model/archive.hpp"
 #include "orthopd/observers/damage.hpp"
 
@@ -59,14 +60,20 @@ void CrackObserver::sample(double t, const std::vector<double>& phi) {
   }
   if (!state_.times.t_init && all > state_.initial_all) state_.times.t_init = t;
   if (!state_.times.t_init_flaw && model_.scene.has_flaws() && flaw > state_.initial_flaw) state_.times.t_init_flaw = t;
-  // The graph searches run only while their metric is open and the damage has changed.
+  // The graph searches run only while their metric is open and what they read has changed
+  // (docs/model.md section 13): t_edge reads the points with phi > 0.2, t_fail the damage
+  // points and the intact bonds.
   if (!state_.times.t_edge && model_.scene.has_flaws() && cluster != state_.last_cluster_count) {
     state_.last_cluster_count = cluster;
     if (cluster_reaches_edge(phi)) state_.times.t_edge = t;
   }
-  if (!state_.times.t_fail && all != state_.last_damage_count) {
-    state_.last_damage_count = all;
-    if (all > 0 && grips_disconnected(phi)) state_.times.t_fail = t;
+  if (!state_.times.t_fail) {
+    const auto broken = static_cast<std::int64_t>(broken_pairs(model_.bonds));
+    if (all != state_.last_damage_count || broken != state_.last_broken_count) {
+      state_.last_damage_count = all;
+      state_.last_broken_count = broken;
+      if (grips_disconnected(phi)) state_.times.t_fail = t;
+    }
   }
 }
 
@@ -202,6 +209,7 @@ void CrackObserver::State::visit(Archive& a) {
   a.field("initial_flaw", initial_flaw);
   a.field("last_cluster_count", last_cluster_count);
   a.field("last_damage_count", last_damage_count);
+  a.field("last_broken_count", last_broken_count);
 }
 
 }  // namespace orthopd

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "orthopd/model/model.hpp"
@@ -93,12 +94,36 @@ std::size_t cut_along(Model& m, const std::vector<Site>& band, const std::functi
   return break_bonds(m, [&](Site p, Site q) { return in(band, p) || in(band, q) || side(p) * side(q) < 0; });
 }
 
-// Samples the undamaged field at t = 0 and then the given field at t1.
-CrackTimes times_after(const Model& m, const std::vector<double>& phi) {
+// Samples the plate as built (every bond intact, no damage) at t = 0 and then, at t1, the
+// bonds the test broke and the given field: as in a run, the bonds break between samples.
+CrackTimes times_after(Model& m, const std::vector<double>& phi) {
+  const std::vector<std::uint8_t> broken = m.bonds.intact;
+  m.bonds.intact = build_model(m.scene).bonds.intact;
   CrackObserver obs(m);
   obs.sample(0.0, std::vector<double>(m.lattice.size(), 0.0));
+  m.bonds.intact = broken;
   obs.sample(t1, phi);
   return obs.times();
+}
+
+// The band's damage points come first, with only their own bonds broken (t1); at t2 the
+// bonds across the band's line break too (cut, symmetric), and no damage point is added.
+// Returns t_fail: the sample at which the walk first finds the grips apart, if any.
+std::optional<double> fail_time_when_bonds_across_break(Model& m, const std::vector<Site>& band,
+                                                        const std::function<bool(Site, Site)>& cut) {
+  CrackObserver obs(m);
+  obs.sample(0.0, field(m, {}));
+  break_bonds_of(m, band);
+  obs.sample(t1, field(m, band));
+  break_bonds(m, cut);
+  obs.sample(t2, field(m, band));
+  obs.sample(t3, field(m, band));
+  return obs.times().t_fail;
+}
+
+// Bonds whose ends lie strictly on opposite sides of side(s) = 0.
+std::function<bool(Site, Site)> across(std::function<int(Site)> side) {
+  return [side](Site p, Site q) { return side(p) * side(q) < 0; };
 }
 
 // Whether t_fail fires for a crack along row iy of a 10 x 20 plate, across its width.
@@ -292,10 +317,10 @@ TEST(CrackMetrics, FieldThatNeverSeparatesNeverFails) {
   EXPECT_FALSE(obs.times().t_edge);  // no flaw to grow a cluster from
 }
 
-TEST(CrackMetrics, DisconnectionByBondsAloneWaitsForTheDamageCountToChange) {
-  // Section 13: "t_fail also depends on the intact bonds, so a disconnection made only by
-  // bonds breaking between undamaged points, with no new damage point, is noticed at the
-  // next sample where the count changes."
+TEST(CrackMetrics, DisconnectionByBondsAloneFiresAtTheSampleItHappens) {
+  // Section 13: the search runs again when the damage points or the broken bonds have
+  // changed, so a disconnection made by bonds breaking between undamaged points, with no new
+  // damage point, is seen at the sample where it happens.
   Model m = plate(10, 20);
   const std::vector<Site> band = row(10, 0, 9);
   CrackObserver obs(m);
@@ -305,20 +330,53 @@ TEST(CrackMetrics, DisconnectionByBondsAloneWaitsForTheDamageCountToChange) {
   EXPECT_FALSE(obs.times().t_fail);
   cut_along(m, band, [](Site s) { return s.iy - 10; });
   obs.sample(t2, field(m, band));  // disconnected, same damage points
-  EXPECT_FALSE(obs.times().t_fail);
-  std::vector<Site> more = band;
-  more.push_back({0, 15});
-  obs.sample(t3, field(m, more));
   ASSERT_TRUE(obs.times().t_fail);
-  EXPECT_EQ(*obs.times().t_fail, t3);
+  EXPECT_EQ(*obs.times().t_fail, t2);
 }
 
-TEST(CrackMetrics, CleanCutWithoutDamagePointsIsNotSeenAsSeparating) {
-  // Every bond across the line between rows 9 and 10 broken, no damage point: the undamaged
-  // points no longer connect the grips, so the first clause of the definition holds, but
-  // the damage count stays 0, the count the search waits for (the section's second bullet),
-  // so t_fail does not fire. Points beside such a cut have phi < 0.5: what Eq. 13 gives
-  // them is checked here too, so the field is the one a real clean cut makes.
+TEST(CrackMetrics, StraightBandSeparatesAtTheSampleItsCrossingBondsBreak) {
+  // Row 10 of damage points; at t2 the bonds over it break as well.
+  Model m = plate(10, 20);
+  const auto t = fail_time_when_bonds_across_break(m, row(10, 0, 9), across([](Site s) { return s.iy - 10; }));
+  ASSERT_TRUE(t);
+  EXPECT_EQ(*t, t2);
+}
+
+TEST(CrackMetrics, DiagonalBandSeparatesAtTheSampleItsCrossingBondsBreak) {
+  // The 45 degree band iy = ix + 5; at t2 every bond across its line breaks.
+  Model m = plate(10, 20);
+  std::vector<Site> band;
+  for (int ix = 0; ix < 10; ++ix) band.push_back({ix, ix + 5});
+  const auto t = fail_time_when_bonds_across_break(m, band, across([](Site s) { return s.iy - s.ix - 5; }));
+  ASSERT_TRUE(t);
+  EXPECT_EQ(*t, t2);
+}
+
+TEST(CrackMetrics, BandTouchingTheGripLayerSeparatesAtTheSampleItsCrossingBondsBreak) {
+  // Row 3, the first row outside the lower grip (rows 0-2): the bonds across it join the
+  // grip's points to the plate; once they break, the grip is cut off.
+  Model m = plate(10, 20);
+  const auto t = fail_time_when_bonds_across_break(m, row(3, 0, 9), across([](Site s) { return s.iy - 3; }));
+  ASSERT_TRUE(t);
+  EXPECT_EQ(*t, t2);
+}
+
+TEST(CrackMetrics, BandOnePointShortDoesNotSeparateWhenItsCrossingBondsBreak) {
+  // Row 10, columns 0-8, the bonds across the line broken left of x = 8.5 dx only: the
+  // undamaged point (9, 10) and its bonds to rows 9 and 11 still join the grips.
+  Model m = plate(10, 20);
+  const auto t = fail_time_when_bonds_across_break(m, row(10, 0, 8), [](Site p, Site q) {
+    if ((p.iy - 10) * (q.iy - 10) >= 0) return false;
+    return p.ix + double(10 - p.iy) / (q.iy - p.iy) * (q.ix - p.ix) <= 8.5;
+  });
+  EXPECT_FALSE(t);
+}
+
+TEST(CrackMetrics, CleanCutWithoutDamagePointsSeparates) {
+  // Every bond across the line between rows 9 and 10 broken, no damage point (what Eq. 13
+  // gives the points beside such a cut is checked: phi < 0.5): the undamaged points no
+  // longer connect the grips through intact bonds, which is the definition; it needs no
+  // damage point.
   Model m = plate(10, 20);
   break_bonds(m, [](Site p, Site q) { return (2 * p.iy - 19) * (2 * q.iy - 19) < 0; });
   std::vector<double> phi;
@@ -327,7 +385,8 @@ TEST(CrackMetrics, CleanCutWithoutDamagePointsIsNotSeenAsSeparating) {
   EXPECT_EQ(obs.damage_points(phi), 0);
   const CrackTimes t = times_after(m, phi);
   EXPECT_FALSE(t.t_init);
-  EXPECT_FALSE(t.t_fail);
+  ASSERT_TRUE(t.t_fail);
+  EXPECT_EQ(*t.t_fail, t1);
 }
 
 // ---- t_init. Section 13: "the number of damage points exceeds its value at t = 0".

@@ -16,7 +16,7 @@ struct CrackTimes {
   std::optional<double> t_init;       // damage points first exceed their count at t = 0
   std::optional<double> t_init_flaw;  // same, counting points within delta of a flaw
   std::optional<double> t_edge;       // a damaged cluster from a flaw comes within delta of an edge
-  std::optional<double> t_fail;       // no path of undamaged points joins the grips
+  std::optional<double> t_fail;       // no path of intact bonds between undamaged points joins the grips
   void visit(Archive& a);             // for checkpoints
 };
 
@@ -60,6 +60,7 @@ class CrackObserver {
     bool first_sample = true;
     std::vector<std::uint8_t> initially_damaged;  // per stored point
     std::int64_t initial_all = 0, initial_flaw = 0, last_cluster_count = -1, last_damage_count = -1;
+    std::int64_t last_broken_count = -1;  // broken pairs at t_fail's last search
     void visit(Archive& a);
   };
   State& state() { return state_; }
