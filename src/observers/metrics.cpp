@@ -1,6 +1,5 @@
 #include "orthopd/observers/metrics.hpp"
 
-#include "orthopd/discretization/bonds.hpp"
 #include "orthopd/model/archive.hpp"
 #include "orthopd/observers/damage.hpp"
 
@@ -28,6 +27,7 @@ std::int64_t CrackObserver::damage_points(const std::vector<double>& phi) const 
 }
 
 void CrackObserver::bonds_broke(double t, const Bonds& bonds) {
+  state_.bonds_broke_since_search = true;
   if (state_.times.t_break) return;
   state_.times.t_break = t;
   // Where: the first newly broken bond in canonical order of its first point.
@@ -67,13 +67,10 @@ void CrackObserver::sample(double t, const std::vector<double>& phi) {
     state_.last_cluster_count = cluster;
     if (cluster_reaches_edge(phi)) state_.times.t_edge = t;
   }
-  if (!state_.times.t_fail) {
-    const auto broken = static_cast<std::int64_t>(broken_pairs(model_.bonds));
-    if (all != state_.last_damage_count || broken != state_.last_broken_count) {
-      state_.last_damage_count = all;
-      state_.last_broken_count = broken;
-      if (grips_disconnected(phi)) state_.times.t_fail = t;
-    }
+  if (!state_.times.t_fail && (all != state_.last_damage_count || state_.bonds_broke_since_search)) {
+    state_.last_damage_count = all;
+    state_.bonds_broke_since_search = false;
+    if (grips_disconnected(phi)) state_.times.t_fail = t;
   }
 }
 
@@ -209,7 +206,7 @@ void CrackObserver::State::visit(Archive& a) {
   a.field("initial_flaw", initial_flaw);
   a.field("last_cluster_count", last_cluster_count);
   a.field("last_damage_count", last_damage_count);
-  a.field("last_broken_count", last_broken_count);
+  a.field("bonds_broke_since_search", bonds_broke_since_search);
 }
 
 }  // namespace orthopd

@@ -102,20 +102,24 @@ CrackTimes times_after(Model& m, const std::vector<double>& phi) {
   CrackObserver obs(m);
   obs.sample(0.0, std::vector<double>(m.lattice.size(), 0.0));
   m.bonds.intact = broken;
+  obs.bonds_broke(t1, m.bonds);
   obs.sample(t1, phi);
   return obs.times();
 }
 
 // The band's damage points come first, with only their own bonds broken (t1); at t2 the
 // bonds across the band's line break too (cut, symmetric), and no damage point is added.
+// The observer is told of each break as a run tells it (bonds_broke).
 // Returns t_fail: the sample at which the walk first finds the grips apart, if any.
 std::optional<double> fail_time_when_bonds_across_break(Model& m, const std::vector<Site>& band,
                                                         const std::function<bool(Site, Site)>& cut) {
   CrackObserver obs(m);
   obs.sample(0.0, field(m, {}));
   break_bonds_of(m, band);
+  obs.bonds_broke(t1, m.bonds);
   obs.sample(t1, field(m, band));
   break_bonds(m, cut);
+  obs.bonds_broke(t2, m.bonds);
   obs.sample(t2, field(m, band));
   obs.sample(t3, field(m, band));
   return obs.times().t_fail;
@@ -318,17 +322,19 @@ TEST(CrackMetrics, FieldThatNeverSeparatesNeverFails) {
 }
 
 TEST(CrackMetrics, DisconnectionByBondsAloneFiresAtTheSampleItHappens) {
-  // Section 13: the search runs again when the damage points or the broken bonds have
-  // changed, so a disconnection made by bonds breaking between undamaged points, with no new
+  // Section 13: the search runs again when the damage points have changed or bonds broke
+  // since the last search, so a disconnection made by bonds breaking between undamaged points, with no new
   // damage point, is seen at the sample where it happens.
   Model m = plate(10, 20);
   const std::vector<Site> band = row(10, 0, 9);
   CrackObserver obs(m);
   obs.sample(0.0, field(m, {}));
   break_bonds_of(m, band);
+  obs.bonds_broke(t1, m.bonds);
   obs.sample(t1, field(m, band));  // bonds over the band intact: connected
   EXPECT_FALSE(obs.times().t_fail);
   cut_along(m, band, [](Site s) { return s.iy - 10; });
+  obs.bonds_broke(t2, m.bonds);    // the run's call for a step in which bonds broke
   obs.sample(t2, field(m, band));  // disconnected, same damage points
   ASSERT_TRUE(obs.times().t_fail);
   EXPECT_EQ(*obs.times().t_fail, t2);

@@ -42,7 +42,8 @@ class CrackObserver {
  public:
   explicit CrackObserver(const Model& model);
 
-  // Call at step time t when any bond broke by stretch in that step.
+  // Call at step time t when any bond broke by stretch in that step (t_fail's search then
+  // runs again at the next sample).
   void bonds_broke(double t, const Bonds& bonds_now);
   // Call at every sampling step with the current damage field.
   void sample(double t, const std::vector<double>& phi);
@@ -60,7 +61,7 @@ class CrackObserver {
     bool first_sample = true;
     std::vector<std::uint8_t> initially_damaged;  // per stored point
     std::int64_t initial_all = 0, initial_flaw = 0, last_cluster_count = -1, last_damage_count = -1;
-    std::int64_t last_broken_count = -1;  // broken pairs at t_fail's last search
+    bool bonds_broke_since_search = false;  // since t_fail's last search (bonds_broke)
     void visit(Archive& a);
   };
   State& state() { return state_; }
