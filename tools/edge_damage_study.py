@@ -33,6 +33,7 @@ import h5py
 import numpy as np
 
 from orthopd_tools.markdown import table, write_atomic
+from orthopd_tools.plates import where_class
 from orthopd_tools.plotting import plt, save
 from orthopd_tools.repo import REPO
 from orthopd_tools.runs import orthopd_binary, read_complete_metrics, read_scene, read_series
@@ -170,31 +171,6 @@ def slug(name):
 
 
 # ---- the breaking runs -----------------------------------------------------------------------
-
-
-def where_class(scene, xy):
-    """Free edge, grip, flaw or interior: where a point at xy lies in a section 6 plate."""
-    hx, hy = scene["plate"]["width"] / 2, scene["plate"]["height"] / 2
-    delta = scene["lattice"]["dx"] * scene["lattice"]["horizon_ratio"]
-    depth = scene["loading"].get("grip_depth", delta)
-    x, y = xy
-    if abs(y) >= hy - depth - delta:
-        return "grip"
-    if abs(x) >= hx - delta:
-        return "free edge"
-    for h in scene.get("holes", []):
-        if math.hypot(x - h["center"][0], y - h["center"][1]) <= h["radius"] + 2 * delta:
-            return "flaw"
-    for c in scene.get("cracks", []):  # the resolved scene gives a crack by its two ends
-        if segment_distance((x, y), c["a"], c["b"]) <= 2 * delta:
-            return "flaw"
-    return "interior"
-
-
-def segment_distance(p, a, b):
-    ax, ay = b[0] - a[0], b[1] - a[1]
-    q = max(0.0, min(1.0, ((p[0] - a[0]) * ax + (p[1] - a[1]) * ay) / (ax * ax + ay * ay)))
-    return math.hypot(p[0] - a[0] - q * ax, p[1] - a[1] - q * ay)
 
 
 def damage_before(series, t):

@@ -2,8 +2,9 @@
 """Error against run time: refinement series run by build/orthopd, tables and plots of the
 error against wall time, and docs/accuracy.md from them.
 
-    nice -n 19 python3 tools/study.py [--part all|beam|solvers|concrete] [--threads 1]
+    nice -n 19 python3 tools/study.py [--part all|beam|solvers|concrete|surface] [--threads 1]
                                       [--runs runs/study] [--reuse] [--report-only]
+                                      [--surface-dx 10,6,4,3,2]
 
   beam      scenes/quasi-static/beam-{classical,improved}.toml at dx in {10, 6, 4, 3, 2} mm
             and horizon ratios {2, 3, 4}: free-end deflection at 10 kN (one increment: the
@@ -12,6 +13,11 @@ error against wall time, and docs/accuracy.md from them.
   concrete  scenes/concrete-iso.toml at dx near {0.5, 0.4, 0.3, 0.25, 0.2, 0.15} mm (the
             nearest dx that tiles the 70 mm x 40 mm plate): t_init, t_fail and the damage
             points x dx (a crack length) at 11.3 us against the finest run
+  surface   the surface correction (docs/model.md section 17, material.surface_correction =
+            "energy"): the beam series again with it, at --surface-dx (default the beam's dx;
+            the rows without it are the beam series'), and scenes/concrete-{iso,0,45}.toml and
+            scenes/plate-crack-0.toml with and without it: where and when the first bond
+            breaks, the crack times, the damage points at the scene's damage_at times
 
 Every run is a run folder under --runs with its own files and a study.json (the command,
 the measured wall time of the whole process). --reuse keeps a run whose folder holds a
@@ -35,6 +41,7 @@ from pathlib import Path
 
 from orthopd_tools import paper, plotting
 from orthopd_tools.markdown import write_atomic
+from orthopd_tools.plates import where_class
 from orthopd_tools.plotting import plt
 from orthopd_tools.repo import REPO
 from orthopd_tools.runs import RunError, read_scene
@@ -49,6 +56,9 @@ SOLVERS = ["conjugate-gradient", "dynamic-relaxation"]
 CONCRETE_DX_MM = [0.5, 0.4, 0.3, 0.25, 0.2, 0.15]
 CONCRETE_DAMAGE_T = 11.3e-6
 BUDGETS = [0.2, 0.1, 0.05, 0.02, 0.01, 0.005]
+SURFACE_SET = 'material.surface_correction="energy"'
+SURFACE_SCENES = ["concrete-iso", "concrete-0", "concrete-45", "plate-crack-0"]
+SURFACE_CORRECTIONS = ["none", "energy"]  # "none": the scene as it is (the option's default)
 STABILITY = REPO / "docs" / "stability.json"  # the stability matrix (tools/make_stability.py)
 
 
@@ -100,16 +110,20 @@ def read_run(out):
 
 # ---- the series ----------------------------------------------------------------------------
 
+def beam_sets(ratio, dx_mm):
+    return [f"lattice.dx={dx_mm * 1e-3!r}", f"lattice.horizon_ratio={float(ratio)!r}",
+            f"quasi_static.load_step={BEAM_LOAD!r}", f"quasi_static.load_max={BEAM_LOAD!r}"]
+
+
 def beam_runs(orthopd, runs, threads, reuse, dry):
     rows = []
     for model in BEAM_MODELS:
         for ratio in BEAM_RATIOS:
             for dx_mm in BEAM_DX_MM:
                 out = runs / f"beam-{model}-r{ratio}-dx{dx_mm}mm"
-                sets = [f"lattice.dx={dx_mm * 1e-3!r}", f"lattice.horizon_ratio={float(ratio)!r}",
-                        f"quasi_static.load_step={BEAM_LOAD!r}", f"quasi_static.load_max={BEAM_LOAD!r}"]
                 if not dry:
-                    run(orthopd, REPO / "scenes" / "quasi-static" / f"beam-{model}.toml", out, sets, threads, reuse)
+                    run(orthopd, REPO / "scenes" / "quasi-static" / f"beam-{model}.toml", out,
+                        beam_sets(ratio, dx_mm), threads, reuse)
                 rows.append(beam_row(out, model, ratio, dx_mm))
     return rows
 
@@ -167,6 +181,52 @@ def concrete_runs(orthopd, runs, threads, reuse, dry):
             r["error_" + key] = (None if r[key] is None or ref is None or r is finest
                                  else abs(r[key] - ref) / ref)
     return rows
+
+
+def surface_beam_runs(orthopd, runs, threads, reuse, dry, dx_list):
+    """The beam series with the surface correction, at the dx of dx_list. Reporting only
+    (dry), a dx whose runs are not there is left out: the page says which dx it has."""
+    rows = []
+    for model in BEAM_MODELS:
+        for ratio in BEAM_RATIOS:
+            for dx_mm in dx_list:
+                out = runs / f"surface-beam-{model}-r{ratio}-dx{dx_mm:g}mm"
+                if not dry:
+                    run(orthopd, REPO / "scenes" / "quasi-static" / f"beam-{model}.toml", out,
+                        beam_sets(ratio, dx_mm) + [SURFACE_SET], threads, reuse)
+                elif not (out / "study.json").is_file():
+                    continue
+                rows.append(beam_row(out, model, ratio, dx_mm))
+    if not rows:
+        raise StudyError(f"{runs}: no surface-corrected beam runs")
+    return rows
+
+
+def surface_crack_runs(orthopd, runs, threads, reuse, dry):
+    rows = []
+    for name in SURFACE_SCENES:
+        for correction in SURFACE_CORRECTIONS:
+            out = runs / f"surface-{name}-{correction}"
+            if not dry:
+                run(orthopd, REPO / "scenes" / f"{name}.toml", out,
+                    [] if correction == "none" else [SURFACE_SET], threads, reuse)
+            rows.append(crack_row(out, name, correction))
+    return rows
+
+
+def crack_row(out, name, correction):
+    record, metrics, scene, derived = read_run(out)
+    if scene["material"].get("surface_correction", "none") != correction:
+        raise StudyError(f"{out}: the run's surface_correction is not {correction!r}")
+    where = metrics.get("t_break_where")
+    return {"scene": name, "correction": correction, "points": metrics["points"], "steps": metrics["steps"],
+            "t_break": metrics["t_break"], "where_x_mm": None if where is None else where[0] * 1e3,
+            "where_y_mm": None if where is None else where[1] * 1e3,
+            "where": None if where is None else where_class(scene, where),
+            "t_init": metrics["t_init"], "t_init_flaw": metrics.get("t_init_flaw"),
+            "t_edge": metrics.get("t_edge"), "t_fail": metrics["t_fail"],
+            "damage_at": " / ".join(f"{d['damage_points']} at {d['t'] * 1e6:g} us" for d in metrics["damage_points_at"]),
+            "loop_s": metrics["loop_s"], "wall_s": record["wall_s"], "threads": record["threads"]}
 
 
 # ---- output --------------------------------------------------------------------------------
@@ -286,7 +346,74 @@ def advice(beam, concrete):
     return out
 
 
-def report(beam, solvers, concrete, threads, docs, fig7):
+def surface_section(beam, surface_beam, cracks, dx_list):
+    """docs/accuracy.md's part on the surface correction (docs/model.md section 17), from the
+    corrected runs and the beam series' rows at the same model, ratio and dx."""
+    lines = ["## Surface correction (docs/model.md section 17)", ""]
+    if surface_beam:
+        pairs = []
+        for r in surface_beam:
+            base = next((b for b in beam if (b["model"], b["ratio"], b["dx_mm"]) == (r["model"], r["ratio"], r["dx_mm"])), None)
+            if base is not None:
+                pairs.append((base, r))
+        dxs = sorted({r["dx_mm"] for r in surface_beam}, reverse=True)
+        missing = [d for d in dx_list if d not in dxs]
+        lines += ["The beam series above again with `--set material.surface_correction=\"energy\"`",
+                  f"(dx = {', '.join(f'{d:g}' for d in dxs)} mm"
+                  + (f"; {', '.join(f'{d:g}' for d in missing)} mm not run here: `--surface-dx`)" if missing else ")")
+                  + ", the same 10 kN increment and criterion; *none* is the beam series' row",
+                  "(the scene as it is). Error against Eq. 30 with L = 1.2 m:", "",
+                  "| model | delta/dx | dx (mm) | none | energy | energy - none | closer to Eq. 30 | force evaluations | wall (s) |",
+                  "|---|---:|---:|---:|---:|---:|---|---:|---:|"]
+        for base, r in pairs:
+            closer = "energy" if abs(r["error"]) < abs(base["error"]) else "none"
+            lines.append(f"| {r['model']} | {r['ratio']} | {r['dx_mm']:g} | {fmt_pct(base['error'])} | {fmt_pct(r['error'])} | "
+                         f"{100 * (r['error'] - base['error']):+.2f} points | {closer} | {r['force_evaluations']} | {r['wall_s']:.2f} |")
+        lines += ["", "Table: [accuracy/surface-beam.csv](accuracy/surface-beam.csv).", ""]
+        for model in BEAM_MODELS:
+            mp = [(b, r) for b, r in pairs if r["model"] == model]
+            if not mp:
+                continue
+            n = sum(abs(r["error"]) < abs(b["error"]) for b, r in mp)
+            shift = [r["error"] - b["error"] for b, r in mp]
+            lines.append(f"- {model}: the correction moves the error by {100 * min(shift):+.2f} to {100 * max(shift):+.2f} points "
+                         f"and brings it closer to Eq. 30 in {n} of {len(mp)} (dx, ratio) pairs.")
+        lines += ["", "The correction stiffens the bonds of the points within delta of the top and bottom",
+                  "faces, where the bending stress is largest: it shortens the deflection of both models.",
+                  "The classical model, too soft, comes closer to Eq. 30 and the improved one, already too",
+                  "stiff, moves away from it (as far as the rows above say). It stays off by default.", ""]
+    if cracks:
+        lines += ["Crack times, `orthopd run scenes/<scene>.toml` with and without",
+                  "`--set material.surface_correction=\"energy\"` (*none*: the scene as it is). t_break",
+                  "is the first broken bond's time and *at* its first point, classed as grip, free edge,",
+                  "flaw (within 2 delta of a hole or a crack) or interior; times in us, sampled every",
+                  "0.1 us except t_break (per step); *loop* is the time stepping's wall time (s) on",
+                  f"{' or '.join(sorted({str(r['threads']) for r in cracks}))} thread(s), on a shared machine.", "",
+                  "| scene | correction | t_break | at (mm) | t_init | t_init_flaw | t_edge | t_fail | damage points | loop (s) |",
+                  "|---|---|---:|---|---:|---:|---:|---:|---|---:|"]
+        for r in cracks:
+            at = "n/a" if r["where"] is None else f"({r['where_x_mm']:.2f}, {r['where_y_mm']:.2f}), {r['where']}"
+            ts = [fmt_us(r[k], 2 if k == "t_break" else 1) for k in ("t_break", "t_init", "t_init_flaw", "t_edge", "t_fail")]
+            lines.append(f"| {r['scene']} | {r['correction']} | {ts[0]} | {at} | {' | '.join(ts[1:])} | "
+                         f"{r['damage_at']} | {r['loop_s']:.2f} |")
+        lines += ["", "Table: [accuracy/surface-cracks.csv](accuracy/surface-cracks.csv).", ""]
+        for name in SURFACE_SCENES:
+            by = {r["correction"]: r for r in cracks if r["scene"] == name}
+            if len(by) == 2:
+                a, b = by["none"], by["energy"]
+                lines.append(f"- {name}: first break {fmt_us(a['t_break'], 2)} us ({a['where'] or 'none'}) -> "
+                             f"{fmt_us(b['t_break'], 2)} us ({b['where'] or 'none'}); t_init {fmt_us(a['t_init'], 1)} -> "
+                             f"{fmt_us(b['t_init'], 1)} us, t_fail {fmt_us(a['t_fail'], 1)} -> {fmt_us(b['t_fail'], 1)} us; "
+                             f"loop {b['loop_s'] / a['loop_s']:.2f} x.")
+        lines.append("")
+    return lines
+
+
+def fmt_us(v, digits):
+    return "never" if v is None else f"{v * 1e6:.{digits}f}"
+
+
+def report(beam, solvers, concrete, surface_beam, cracks, threads, docs, fig7, surface_dx):
     lines = ["# Accuracy against run time", "",
              "Generated by `nice -n 19 python3 tools/study.py` (every number below is read from the",
              "runs' own files; the series, the tables and the plots are remade by that command). Wall",
@@ -410,29 +537,43 @@ def report(beam, solvers, concrete, threads, docs, fig7):
             lines.append(f"| {100 * b:g} % | {' | '.join(cells)} |")
         lines.append("")
     lines += advice(beam, concrete)
-    # The surface correction's figures are measured by hand (docs/model.md section 17).
-    lines += (docs / "accuracy" / "surface-correction.md").read_text().rstrip("\n").split("\n") + [""]
+    if surface_beam or cracks:
+        lines += surface_section(beam, surface_beam, cracks, surface_dx)
     lines += accuracy_section(json.loads(STABILITY.read_text())).split("\n")
     write_atomic(docs / "accuracy.md", "\n".join(lines))
+
+
+def dx_list(text):
+    """--surface-dx: comma-separated dx in mm, each one of the beam series'."""
+    try:
+        values = [int(v) if float(v).is_integer() else float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--surface-dx {text!r}: expected dx in mm separated by commas")
+    bad = [v for v in values if v not in BEAM_DX_MM]
+    if bad:
+        raise argparse.ArgumentTypeError(f"--surface-dx {text!r}: {bad} not among the beam series' dx {BEAM_DX_MM} mm")
+    return values
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
-    p.add_argument("--part", choices=["all", "beam", "solvers", "concrete"], default="all")
+    p.add_argument("--part", choices=["all", "beam", "solvers", "concrete", "surface"], default="all")
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--runs", default=str(REPO / "runs" / "study"))
     p.add_argument("--orthopd", default=str(REPO / "build" / "orthopd"))
     p.add_argument("--docs", default=str(REPO / "docs"))
     p.add_argument("--reuse", action="store_true", help="keep complete runs of the same command")
     p.add_argument("--report-only", action="store_true", help="run nothing; report from --runs")
+    p.add_argument("--surface-dx", type=dx_list, default=BEAM_DX_MM,
+                   help="the beam's dx (mm, comma-separated) the surface part runs; default all of the beam series'")
     a = p.parse_args(argv)
     runs, docs = Path(a.runs), Path(a.docs)
     dry = a.report_only
     if not dry and not Path(a.orthopd).is_file():
         print(f"study: {a.orthopd}: missing (bash tools/build.sh)", file=sys.stderr)
         return 1
-    parts = ["beam", "solvers", "concrete"] if a.part == "all" else [a.part]
+    parts = ["beam", "solvers", "concrete", "surface"] if a.part == "all" else [a.part]
 
     def series(name, fn):
         if name in parts and not dry:
@@ -447,6 +588,8 @@ def main(argv=None):
         beam = series("beam", beam_runs)
         solvers = series("solvers", solver_runs)
         concrete = series("concrete", concrete_runs)
+        cracks = series("surface", surface_crack_runs)
+        surface_beam = series("surface", lambda *args: surface_beam_runs(*args, a.surface_dx))
         out = docs / "accuracy"
         if beam:
             write_csv(out / "beam.csv", beam)
@@ -456,6 +599,10 @@ def main(argv=None):
         if concrete:
             write_csv(out / "concrete-iso.csv", concrete)
             plot_concrete(concrete, out / "concrete-iso-error-vs-time.png")
+        if surface_beam:
+            write_csv(out / "surface-beam.csv", surface_beam)
+        if cracks:
+            write_csv(out / "surface-cracks.csv", cracks)
         fig7_runs = [REPO / "runs" / "beam-classical", REPO / "runs" / "beam-improved"]
         fig7 = all((r / "metrics.json").is_file() and json.loads((r / "metrics.json").read_text()).get("complete")
                    for r in fig7_runs)
@@ -467,7 +614,8 @@ def main(argv=None):
             for r in fig7_runs:  # the curves beside the plot, as the runs wrote them
                 write_atomic(out / f"{r.name}-load-deflection.csv", (r / "load_deflection.csv").read_text())
         threads = sorted({r["threads"] for r in beam + solvers + concrete})
-        report(beam, solvers, concrete, " or ".join(map(str, threads)), docs, fig7)
+        report(beam, solvers, concrete, surface_beam, cracks, " or ".join(map(str, threads)), docs, fig7,
+               a.surface_dx)
     except (StudyError, RunError, OSError, KeyError, ValueError) as e:
         print(f"study: {e}", file=sys.stderr)
         return 1

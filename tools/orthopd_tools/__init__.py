@@ -10,6 +10,7 @@
     bench     Google Benchmark's JSON: medians, names, running one filter
     stats     the A/B statistics: ratios, their median and quartiles
     stability the stability matrix's summary (docs/stability.md, the section of docs/accuracy.md)
+    plates    where a point of a dynamic scene's plate lies (grip, free edge, flaw, interior)
 
 A script in tools/ imports it as `from orthopd_tools import ...`: the package sits beside the
 scripts, and a script's own folder is the first entry of Python's module path.
