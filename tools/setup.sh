@@ -18,6 +18,7 @@ packages=(
   python3                                # tools/ report generators
   python3-matplotlib                     # tools/plot_runs.py, montage.py, make_gallery.py (brings Pillow: GIFs)
   python3-h5py                           # reading fields.h5 in tools and the tools test tier
+  python3-scipy                          # tools/separation_study.py: max flow, shortest paths on the bonds
 )
 # With --mpi, also Open MPI for the build with MPI (tools/build.sh --mpi); the default
 # build needs no MPI.

@@ -164,6 +164,16 @@ void check_size(const Scene& scene, std::size_t family) {
                      " of memory; use a larger lattice.dx or a smaller plate");
 }
 
+// output.fields = "intact_bonds" stores a point's bonds as the bits of one uint32, a bit
+// per family offset (docs/scene-format.md), so the family must have at most 32 offsets.
+void check_intact_bonds_field(const Scene& scene, std::size_t family) {
+  if (!scene.output.intact_bonds || family <= 32) return;
+  throw InputError(scene.source_path + ": output.fields = [\"intact_bonds\"] with lattice.horizon_ratio = " +
+                   format_g(scene.lattice.horizon_ratio) + " gives a family of " + std::to_string(family) +
+                   " offsets: must be at most 32 (one bit each of a uint32), i.e. horizon_ratio below "
+                   "sqrt(10) = 3.162; drop \"intact_bonds\" or use a smaller horizon_ratio");
+}
+
 }  // namespace
 
 Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t max_strip_width,
@@ -174,6 +184,7 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
   m.scene = scene;
   m.stencil = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio);
   check_size(scene, m.stencil.size());
+  check_intact_bonds_field(scene, m.stencil.size());
   progress.phase("lattice");
   m.lattice = build_lattice(scene, order, max_strip_width > 0 ? max_strip_width : per_point_strip_columns(m.stencil));
   m.law = build_law(scene, m.stencil);

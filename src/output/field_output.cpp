@@ -50,6 +50,17 @@ constexpr SeriesColumn series_columns[] = {
     {"grip_work", "J", false},
 };
 
+// /points/family_offsets: the lattice offset (a, b) of each family slot k, so that a reader
+// rebuilds the bond behind bit k of intact_bonds (the point at (ix + a, iy + b)).
+void write_family_offsets(Hdf5File& h5, const Stencil& stencil) {
+  std::vector<std::int32_t> ab;
+  for (std::size_t k = 0; k < stencil.size(); ++k) ab.insert(ab.end(), {stencil.a[k], stencil.b[k]});
+  h5.write("/points/family_offsets", ab, {stencil.size(), 2});
+  h5.set_attribute("/points/family_offsets", "units", "lattice spacings");
+  h5.set_attribute("/points/family_offsets", "meaning",
+                   "row k: the offset (a, b) of the bond in bit k of a snapshot's intact_bonds");
+}
+
 }  // namespace
 
 FieldFile::FieldFile(const Model& m, const std::string& dir)
@@ -92,6 +103,7 @@ FieldFile::FieldFile(const Model& m, const std::string& dir)
   h5_.set_attribute("/points", "nx", std::int64_t{m.lattice.nx});
   h5_.set_attribute("/points", "ny", std::int64_t{m.lattice.ny});
   h5_.set_attribute("/points", "order", "row-major lattice order: iy, then ix");
+  if (s.output.intact_bonds) write_family_offsets(h5_, m.stencil);
 
   h5_.create_growing("/snapshot_times", false);
   h5_.create_growing("/snapshot_steps", true);
@@ -149,6 +161,22 @@ void FieldFile::gather(std::span<const double> v) {
   for (std::size_t k = 0; k < order.size(); ++k) single_[k] = v[order[k]];
 }
 
+// Bit k of a point's mask: its bond along family offset k exists and is intact. The bits
+// are per offset, not per storage slot, so they do not depend on the storage order.
+void FieldFile::gather_intact_bonds() {
+  const std::vector<std::int32_t>& order = model_.lattice.canonical;
+  const Bonds& bonds = model_.bonds;
+  masks_.assign(order.size(), 0);
+  for (std::size_t c = 0; c < order.size(); ++c) {
+    const auto i = static_cast<std::size_t>(order[c]);
+    std::uint32_t mask = 0;
+    bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) {
+      if (bonds.is_intact(i, k)) mask |= std::uint32_t{1} << k;
+    });
+    masks_[c] = mask;
+  }
+}
+
 void FieldFile::snapshot(std::int64_t step, double t, const Fields& f, const std::vector<double>& phi) {
   const OutputSpec& out = model_.scene.output;
   const std::size_t n = model_.lattice.canonical.size();
@@ -169,6 +197,10 @@ void FieldFile::snapshot(std::int64_t step, double t, const Fields& f, const std
     gather(f.vx, f.vy);
     h5_.write(group + "/velocity", pair_, {n, 2});
     h5_.set_attribute(group + "/velocity", "units", "m/s");
+  }
+  if (out.intact_bonds) {
+    gather_intact_bonds();
+    h5_.write(group + "/intact_bonds", masks_, {n}, true);  // interior points repeat one mask
   }
   h5_.set_attribute(group, "time", t);
   h5_.set_attribute(group, "step", step);
@@ -200,6 +232,10 @@ void FieldFile::copy_snapshots(const std::string& previous, std::size_t count) {
       const bool single = std::string(field) == "damage";
       h5_.write(path, from.read_doubles(path), single ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, 2}, single);
       if (!single) h5_.set_attribute(path, "units", from.attribute_string(path, "units"));
+    }
+    if (const std::string masks = group + "/intact_bonds"; from.exists(masks)) {
+      const std::vector<std::int64_t> wide = from.read_integers(masks);
+      h5_.write(masks, std::vector<std::uint32_t>(wide.begin(), wide.end()), {n}, true);
     }
     h5_.set_attribute(group, "time", from.attribute_double(group, "time"));
     h5_.set_attribute(group, "step", from.attribute_integer(group, "step"));

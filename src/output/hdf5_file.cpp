@@ -160,6 +160,11 @@ void Hdf5File::write(const std::string& dataset, const std::vector<std::int32_t>
   write_data(dataset, H5T_NATIVE_INT32, H5T_STD_I32LE, data.data(), data.size(), dims, compress);
 }
 
+void Hdf5File::write(const std::string& dataset, const std::vector<std::uint32_t>& data,
+                     const std::vector<hsize_t>& dims, bool compress) {
+  write_data(dataset, H5T_NATIVE_UINT32, H5T_STD_U32LE, data.data(), data.size(), dims, compress);
+}
+
 void Hdf5File::create_growing(const std::string& dataset, bool integer) {
   const hsize_t zero = 0, unlimited = H5S_UNLIMITED;
   H5Handle space(check(H5Screate_simple(1, &zero, &unlimited), "make a dataspace"), H5Sclose);

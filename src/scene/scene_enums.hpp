@@ -43,7 +43,7 @@ inline constexpr EnumName<StaticSolver> solver_names[] = {
 };
 // output.fields: the fields fields.h5 can hold.
 inline const std::vector<std::string>& field_names() {
-  static const std::vector<std::string> names{"displacement", "damage", "velocity"};
+  static const std::vector<std::string> names{"displacement", "damage", "velocity", "intact_bonds"};
   return names;
 }
 

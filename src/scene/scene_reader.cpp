@@ -687,12 +687,13 @@ class Reader {
         const Node& e = *arr->get(i);
         if (!e.is_string()) wrong_type(e, key, "a string");
         const std::string& v = e.as_string()->get();
-        bool* flag = v == "displacement" ? &out.displacement
-                     : v == "damage"     ? &out.damage
-                     : v == "velocity"   ? &out.velocity
-                                         : nullptr;
+        bool* flag = v == "displacement"   ? &out.displacement
+                     : v == "damage"       ? &out.damage
+                     : v == "velocity"     ? &out.velocity
+                     : v == "intact_bonds" ? &out.intact_bonds
+                                           : nullptr;
         if (!flag) {
-          std::string rule = "must be one of 'displacement', 'damage', 'velocity'";
+          std::string rule = "must be one of 'displacement', 'damage', 'velocity', 'intact_bonds'";
           if (auto hint = detail::did_you_mean(v, names)) rule += " (did you mean '" + *hint + "'?)";
           out_of_range(&e, key, toml_string(v), "", rule);
         }
@@ -708,7 +709,7 @@ class Reader {
   // then asks for no field file).
   void check_snapshot_times(const Section& o, OutputSpec& out) const {
     if (switches_.no_fields) {
-      out.displacement = out.damage = out.velocity = false;
+      out.displacement = out.damage = out.velocity = out.intact_bonds = false;
       out.snapshot_at.clear();
       out.snapshot_interval.reset();
       return;
@@ -720,7 +721,7 @@ class Reader {
     if (!out.any_field() && snapshot_times) {
       const char* k = o.get("snapshot_at") ? "snapshot_at" : "snapshot_interval";
       fail(o.get(k), o.key(k) + " needs output.fields: list the fields to write (\"displacement\", "
-                                "\"damage\", \"velocity\")");
+                                "\"damage\", \"velocity\", \"intact_bonds\")");
     }
   }
 

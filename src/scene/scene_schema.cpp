@@ -72,6 +72,7 @@ std::vector<std::string> fields_of(const OutputSpec& o) {
   if (o.displacement) out.emplace_back("displacement");
   if (o.damage) out.emplace_back("damage");
   if (o.velocity) out.emplace_back("velocity");
+  if (o.intact_bonds) out.emplace_back("intact_bonds");
   return out;
 }
 
@@ -267,7 +268,7 @@ const KeySpec table[] = {
      .doc = "What a run writes besides its metrics; nothing by default (not in a quasi-static scene)",
      .resolved = WRITES(entries(dynamic(s))), .physics = false},
     {.key = "output.fields", .type = KeyType::field_names, .need = Need::defaulted, .fallback = "[]",
-     .doc = "Fields written to fields.h5 at the snapshot times", .choices = [] { return detail::field_names(); },
+     .doc = "Fields written to fields.h5 at the snapshot times; \"intact_bonds\": per point a uint32, bit k set while its bond along /points/family_offsets row k is intact (a family of at most 32 offsets: horizon_ratio below sqrt(10))", .choices = [] { return detail::field_names(); },
      .resolved = WRITES(fields_of(s.output)), .physics = false},
     {.key = "output.snapshot_at", .type = KeyType::times, .unit = "s", .range = non_negative, .need = Need::defaulted,
      .fallback = "[]", .doc = "Field snapshots at these times; each <= time.end", .resolved = WRITES(s.output.snapshot_at),

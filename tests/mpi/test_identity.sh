@@ -11,7 +11,7 @@ orthopd=$1 mpiexec=$2 python=$3 compare=$4 scene=$5 work=$6
 shift 6
 rm -rf "$work"
 mkdir -p "$work"
-out=(--no-images --set 'output.fields=["displacement","velocity","damage"]' "$@")
+out=(--no-images --set 'output.fields=["displacement","velocity","damage","intact_bonds"]' "$@")
 end=$("$orthopd" info "$scene" "$@" | "$python" -c 'import json,sys; d=json.load(sys.stdin); print(d["dt_s"]*d["steps"])')
 out+=(--set "output.snapshot_interval=$("$python" -c "print($end / 4)")")
 # Open MPI refuses root unless told, and more ranks than cores unless oversubscribed.

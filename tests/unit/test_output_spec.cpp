@@ -68,7 +68,8 @@ TEST(OutputSpec, ImagesDefaultToOnWhenTimesAreGiven) {
 TEST(OutputSpec, BadValuesNameTheKeyAndTheRange) {
   EXPECT_HAS(error_of("field = [\"damage\"]\n"), "unknown key 'output.field' (did you mean 'fields'?)");
   EXPECT_HAS(error_of("fields = [\"damge\"]\nsnapshot_at = [0.0]\n"),
-             "output.fields[0] = \"damge\" is out of range: must be one of 'displacement', 'damage', 'velocity' "
+             "output.fields[0] = \"damge\" is out of range: must be one of 'displacement', 'damage', 'velocity', "
+             "'intact_bonds' "
              "(did you mean 'damage'?)");
   EXPECT_HAS(error_of("fields = [\"damage\", \"damage\"]\nsnapshot_at = [0.0]\n"),
              "output.fields[1] = \"damage\" is listed twice");

@@ -11,9 +11,12 @@
 //                           "holes[0].center", ...)
 //   /points/xy              (points, 2) reference positions, m
 //   /points/ix, /points/iy  lattice coordinates;  /points/vertex  0 .. points-1 (XDMF)
+//   /points/family_offsets  (family, 2) int32 lattice offsets (a, b), only with intact_bonds
 //   /snapshot_times, /snapshot_steps   one entry per snapshot written
 //   /snapshots/000000/...   displacement (points, 2) m, damage (points), velocity (points, 2)
-//                           m/s, as the scene asks; attributes time (s), step
+//                           m/s, intact_bonds (points) uint32, bit k set while the bond
+//                           along family offset k is intact, as the scene asks (intact_bonds
+//                           is not in fields.xmf); attributes time (s), step
 //   /series/...             the run's series.csv columns, one entry per sample
 //
 // Every snapshot is followed by H5Fflush and a new fields.xmf: a run that dies leaves every
@@ -65,6 +68,7 @@ class FieldFile {
   void write_xdmf() const;
   void gather(std::span<const double> x, std::span<const double> y);  // -> pair_
   void gather(std::span<const double> v);                             // -> single_
+  void gather_intact_bonds();                                         // -> masks_
 
   const Model& model_;
   std::string dir_;
@@ -73,6 +77,7 @@ class FieldFile {
   std::vector<XdmfSnapshot> snapshots_;
   std::vector<SeriesRow> pending_;
   std::vector<double> pair_, single_;  // canonical-order buffers
+  std::vector<std::uint32_t> masks_;
 };
 
 }  // namespace orthopd

@@ -50,6 +50,8 @@ class Hdf5File {
              bool compress = false);
   void write(const std::string& dataset, const std::vector<std::int32_t>& data, const std::vector<hsize_t>& dims,
              bool compress = false);
+  void write(const std::string& dataset, const std::vector<std::uint32_t>& data, const std::vector<hsize_t>& dims,
+             bool compress = false);
 
   // 1-D datasets that grow: created empty, appended to.
   void create_growing(const std::string& dataset, bool integer);

@@ -92,16 +92,17 @@ struct MetricsSpec {
 // leaves it out.
 struct OutputSpec {
   bool displacement = false, damage = false, velocity = false;  // fields in fields.h5
-  std::vector<double> snapshot_at;                              // s, field snapshots
-  std::optional<double> snapshot_interval;                      // s, also a snapshot every interval from t = 0
-  bool images = false;                                          // damage images at image_at
-  std::vector<double> image_at;                                 // s
-  int image_scale = 1;                                          // pixels per lattice spacing
+  bool intact_bonds = false;                // per point, a bit per family offset: the bond is intact
+  std::vector<double> snapshot_at;          // s, field snapshots
+  std::optional<double> snapshot_interval;  // s, also a snapshot every interval from t = 0
+  bool images = false;                      // damage images at image_at
+  std::vector<double> image_at;             // s
+  int image_scale = 1;                      // pixels per lattice spacing
   // s, a checkpoint (checkpoint.hpp) every interval of simulated time; absent: none
   // (SIGINT, SIGTERM and SIGHUP still write one).
   std::optional<double> checkpoint_interval;
 
-  bool any_field() const { return displacement || damage || velocity; }
+  bool any_field() const { return displacement || damage || velocity || intact_bonds; }
   bool wants_fields() const { return any_field() && (!snapshot_at.empty() || snapshot_interval); }
   bool wants_images() const { return images && !image_at.empty(); }
   bool any() const { return wants_fields() || wants_images(); }
