@@ -31,6 +31,7 @@ enable_language(C)                    # FindHDF5 probes its library with the C c
 find_package(HDF5 REQUIRED COMPONENTS C)  # fields.h5 (Debian's serial libhdf5 1.10)
 find_package(PNG REQUIRED)            # damage images
 find_package(ZLIB REQUIRED)           # checkpoint checksums (CRC-32)
+find_package(Boost 1.74 REQUIRED)     # Student t quantiles of the ensemble statistics (Boost.Math, header-only)
 
 # Revision stamped into metrics.json and golden files.
 execute_process(COMMAND git rev-parse --short=12 HEAD
@@ -71,7 +72,7 @@ target_include_directories(orthopd_core PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_definitions(orthopd_core PRIVATE
   ORTHOPD_REVISION="${ORTHOPD_REVISION}" ORTHOPD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(orthopd_core PUBLIC OpenMP::OpenMP_CXX hdf5::hdf5
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB)
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json PNG::PNG ZLIB::ZLIB Boost::headers)
 if(ORTHOPD_MPI)
   find_package(MPI REQUIRED COMPONENTS C)  # the C API, from C++
   target_link_libraries(orthopd_core PRIVATE MPI::MPI_C)

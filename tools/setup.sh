@@ -11,6 +11,7 @@ packages=(
   libhdf5-dev                            # field output (fields.h5, HDF5 C API)
   libpng-dev                             # damage images (PNG)
   zlib1g-dev                             # checkpoint checksums (CRC-32)
+  libboost-dev                           # ensemble statistics: Student t quantiles (Boost.Math)
   libgtest-dev libgmock-dev              # tests
   clang libclang-rt-14-dev               # fuzzing the scene loader (clang 14 and its libFuzzer)
   clang-format-14                        # tools/format.sh: one pinned version, so CI's format check agrees everywhere

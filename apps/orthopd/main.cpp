@@ -2,6 +2,8 @@
 //   orthopd run SCENE [--out DIR] [--threads N] [--set key=value ...] [--no-images] [--no-fields]
 //               [--checkpoint-interval SECONDS]
 //   orthopd run --resume DIR [--threads N]
+//   orthopd ensemble SCENE --seeds N [--first-seed S] [--threads T] [--out DIR] [--set key=value ...]
+//                    [--images] [--fields]
 //   orthopd info SCENE [--set key=value ...] [--ranks N]
 //   orthopd stability [--out FILE] [--steps N]   the stability matrix (docs/stability.md)
 
@@ -21,6 +23,7 @@
 #include "orthopd/output/checkpoint.hpp"
 #include "orthopd/output/run_folder.hpp"
 #include "orthopd/scene/scene_loader.hpp"
+#include "orthopd/solvers/ensemble.hpp"
 #include "orthopd/solvers/quasi_static.hpp"
 #include "orthopd/solvers/run.hpp"
 #include "orthopd/solvers/stability_study.hpp"
@@ -100,6 +103,8 @@ struct CommandLine {
   std::vector<std::string> sets;
   int threads = 0;
   bool no_images = false, no_fields = false;
+  std::int64_t seeds = 0, first_seed = 1;
+  bool images = false, fields = false;  // an ensemble's, off unless asked
   int info_ranks = 0;
   std::string matrix_out;
   orthopd::StabilityOptions matrix;
@@ -107,6 +112,7 @@ struct CommandLine {
 
 struct Commands {
   CLI::App* run;
+  CLI::App* ensemble;
   CLI::App* info;
   CLI::App* stability;
 };
@@ -148,6 +154,28 @@ CLI::App* add_run_command(CLI::App& app, CommandLine& cl) {
   return run;
 }
 
+CLI::App* add_ensemble_command(CLI::App& app, CommandLine& cl) {
+  CLI::App* e = app.add_subcommand(
+      "ensemble", "run a Weibull scene for N seeds (material.weibull.seed = S, S+1, ...), one run folder each "
+                  "(DIR/seed-0001/, ...), and summarise its crack times and counts (DIR/summary.json, summary.csv, "
+                  "seeds.csv); run again into the same DIR, it keeps the seeds already done");
+  e->add_option("scene", cl.scene_path, "scene file (TOML) with a [material.weibull] table")->required();
+  e->add_option("--seeds", cl.seeds, "number of seeds N (>= 1)")->required();
+  e->add_option("--first-seed", cl.first_seed, "first seed S (>= 0)")->default_val(1);
+  e->add_option("--out", cl.out_dir, "ensemble folder (default: runs/ensembles/<scene name>)");
+  e->add_option("--threads", cl.threads, "OpenMP threads of each seed's run (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  e->add_option("--set", cl.sets, "override a scene key for every seed (repeatable; not the seed)");
+  CLI::Option* images =
+      e->add_flag("--images", cl.images,
+                  "write the damage images the scene's [output] asks for (an ensemble writes none by default)");
+  CLI::Option* fields = e->add_flag(
+      "--fields", cl.fields, "write the field file the scene's [output] asks for (an ensemble writes none by default)");
+  e->add_flag("--no-images", cl.no_images, "write no damage images (the default of an ensemble)")->excludes(images);
+  e->add_flag("--no-fields", cl.no_fields, "write no field file (the default of an ensemble)")->excludes(fields);
+  return e;
+}
+
 CLI::App* add_info_command(CLI::App& app, CommandLine& cl) {
   CLI::App* info = app.add_subcommand("info", "print the derived values of a scene without running it");
   info->add_option("scene", cl.scene_path, "scene file (TOML)")->required();
@@ -178,7 +206,8 @@ Commands add_commands(CLI::App& app, CommandLine& cl) {
   app.require_subcommand(1);
   app.set_version_flag("--version",
                        std::string("orthopd ") + orthopd::version() + " (revision " + orthopd::revision() + ")");
-  return {add_run_command(app, cl), add_info_command(app, cl), add_stability_command(app, cl)};
+  return {add_run_command(app, cl), add_ensemble_command(app, cl), add_info_command(app, cl),
+          add_stability_command(app, cl)};
 }
 
 // The first word, when it is neither an option nor a command (CLI11 alone answers "A
@@ -214,6 +243,25 @@ int run_stability(const CommandLine& cl) {
       "\n";
   if (cl.matrix_out.empty()) std::cout << json;
   else orthopd::write_file_atomic(cl.matrix_out, json);
+  return orthopd::exit_ok;
+}
+
+int run_ensemble_command(const CLI::App& ensemble, const CommandLine& cl) {
+  orthopd::EnsembleOptions options;
+  options.scene_path = cl.scene_path;
+  options.overrides = parse_overrides(cl.sets);
+  options.switches = {!cl.images, !cl.fields};
+  options.seeds = cl.seeds;
+  options.first_seed = cl.first_seed;
+  if (ensemble.count("--out") > 0) orthopd::check_out_option(cl.out_dir);
+  options.out_dir = cl.out_dir;
+  options.progress = true;
+  options.stop = &stop_signal;
+  install_stop_handlers();
+  const orthopd::EnsembleResult r = orthopd::run_ensemble(options);
+  std::printf("%s: %lld seeds (%lld kept, %lld run) in %.1f s\n  summary in %s/summary.json\n", cl.scene_path.c_str(),
+              static_cast<long long>(cl.seeds), static_cast<long long>(r.kept), static_cast<long long>(r.ran), r.wall_s,
+              r.out_dir.c_str());
   return orthopd::exit_ok;
 }
 
@@ -270,6 +318,7 @@ int run_scene(const CommandLine& cl, orthopd::Model& model) {
 int perform(const Commands& c, CommandLine& cl) {
   if (cl.threads > 0) omp_set_num_threads(cl.threads);
   if (c.stability->parsed()) return run_stability(cl);
+  if (c.ensemble->parsed()) return run_ensemble_command(*c.ensemble, cl);
   const orthopd::Scene scene = command_scene(cl);
   const orthopd::PointOrder order = point_order(cl.order);
   if (c.run->parsed()) choose_run_folder(*c.run, cl, scene);
