@@ -15,7 +15,7 @@ from common import Checks
 
 # Scripts with an argparse --help; the others are run by their own tests (bench_table,
 # bench_ab, compare_runs by the MPI tier) or compute on start (fit_near_inverse).
-WITH_HELP = ["bench_compare", "calibrate", "make_gallery", "make_results", "make_stability", "montage",
+WITH_HELP = ["bench_compare", "calibrate", "ensembles", "make_gallery", "make_results", "make_stability", "montage",
              "mpi_scaling", "plot_runs", "study"]
 
 
