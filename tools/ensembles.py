@@ -282,8 +282,7 @@ def plot(ensembles, references, out):
                                 label="mean, 95 % interval" if i == 0 else None)
                 pv = paper_value(scene, paper_key)
                 if pv is not None:
-                    ax.plot([m], [pv / scale], "x", color="red", markersize=9, mew=2,
-                            label="paper" if i == 0 else None)
+                    ax.plot([m], [pv / scale], "x", color="red", markersize=9, mew=2, label="paper")
             ref = f"concrete-{group}"
             rv = reference_value(references.get(ref) or {}, key)
             if rv is not None:
@@ -297,9 +296,12 @@ def plot(ensembles, references, out):
             ax.set_ylabel(label + (f" [{unit}]" if unit else ""))
             ax.set_title(f"{name}: {label}")
             ax.grid(alpha=0.3)
-            if row == 0 and col == 0:
-                ax.legend(fontsize=7)
-    fig.tight_layout()
+    legend = {}
+    for ax in axes.flat:
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(label, handle)
+    fig.legend(list(legend.values()), list(legend.keys()), loc="lower center", ncol=len(legend), fontsize=8)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
     plotting.save(fig, out)
 
 

@@ -1,0 +1,67 @@
+"""tools/ensembles.py --report-only on stand-in ensembles: nine `orthopd ensemble` folders of
+the command-line fixture made a Weibull scene (m = 10, 20, 30 for each fiber group's name;
+2 seeds each, run to 12 us so that 11.3 us is sampled) and three plain runs as the
+homogeneous references. The page, its CSV and its plot are written; the tables hold each
+ensemble's numbers as summary.json has them; each claim gets a verdict; the CSV has a row
+per scene and metric.
+    python3 test_ensembles.py ORTHOPD FIXTURE REPO
+"""
+import csv
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from common import Checks
+
+LONGER = ["--set", "time.end=1.2e-5", "--set", "metrics.damage_at=[2e-6, 1.13e-5]"]
+
+
+def run(cmd):
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed ({r.returncode}):\n{r.stdout}{r.stderr}")
+
+
+def main(orthopd, fixture, repo):
+    c = Checks()
+    with tempfile.TemporaryDirectory() as tmp:
+        runs, docs = Path(tmp) / "runs", Path(tmp) / "docs"
+        for group in ["iso", "0", "45"]:
+            for m in [10, 20, 30]:
+                run([orthopd, "ensemble", fixture, "--seeds", "2", "--threads", "1", "--out",
+                     str(runs / f"concrete-{group}-m{m}"), "--set", f"material.weibull.m={m}", *LONGER])
+            run([orthopd, "run", fixture, "--threads", "1", "--out", str(runs / "reference" / f"concrete-{group}"),
+                 *LONGER])
+        r = subprocess.run([sys.executable, str(Path(repo) / "tools" / "ensembles.py"), "--report-only", "--runs",
+                            str(runs), "--docs", str(docs)], capture_output=True, text=True)
+        c.check(r.returncode == 0, f"ensembles.py --report-only: {r.stdout}{r.stderr}")
+        page = (docs / "ensembles.md").read_text() if (docs / "ensembles.md").is_file() else ""
+        c.check(page.startswith("# The Weibull scenes as ensembles"), "the page is written")
+        c.check("`nice -n 19 python3 tools/ensembles.py --seeds 2`" in page, "the page names its command")
+        c.check((docs / "ensembles" / "metrics-vs-m.png").stat().st_size > 10000
+                if (docs / "ensembles" / "metrics-vs-m.png").is_file() else False, "the plot is written")
+        summary = json.loads((runs / "concrete-0-m20" / "summary.json").read_text())
+        s = summary["metrics"]["t_init_flaw"]
+        row = f"| `concrete-0-m20` | 20 | {s['n']}/2 | {s['mean'] / 1e-6:.2f} |"
+        c.check(row in page, f"the t_init_flaw table holds concrete-0-m20's mean ({row})")
+        for claim in ["lower m -> earlier failure (t_fail): ", "lower m -> more damage (damage points at 11.3 us): "]:
+            verdicts = [line for line in page.splitlines() if claim in line]
+            c.check(len(verdicts) == 3, f"a verdict on '{claim}' per fiber group ({len(verdicts)})")
+            c.check(all(any(v in line for v in ["supported", "not resolved", "contradicted"]) for line in verdicts),
+                    f"each verdict on '{claim}' says supported, not resolved or contradicted")
+        f = json.loads((runs / "concrete-45-m10" / "summary.json").read_text())["metrics"]["t_fail"]
+        said = f"m = 10: {f['mean'] / 1e-6:.2f} [{f['ci95_mean'][0] / 1e-6:.2f}, {f['ci95_mean'][1] / 1e-6:.2f}] us"
+        c.check(any(line.startswith("- 45 deg fibers, lower m -> earlier failure") and said in line
+                    for line in page.splitlines()), f"the verdict quotes the mean and interval ({said})")
+        with (docs / "ensembles" / "summary.csv").open(newline="") as f:
+            rows = list(csv.DictReader(f))
+        c.check(len(rows) == 9 * len(summary["metrics"]), f"summary.csv: a row per scene and metric ({len(rows)})")
+        mine = [x for x in rows if x["scene"] == "concrete-0-m20" and x["metric"] == "t_init_flaw"]
+        c.check(len(mine) == 1 and float(mine[0]["mean"]) == s["mean"], "summary.csv holds the mean to the bit")
+    return c.done()
+
+
+if __name__ == "__main__":
+    sys.exit(main(*sys.argv[1:4]))
