@@ -133,6 +133,27 @@ TEST(Ensemble, RerunKeepsFinishedSeedsAndRunsTheRest) {
   fs::remove_all(dir);
 }
 
+// A seed made by another revision, or one that did not complete, is run again.
+TEST(Ensemble, RerunRunsSeedsOfAnotherRevisionOrIncomplete) {
+  const fs::path dir = fresh_dir("ensemble-revision");
+  ASSERT_EQ(ensemble(dir, 2).code, 0);
+  nlohmann::json one = nlohmann::json::parse(text_of(dir / "seed-0001/metrics.json"));
+  const std::string revision = one["revision"];
+  one["revision"] = "000000000000";
+  std::ofstream(dir / "seed-0001/metrics.json") << one.dump(2) << "\n";
+  nlohmann::json two = nlohmann::json::parse(text_of(dir / "seed-0002/metrics.json"));
+  two["complete"] = false;
+  std::ofstream(dir / "seed-0002/metrics.json") << two.dump(2) << "\n";
+  const Outcome again = ensemble(dir, 2);
+  ASSERT_EQ(again.code, 0) << again.output;
+  const std::string seeds = text_of(dir / "seeds.csv");
+  EXPECT_NE(seeds.find("1,seed-0001,ran,"), std::string::npos) << seeds;
+  EXPECT_NE(seeds.find("2,seed-0002,ran,"), std::string::npos) << seeds;
+  EXPECT_EQ(nlohmann::json::parse(text_of(dir / "seed-0001/metrics.json"))["revision"], revision);
+  EXPECT_EQ(nlohmann::json::parse(text_of(dir / "seed-0002/metrics.json"))["complete"], true);
+  fs::remove_all(dir);
+}
+
 // A seed whose scene differs only in its output (--images) is run again: its folder must
 // hold what the command asks.
 TEST(Ensemble, RerunWithOtherOutputRunsTheSeedsAgain) {
