@@ -122,7 +122,9 @@ def read_ensemble(folder):
     with (folder / "seeds.csv").open(newline="") as f:
         seeds = list(csv.DictReader(f))
     first = folder / seeds[0]["folder"]
-    summary["m"] = float(read_scene(first)["material"]["weibull"]["m"])
+    scene = read_scene(first)
+    summary["m"] = float(scene["material"]["weibull"]["m"])
+    summary["t_end"] = float(scene["time"]["end"])
     return summary, seeds
 
 
@@ -157,46 +159,61 @@ def separated(lower, upper):
     return lower is not None and upper is not None and lower[1] < upper[0]
 
 
+def value_text(s, scale, unit, digits):
+    """A mean with its interval, or why there is none."""
+    u = f" {unit}" if unit else ""
+    if s["mean"] is None:
+        return "never happened"
+    if s["ci95_mean"] is None:
+        return f"{fmt(s['mean'], scale, digits)}{u} (one seed, no interval)"
+    return f"{fmt(s['mean'], scale, digits)} {interval_text(s, scale, digits)}{u}"
+
+
 def trend_verdict(ensembles, group, key, scale, unit, smaller_at_lower_m):
     """The claim "lower m gives a smaller (or larger) value" judged from the 95 % intervals of
-    the means at m = 10, 20, 30: a trend only where the intervals separate."""
-    stats = [ensembles[f"concrete-{group}-m{m}"][0]["metrics"][key] for m in MS]
+    the means at m = 10, 20, 30: a trend only where the intervals separate. The means are over
+    the seeds in which the event happened, so the shares in which it happened are given too."""
+    summaries = [ensembles[f"concrete-{group}-m{m}"][0] for m in MS]
+    stats = [summary["metrics"][key] for summary in summaries]
+    digits = 2 if unit == "us" else 1
     cis = [s["ci95_mean"] for s in stats]
-    nevers = [s["never_share"] for s in stats]
-    means = ", ".join(f"m = {m}: {fmt(s['mean'], scale)} {interval_text(s, scale)} {unit}".rstrip()
-                      for m, s in zip(MS, stats))
-    order = (lambda a, b: separated(a, b)) if smaller_at_lower_m else (lambda a, b: separated(b, a))
-    pairs = [order(cis[0], cis[1]), order(cis[1], cis[2])]
-    if all(pairs):
+    means = "; ".join(f"m = {m}: {value_text(s, scale, unit, digits)}" for m, s in zip(MS, stats))
+    claimed = (lambda a, b: separated(a, b)) if smaller_at_lower_m else (lambda a, b: separated(b, a))
+    if None in (cis[0], cis[2]):
+        missing = [f"m = {m} ({s['n']} of {summary['seeds']} seeds)"
+                   for m, s, summary in zip(MS, stats, summaries) if s["ci95_mean"] is None]
+        verdict = "not judged by the intervals: it happened in too few seeds at " + ", ".join(missing)
+    elif claimed(cis[0], cis[1]) and claimed(cis[1], cis[2]):
         verdict = "supported: the intervals separate in the claimed order at every step of m"
-    elif order(cis[0], cis[2]):
-        verdict = "supported between m = 10 and m = 30 only (the neighbouring intervals overlap)"
-    elif (not smaller_at_lower_m and separated(cis[0], cis[2])) or (smaller_at_lower_m and separated(cis[2], cis[0])):
-        verdict = "contradicted: the intervals separate in the opposite order"
+    elif claimed(cis[0], cis[2]):
+        verdict = "supported between m = 10 and m = 30 only (neighbouring intervals overlap)"
+    elif claimed(cis[2], cis[0]):
+        verdict = "contradicted: the intervals of m = 10 and m = 30 separate in the opposite order"
     else:
         verdict = "not resolved: the intervals of m = 10 and m = 30 overlap"
-    never = ""
-    if any(n > 0 for n in nevers):
-        never = " (never happened in " + ", ".join(f"{n * 100:.0f} %" for n in nevers) + \
-                " of the seeds at m = 10, 20, 30; the means are over the seeds in which it happened)"
-    return f"{means}: {verdict}{never}."
+    shares = ""
+    if any(s["never_share"] > 0 for s in stats):
+        shares = " It happened by the end of the run in " + ", ".join(
+            f"{(1 - s['never_share']) * 100:.0f} %" for s in stats) + " of the seeds at m = 10, 20, 30."
+    return f"{means}: {verdict}.{shares}"
 
 
 def metric_rows(ensembles, references, group, key, scale, paper_key):
+    digits = 2 if scale != 1.0 else 1
     rows = []
     for m in MS:
         scene = f"concrete-{group}-m{m}"
         summary, _ = ensembles[scene]
         s = summary["metrics"][key]
-        rows.append([f"`{scene}`", m, f"{s['n']}/{summary['seeds']}", fmt(s["mean"], scale),
-                     interval_text(s, scale), fmt(s["sd"], scale), fmt(s["median"], scale),
-                     f"{fmt(s['min'], scale)} to {fmt(s['max'], scale)}", f"{s['never_share'] * 100:.0f} %",
-                     fmt(paper_value(scene, paper_key), scale)])
+        rows.append([f"`{scene}`", m, f"{s['n']}/{summary['seeds']}", fmt(s["mean"], scale, digits),
+                     interval_text(s, scale, digits), fmt(s["sd"], scale, digits), fmt(s["median"], scale, digits),
+                     "-" if s["min"] is None else f"{fmt(s['min'], scale, digits)} to {fmt(s['max'], scale, digits)}",
+                     f"{s['never_share'] * 100:.0f} %", fmt(paper_value(scene, paper_key), scale, digits)])
     ref = f"concrete-{group}"
     v = reference_value(references.get(ref) or {}, key)
-    rows.append([f"`{ref}`", "inf", "1 run", fmt(v, scale), "-", "-", "-", "-",
+    rows.append([f"`{ref}`", "inf", "1 run", fmt(v, scale, digits), "-", "-", "-", "-",
                  "-" if references.get(ref) is None else ("0 %" if v is not None else "100 %"),
-                 fmt(paper_value(ref, paper_key), scale)])
+                 fmt(paper_value(ref, paper_key), scale, digits)])
     return rows
 
 
@@ -215,6 +232,7 @@ def timing_rows(ensembles, walls):
 def page(args, ensembles, references, walls, timing_note):
     seeds = {ensembles[s][0]["seeds"] for s in ensembles}
     revision = {ensembles[s][0]["revision"] for s in ensembles}
+    ends = ", ".join(f"{t / US:g} us" for t in sorted({ensembles[s][0]["t_end"] for s in ensembles}))
     lines = ["# The Weibull scenes as ensembles", "",
              "<!-- Generated by tools/ensembles.py: do not edit by hand. -->", "",
              f"Generated by `tools/ensembles.py` (`{COMMAND} --seeds {max(seeds)}`) from the ensembles in "
@@ -223,7 +241,9 @@ def page(args, ensembles, references, walls, timing_note):
              f"{', '.join(sorted(revision))}), and one run of each homogeneous scene (m = infinity). The paper's "
              "values are `tools/orthopd_tools/paper.py`'s; the paper ran one field per scene. Every statistic is "
              "over the seeds in which the event happened; the 95 % interval is that of the mean (Student t), none "
-             "for one seed. The same numbers are in [`ensembles/summary.csv`](ensembles/summary.csv).", "",
+             "for one seed; an event that did not happen by the end of the run (time.end = "
+             f"{ends}) "
+             "counts as never. The same numbers are in [`ensembles/summary.csv`](ensembles/summary.csv).", "",
              "![t_init_flaw, t_fail and damage points at 11.3 us against m](ensembles/metrics-vs-m.png)", "",
              "Points: one per seed; black: mean and its 95 % interval; grey dashed line: the homogeneous "
              "scene; red: the paper (x at each m, dotted line for the homogeneous scene).", ""]
