@@ -161,7 +161,7 @@ EnsembleResult run_ensemble(const EnsembleOptions& options) {
   if (base.quasi_static)
     throw InputError(o.scene_path + ": quasi-static scenes break no bonds, so their seeds give one result: "
                                     "orthopd ensemble runs dynamic scenes");
-  start_ensemble_folder(o.out_dir, identity_json(o, base), scene_hash(base));
+  const auto lock = start_ensemble_folder(o.out_dir, identity_json(o, base), scene_hash(base));
   EnsembleProgress progress(o.progress, o.seeds);
   EnsembleResult result;
   result.out_dir = o.out_dir;

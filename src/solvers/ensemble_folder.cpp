@@ -2,9 +2,11 @@
 
 #include <cerrno>
 #include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -78,7 +80,24 @@ void remove_file(const fs::path& p) {
 
 }  // namespace
 
-void start_ensemble_folder(const std::string& dir, const std::string& identity, const std::string& hash) {
+EnsembleFolderLock::EnsembleFolderLock(const std::string& dir) {
+  const std::string marker = (fs::path(dir) / ensemble_folder_marker).string();
+  fd_ = ::open(marker.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd_ < 0) throw IoError("cannot open '" + marker + "': " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
+  const int error = errno;
+  ::close(fd_);
+  if (error == EWOULDBLOCK)
+    throw InputError("output folder '" + dir +
+                     "' is in use by another orthopd ensemble: one ensemble per folder; wait for it to end, or "
+                     "stop it (SIGINT, SIGTERM) and run the command again");
+  throw IoError("cannot lock '" + marker + "': " + std::strerror(error));
+}
+
+EnsembleFolderLock::~EnsembleFolderLock() { ::close(fd_); }
+
+std::unique_ptr<EnsembleFolderLock> start_ensemble_folder(const std::string& dir, const std::string& identity,
+                                                          const std::string& hash) {
   const fs::path folder(dir);
   check_folder(folder, hash);
   prepare_output_dir(dir);
@@ -86,11 +105,13 @@ void start_ensemble_folder(const std::string& dir, const std::string& identity, 
     write_file_atomic((folder / ensemble_folder_marker).string(),
                       "This folder holds an OrthoPD ensemble: one run folder per seed and the summaries.\n"
                       "OrthoPD writes only into folders that carry this file.\n");
+  auto lock = std::make_unique<EnsembleFolderLock>(dir);
   for (const char* name : ensemble_summary_files) {
     remove_file(folder / name);
     remove_file(folder / (std::string(name) + ".part"));
   }
   write_file_atomic((folder / "ensemble.json").string(), identity + "\n");
+  return lock;
 }
 
 bool finished_seed(const std::string& seed_dir, const Scene& scene) {

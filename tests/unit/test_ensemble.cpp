@@ -189,6 +189,26 @@ TEST(Ensemble, StoppedEnsembleLeavesNoSummary) {
   fs::remove_all(dir);
 }
 
+// While an ensemble runs in a folder, a second one into it is refused, the first unharmed.
+TEST(Ensemble, SecondEnsembleIntoAFolderInUseIsRefused) {
+  const fs::path dir = fresh_dir("ensemble-in-use");
+  const fs::path log = test_cli::log_path();
+  const pid_t pid = test_cli::start_cli(
+      {"ensemble", fixture, "--seeds", "500", "--out", dir.string(), "--threads", "1", "--set", weibull}, log);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(dir / "seed-0001/metrics.json") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const Outcome second = ensemble(dir, 2);
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const std::string first = test_cli::take_text(log);
+  EXPECT_EQ(second.code, 2) << second.output;
+  EXPECT_NE(second.output.find("is in use by another orthopd ensemble"), std::string::npos) << second.output;
+  EXPECT_EQ(test_cli::exit_code(status), 5) << first;  // stopped by the test, not by the second
+  fs::remove_all(dir);
+}
+
 TEST(Ensemble, RefusesASceneWithoutWeibullNamingTheFileAndKey) {
   const fs::path dir = fresh_dir("ensemble-refused");
   const Outcome r = run_cli({"ensemble", fixture, "--seeds", "2", "--out", dir.string()});
