@@ -101,14 +101,24 @@ def run_all(args):
     if not binary.is_file():
         raise EnsembleStudyError(f"{binary}: no orthopd binary (build it, or set $ORTHOPD)")
     revision = binary_revision(binary)
-    walls = {}
+    walls = read_walls(args.runs)
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         jobs = [pool.submit(run_ensemble, binary, s, args) for s in weibull_scenes()]
         jobs += [pool.submit(run_reference, binary, s, args, revision) for s in homogeneous_scenes()]
         for job in jobs:
             scene, wall = job.result()
-            walls[scene] = wall
+            if wall is not None:
+                walls[scene] = wall
+                write_atomic(args.runs / WALLS, json.dumps(walls, indent=2) + "\n")
     return walls
+
+
+WALLS = "wall-times.json"  # in --runs: the wall time this tool measured of each scene's last call
+
+
+def read_walls(runs):
+    path = runs / WALLS
+    return json.loads(path.read_text()) if path.is_file() else {}
 
 
 # ---- reading the ensembles -------------------------------------------------------------------
@@ -179,22 +189,40 @@ def trend_verdict(ensembles, group, key, scale, unit, smaller_at_lower_m):
     cis = [s["ci95_mean"] for s in stats]
     means = "; ".join(f"m = {m}: {value_text(s, scale, unit, digits)}" for m, s in zip(MS, stats))
     claimed = (lambda a, b: separated(a, b)) if smaller_at_lower_m else (lambda a, b: separated(b, a))
+
+    def pair(i, j):
+        return "as claimed" if claimed(cis[i], cis[j]) else "opposite" if claimed(cis[j], cis[i]) else "overlap"
+
     if None in (cis[0], cis[2]):
         missing = [f"m = {m} ({s['n']} of {summary['seeds']} seeds)"
                    for m, s, summary in zip(MS, stats, summaries) if s["ci95_mean"] is None]
         verdict = "not judged by the intervals: it happened in too few seeds at " + ", ".join(missing)
-    elif claimed(cis[0], cis[1]) and claimed(cis[1], cis[2]):
-        verdict = "supported: the intervals separate in the claimed order at every step of m"
-    elif claimed(cis[0], cis[2]):
-        verdict = "supported between m = 10 and m = 30 only (neighbouring intervals overlap)"
-    elif claimed(cis[2], cis[0]):
-        verdict = "contradicted: the intervals of m = 10 and m = 30 separate in the opposite order"
     else:
-        verdict = "not resolved: the intervals of m = 10 and m = 30 overlap"
+        steps = f"m = 10 vs 20: {pair(0, 1)}, 20 vs 30: {pair(1, 2)}" if None not in cis else ""
+        ends = pair(0, 2)
+        if ends == "as claimed" and steps == "m = 10 vs 20: as claimed, 20 vs 30: as claimed":
+            verdict = "supported: the intervals separate in the claimed order at every step of m"
+        elif ends == "as claimed" and "opposite" in steps:
+            verdict = f"m = 10 vs 30 as claimed, but not monotonic ({steps})"
+        elif ends == "as claimed":
+            verdict = f"supported between m = 10 and m = 30 ({steps})"
+        elif ends == "opposite":
+            verdict = f"contradicted: m = 10 vs 30 separate in the opposite order ({steps})"
+        else:
+            verdict = f"not resolved: the intervals of m = 10 and m = 30 overlap ({steps})"
     shares = ""
     if any(s["never_share"] > 0 for s in stats):
+        happened = [round((1 - s["never_share"]) * summary["seeds"]) for s, summary in zip(stats, summaries)]
         shares = " It happened by the end of the run in " + ", ".join(
-            f"{(1 - s['never_share']) * 100:.0f} %" for s in stats) + " of the seeds at m = 10, 20, 30."
+            f"{h} of {summary['seeds']}" for h, summary in zip(happened, summaries)) + " seeds at m = 10, 20, 30"
+        rate = [h / summary["seeds"] for h, summary in zip(happened, summaries)]
+        if rate[0] != rate[2]:
+            more_at_low_m = rate[0] > rate[2]
+            # Both claims (earlier failure, more damage) have the event more often at lower m.
+            along = more_at_low_m
+            shares += f": {'more' if more_at_low_m else 'less'} often at m = 10 than at m = 30, " + \
+                      ("as the claim has it" if along else "against the claim")
+        shares += "."
     return f"{means}: {verdict}.{shares}"
 
 
@@ -261,8 +289,10 @@ def page(args, ensembles, references, walls, timing_note):
                   + trend_verdict(ensembles, group, "t_fail", US, "us", smaller_at_lower_m=True),
                   f"- {name}, lower m -> more damage (damage points at 11.3 us): "
                   + trend_verdict(ensembles, group, "damage_points_at_11.3us", 1.0, "", smaller_at_lower_m=False)]
-    lines += ["", "## Wall time", "", timing_note, ""]
-    lines += table(["scene", "seeds", "run now", "threads", "measured by this tool [s]",
+    lines += ["", "## Wall time", "", timing_note, "",
+              "A call that keeps seeds of an earlier one runs only the others: the last two columns, from each "
+              "seed's own `metrics.json`, are the cost of the whole ensemble.", ""]
+    lines += table(["scene", "seeds", "run by the last call", "threads", "last call, measured by this tool [s]",
                     "ensemble wall_s [s]", "sum of the seeds' wall_s [s]", "per seed [s]"],
                    timing_rows(ensembles, walls))
     lines.append("")
@@ -355,7 +385,7 @@ def main():
     args.runs = repo_path(args.runs)
     docs = repo_path(args.docs)
     try:
-        walls = {} if args.report_only else run_all(args)
+        walls = read_walls(args.runs) if args.report_only else run_all(args)
         ensembles = {s: read_ensemble(args.runs / s) for s in weibull_scenes()}
         references = {s: read_complete_metrics(args.runs / "reference" / s) for s in homogeneous_scenes()}
     except EnsembleStudyError as e:
