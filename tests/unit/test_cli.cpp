@@ -117,7 +117,8 @@ TEST(Cli, VersionNamesTheVersionAndTheRevision) {
 TEST(Cli, AnUnknownCommandIsNamedWithTheCommandsThereAre) {
   const Outcome r = run_cli("bogus");
   EXPECT_EQ(r.code, 2) << r.output;
-  EXPECT_NE(r.output.find("unknown command 'bogus': the commands are run, info and stability"), std::string::npos)
+  EXPECT_NE(r.output.find("unknown command 'bogus': the commands are run, ensemble, info and stability"),
+            std::string::npos)
       << r.output;
 }
 
