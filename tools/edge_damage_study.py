@@ -24,9 +24,7 @@ import argparse
 import csv
 import json
 import math
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import h5py
@@ -36,7 +34,7 @@ from orthopd_tools.markdown import table, write_atomic
 from orthopd_tools.plates import where_class
 from orthopd_tools.plotting import plt, save
 from orthopd_tools.repo import REPO
-from orthopd_tools.runs import orthopd_binary, read_complete_metrics, read_scene, read_series
+from orthopd_tools.runs import RunError, orthopd_binary, read_complete_metrics, read_scene, read_series, run_recorded
 
 US = 1e-6
 S0 = 0.02  # concrete-iso's critical stretch
@@ -72,16 +70,7 @@ def run(out, scene, sets, threads, reuse, fields):
         cmd.append("--no-fields")
     for s in sets:
         cmd += ["--set", s]
-    record = Path(out) / "study.json"
-    if reuse and record.is_file() and read_complete_metrics(out):
-        if json.loads(record.read_text()).get("command") == cmd[1:]:
-            return
-    t0 = time.monotonic()
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
-    if r.returncode != 0:
-        raise StudyError(f"{' '.join(cmd)} failed ({r.returncode}):\n{r.stderr[-2000:]}")
-    write_atomic(record, json.dumps({"command": cmd[1:], "wall_s": time.monotonic() - t0}, indent=2) + "\n")
-    print(f"edge-damage: {out}: {time.monotonic() - t0:.1f} s", flush=True)
+    run_recorded(cmd, out, reuse, "edge-damage")
 
 
 # ---- the probe: bond stretch per region from the snapshots ----------------------------------
@@ -220,7 +209,7 @@ def main(argv=None):
     try:
         probes = probe(args)
         rows = breaks(args)
-    except StudyError as e:
+    except (StudyError, RunError) as e:
         sys.exit(f"edge-damage: {e}")
     write_atomic(args.runs / "study-data.json", json.dumps({"probe": probes, "breaks": rows}, indent=1) + "\n")
     report(probes, rows, args)

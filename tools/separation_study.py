@@ -29,9 +29,7 @@ t_fail is null; the tool stops with an error otherwise.
 
 import argparse
 import json
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import h5py
@@ -41,7 +39,7 @@ from scipy.sparse.csgraph import breadth_first_order, connected_components, dijk
 
 from orthopd_tools.markdown import table, write_atomic
 from orthopd_tools.repo import REPO
-from orthopd_tools.runs import orthopd_binary, read_complete_metrics, read_scene
+from orthopd_tools.runs import RunError, orthopd_binary, read_complete_metrics, read_scene, run_recorded
 
 US = 1e-6
 SCENES = ["concrete-iso-m10", "concrete-0-m10", "concrete-45-m10"]
@@ -66,16 +64,7 @@ def run(out, scene, times, threads, reuse):
     snap = "[" + ",".join(f"{t:.6g}" for t in sorted(times)) + "]"
     cmd = [str(orthopd_binary()), "run", f"scenes/{scene}.toml", "--out", str(out), "--threads", str(threads),
            "--no-images", "--set", f"output.fields={FIELDS}", "--set", f"output.snapshot_at={snap}"]
-    record = Path(out) / "study.json"
-    if reuse and record.is_file() and read_complete_metrics(out):
-        if json.loads(record.read_text()).get("command") == cmd[1:]:
-            return
-    t0 = time.monotonic()
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
-    if r.returncode != 0:
-        raise StudyError(f"{' '.join(cmd)} failed ({r.returncode}):\n{r.stderr[-2000:]}")
-    write_atomic(record, json.dumps({"command": cmd[1:], "wall_s": time.monotonic() - t0}, indent=2) + "\n")
-    print(f"separation: {out}: {time.monotonic() - t0:.1f} s", flush=True)
+    run_recorded(cmd, out, reuse, "separation")
 
 
 # ---- a plate's points and bonds, from fields.h5 ------------------------------------------------
@@ -423,5 +412,5 @@ def main():
 if __name__ == "__main__":
     try:
         main()
-    except StudyError as e:
+    except (StudyError, RunError) as e:
         sys.exit(f"separation_study: {e}")

@@ -4,9 +4,12 @@ fields.h5), and the orthopd binary the tools run."""
 import csv
 import json
 import os
+import subprocess
+import time
 import tomllib
 from pathlib import Path
 
+from orthopd_tools.markdown import write_atomic
 from orthopd_tools.repo import REPO
 
 
@@ -92,3 +95,22 @@ def read_snapshot(run, time):
             raise RunError(f"{path}: the snapshots hold no damage (output.fields)")
         return {"xy": f["points/xy"][:], "phi": f[group]["damage"][:], "dx": float(f["points"].attrs["dx"]),
                 "t": float(times[k]), "complete": int(f.attrs["complete"]), "scene": f.attrs["scene"]}
+
+
+def run_recorded(cmd, out, reuse, label):
+    """Runs the orthopd command `cmd` (whose run folder is `out`) from the repository root and
+    records the command and its wall time in out/study.json, for the studies that rerun only
+    what changed: with `reuse`, a folder whose metrics.json is complete and whose study.json
+    holds the same command is kept and nothing runs. RunError with the command's last output
+    when it fails."""
+    record = Path(out) / "study.json"
+    if reuse and record.is_file() and read_complete_metrics(out):
+        if json.loads(record.read_text()).get("command") == cmd[1:]:
+            return
+    t0 = time.monotonic()
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
+    if r.returncode != 0:
+        raise RunError(f"{' '.join(cmd)} failed ({r.returncode}):\n{r.stderr[-2000:]}")
+    wall = time.monotonic() - t0
+    write_atomic(record, json.dumps({"command": cmd[1:], "wall_s": wall}, indent=2) + "\n")
+    print(f"{label}: {out}: {wall:.1f} s", flush=True)
