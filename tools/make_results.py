@@ -3,11 +3,15 @@
 
 Reads runs/<scene>/metrics.json and runs/<scene>/scene.toml for every scene in scenes/, plus
 the alternative fiber-angle readings runs/concrete-0-from-load and runs/concrete-45-from-load
-when they exist. Every OrthoPD number in the output comes from those files; the paper's
-numbers are PAPER in tools/orthopd_tools/paper.py, each with the section and figure it
-comes from.
+when they exist; the Weibull scenes' values come from their 32-seed ensembles
+(docs/ensembles/summary.csv). The reasons of the differences from the paper read the runs'
+series.csv and fields.h5 and docs/edge-damage/breaks.csv (tools/orthopd_tools/reasons.py).
+Every OrthoPD number in the output comes from those files; the paper's numbers are PAPER in
+tools/orthopd_tools/paper.py, each with the section and figure it comes from.
 
     python3 tools/make_results.py [--runs runs] [--out docs/results.md]
+                                  [--ensembles docs/ensembles/summary.csv]
+                                  [--breaks docs/edge-damage/breaks.csv]
 
 Relative paths are taken from the repository root, wherever the script is started from.
 The runs themselves are made by `bash tools/run-paper-scenes.sh`, which calls this script.
@@ -19,6 +23,7 @@ import math
 import sys
 import tomllib
 
+from orthopd_tools import reasons
 from orthopd_tools.markdown import diff_count, diff_time, table, us, write_atomic
 from orthopd_tools.paper import (ALONG_TOLERANCE_DEG, DAMAGE_AT, PAPER, PAPER_LABELS, US, angle_between,
                                  damage_points_at, expectation, theta_of)
@@ -166,19 +171,59 @@ TIME_COLUMNS = ["scene", "start: paper", "t_init_flaw", "t_init", "boundary: pap
                 "failure: paper", "t_fail", "N(11.3 us): paper", "N(11.3 us)"]
 
 
-def time_row(run):
+def ensemble_cell(name, key, row):
+    """A Weibull scene's ensemble: mean [95 % interval of the mean] (difference), seeds with the
+    metric / seeds, and the share of the seeds where it never happened."""
+    kind = "count" if reasons.is_count(key) else "time"
+    mean = reasons.ensemble_value(row)
+    fmt = (lambda v: f"{v:.0f}") if kind == "count" else us
+    if mean is None:
+        text = "never"
+    else:
+        shown_mean = round(mean) if kind == "count" else mean
+        text = orthopd_cell(name, key, shown_mean, kind)
+        text += f" [{fmt(reasons.stat(row, 'ci95_low'))}, {fmt(reasons.stat(row, 'ci95_high'))}]"
+    text += f", {reasons.stat(row, 'n'):.0f}/{reasons.stat(row, 'seeds'):.0f}"
+    never = reasons.stat(row, "never_share") or 0.0
+    return text + (f", never {never * 100:.0f} %" if never > 0 else "")
+
+
+def value_cell(run, key, ensemble):
+    """OrthoPD's value of one of the paper's quantities: the ensemble's for a Weibull scene."""
+    row = ensemble.get(reasons.METRICS[key][1])
+    if row:
+        return ensemble_cell(run["name"], key, row)
+    kind = "count" if reasons.is_count(key) else "time"
+    return orthopd_cell(run["name"], key, reasons.run_value(run["metrics"], key), kind)
+
+
+def time_row(run, ensemble):
     name, m = run["name"], run["metrics"]
     return (name,
-            paper_cell(name, "start", us),
-            orthopd_cell(name, "start", m.get("t_init_flaw"), "time"),
+            paper_cell(name, "start", us), value_cell(run, "start", ensemble),
             us(m.get("t_init")),
-            paper_cell(name, "edge", us), orthopd_cell(name, "edge", m.get("t_edge"), "time"),
-            paper_cell(name, "fail", us), orthopd_cell(name, "fail", m.get("t_fail"), "time"),
-            paper_cell(name, "n_11_3", str),
-            orthopd_cell(name, "n_11_3", damage_points_at(m, DAMAGE_AT), "count"))
+            paper_cell(name, "edge", us), value_cell(run, "edge", ensemble),
+            paper_cell(name, "fail", us), value_cell(run, "fail", ensemble),
+            paper_cell(name, "n_11_3", str), value_cell(run, "n_11_3", ensemble))
 
 
-def times_section(groups, runs_by_name):
+def seed_one_note(names, runs_by_name, ensembles):
+    """The seed-1 scene runs of the Weibull scenes whose rows come from ensembles."""
+    parts = []
+    for name in names:
+        if name in ensembles:
+            m = runs_by_name[name]["metrics"]
+            parts.append(f"{name} t_init_flaw {us(m.get('t_init_flaw'))}, t_edge {us(m.get('t_edge'))}, "
+                         f"t_fail {us(m.get('t_fail'))}, N(11.3 us) {damage_points_at(m, DAMAGE_AT)}")
+    if not parts:
+        return []
+    return ["The m = 10, 20, 30 rows are the 32-seed ensembles of docs/ensembles/summary.csv "
+            "([ensembles.md](ensembles.md)): mean [95 % interval of the mean] (difference of the mean), "
+            "seeds that reached the metric / seeds, and the share that never did. The seed-1 scene runs "
+            "(the crack-path and throughput tables below): " + "; ".join(parts) + ".", ""]
+
+
+def times_section(groups, runs_by_name, ensembles):
     out = ["## Crack times and damage points", "",
            "Times in microseconds. OrthoPD's metrics ([model.md](model.md) section 13): `t_init_flaw` is the "
            "first rise of the damage points within delta of a flaw (the paper's \"crack starts at "
@@ -196,8 +241,10 @@ def times_section(groups, runs_by_name):
     for title, names in groups:
         out.append(f"### {title}")
         out.append("")
-        out += table(TIME_COLUMNS, [time_row(runs_by_name[n]) for n in names])
+        out += table(TIME_COLUMNS, [time_row(runs_by_name[n], ensembles.get(n, {}).get("", {}))
+                                    for n in names])
         out.append("")
+        out += seed_one_note(names, runs_by_name, ensembles)
         for name in names:
             hole = PAPER.get(name, {}).get("hole")
             if hole:
@@ -288,6 +335,50 @@ def fiber_section(runs_by_name, alt_by_base, missing_alt):
     return out
 
 
+def difference_rows(groups, src):
+    """(scene, quantity, paper, OrthoPD, difference, checks, conclusion) of every difference."""
+    rows = []
+    for _, names in groups:
+        for name in names:
+            run = src.runs[name]
+            ensemble = src.ensembles.get(name, {}).get("", {})
+            for key, (paper, _) in PAPER.get(name, {}).items():
+                if key not in reasons.METRICS:
+                    continue
+                row = ensemble.get(reasons.METRICS[key][1])
+                value = reasons.ensemble_value(row) if row else reasons.run_value(run["metrics"], key)
+                if not reasons.differs(key, value, paper):
+                    continue
+                checks = reasons.checks_of(name, key, paper, src)
+                rows.append((name, PAPER_LABELS.get(key, "damage points at 11.3 us"),
+                             reasons.shown(key, paper), reasons.shown(key, value),
+                             reasons.gap(key, value, paper),
+                             "<br>".join("- " + c.text for c in checks),
+                             reasons.conclusion(key, paper, checks)))
+    return rows
+
+
+def differences_section(groups, src):
+    out = ["## Differences and their reasons", "",
+           "Every quantity of the paper that OrthoPD misses by more than one sample (0.1 us) for a time "
+           "or 10 % for a count (the Weibull scenes: the ensemble mean), with the checks that show what "
+           "would be needed to match, each computed from the run files by "
+           "`tools/orthopd_tools/reasons.py`: for damage counts the time at which the count of "
+           "`series.csv` reaches the paper's, the damage threshold that gives the paper's count in the "
+           "`fields.h5` snapshot at 11.3 us, and the points damaged before the crack started at the "
+           "flaw; for times the spread over the time steps of "
+           "[edge-damage.md](edge-damage.md) (`docs/edge-damage/breaks.csv`); for both the other "
+           "fiber-angle reading (the `-from-load` runs) and, for the Weibull scenes, the ensemble's "
+           "interval and any other Weibull reading of docs/ensembles/summary.csv. The last column says "
+           "which check, if any, reproduces the paper's value.", ""]
+    rows = difference_rows(groups, src)
+    if not rows:
+        return out + ["OrthoPD matches every number of the paper within one sample or 10 %.", ""]
+    out += table(["scene", "quantity", "paper", "OrthoPD", "difference", "checks", "conclusion"], rows)
+    out.append("")
+    return out
+
+
 def throughput_section(all_runs):
     out = ["## Throughput", "",
            "Bond updates per second over the time loop (`bond_updates_per_s`), the time-loop "
@@ -312,6 +403,10 @@ def main(argv=None):
                         help="the page to write (default: docs/results.md)")
     parser.add_argument("--scenes", default="scenes",
                         help="folder of the scenes whose runs are required (default: scenes)")
+    parser.add_argument("--ensembles", default="docs/ensembles/summary.csv",
+                        help="the Weibull ensembles' summary (default: docs/ensembles/summary.csv)")
+    parser.add_argument("--breaks", default="docs/edge-damage/breaks.csv",
+                        help="the time-step study of the first breaks (default: docs/edge-damage/breaks.csv)")
     args = parser.parse_args(argv)
     runs = repo_path(args.runs)
     out_file = repo_path(args.out)
@@ -361,8 +456,12 @@ def main(argv=None):
         return 1
 
     all_runs = [runs_by_name[n] for _, ns in groups for n in ns] + list(alt_by_base.values())
+    src = reasons.Sources(runs=runs_by_name, alt_runs=alt_by_base,
+                          ensembles=reasons.read_summary(repo_path(args.ensembles)),
+                          breaks=reasons.read_breaks(repo_path(args.breaks)), runs_dir=runs)
     lines = header_section(display_path(runs), all_runs)
-    lines += times_section(groups, runs_by_name)
+    lines += times_section(groups, runs_by_name, src.ensembles)
+    lines += differences_section(groups, src)
     lines += paths_section(groups, runs_by_name, list(alt_by_base.values()))
     lines += fiber_section(runs_by_name, alt_by_base, missing_alt)
     lines += throughput_section(all_runs)

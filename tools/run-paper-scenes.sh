@@ -7,6 +7,8 @@
 # then the other reading of the section 6 fiber angle (theta from the load axis):
 # concrete-0 with material.theta = 90 into runs/concrete-0-from-load and concrete-45 with
 # material.theta = 135 into runs/concrete-45-from-load; then tools/make_results.py.
+# Every section 6 run (concrete-*) also writes a damage snapshot at 11.3 us (fields.h5), from
+# which tools/make_results.py reads the damage threshold that would give the paper's count.
 # Builds nothing (build first: cmake --build build --target orthopd). Stops at the first
 # failing run with its exit code; each run's output is in runs/<name>.log.
 #
@@ -18,7 +20,7 @@
 #   --set KEY=VALUE  passed to every run (repeatable), for quick checks: such runs are not the
 #                    paper's scenes, so their page goes to DIR/results.md unless --results says
 #                    otherwise. Paper scenes need their damage times inside a shortened run:
-#                    --set time.end=2e-6 --set 'metrics.damage_at=[]'
+#                    --set time.end=2e-6 --set 'metrics.damage_at=[]' --set 'output.snapshot_at=[]'
 # The solver is build/orthopd, or $ORTHOPD when set. Relative paths are from the repository root.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -51,13 +53,14 @@ if [[ ! -x "$bin" ]]; then
   exit 1
 fi
 
-# name|scene file|extra --set of that run
+# name|scene file|extra --set values of that run, separated by ';'
+snapshot='output.fields=["damage"];output.snapshot_at=[11.3e-6]'  # the paper's count time (sec. 6.4)
 jobs=()
 while read -r name; do
-  jobs+=("$name|scenes/$name.toml|")
+  if [[ "$name" == concrete-* ]]; then jobs+=("$name|scenes/$name.toml|$snapshot"); else jobs+=("$name|scenes/$name.toml|"); fi
 done < <(for scene in scenes/*.toml; do basename "$scene" .toml; done | LC_ALL=C sort)
-jobs+=("concrete-0-from-load|scenes/concrete-0.toml|material.theta=90.0")
-jobs+=("concrete-45-from-load|scenes/concrete-45.toml|material.theta=135.0")
+jobs+=("concrete-0-from-load|scenes/concrete-0.toml|material.theta=90.0;$snapshot")
+jobs+=("concrete-45-from-load|scenes/concrete-45.toml|material.theta=135.0;$snapshot")
 
 selected=()
 for job in "${jobs[@]}"; do
@@ -89,7 +92,10 @@ for job in "${selected[@]}"; do
   mkdir -p "$runs"
   cmd=("$bin" run "$scene" --out "$out")
   [[ -n "$threads" ]] && cmd+=(--threads "$threads")
-  [[ -n "$extra" ]] && cmd+=(--set "$extra")
+  if [[ -n "$extra" ]]; then
+    IFS=';' read -ra extras <<<"$extra"
+    for value in "${extras[@]}"; do cmd+=(--set "$value"); done
+  fi
   ((${#sets[@]})) && cmd+=("${sets[@]}")
   start=$SECONDS
   rc=0
@@ -102,4 +108,8 @@ for job in "${selected[@]}"; do
   echo "[$i/$count] $name: ok in $((SECONDS - start)) s: $(summary "$out/metrics.json")"
 done
 
-python3 tools/make_results.py --runs "$runs" --out "$results"
+# The reasons of the differences read fields.h5 with h5py: Debian's python3 has it
+# (tools/setup.sh); another python3 earlier on PATH (pyenv, a venv) may not.
+python=python3
+python3 -c "import h5py" 2>/dev/null || python=/usr/bin/python3
+"$python" tools/make_results.py --runs "$runs" --out "$results"
