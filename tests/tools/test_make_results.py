@@ -134,13 +134,13 @@ def main(orthopd, fixture, repo):
     c.check("the count reaches 1330 at 12.10 us (+0.80 us from 11.3 us)" in count, f"time to reach: {count}")
     c.check("a damage threshold in [0.400, 0.450) instead of 0.5 gives 1330 points at 11.3 us (phi > 0.5: 1000)"
             in count, "the threshold from the snapshot")
-    c.check("100 of the 1000 points (10 %) were damaged before the crack started at the flaw" in count
+    c.check("100 of the 1000 points (10.0 %) were damaged before the crack started at the flaw" in count
             and "without them 900" in count, "the edge-damage share from series.csv")
     c.check("Matching needs counting at 12.10 us instead of 11.3 us or a damage threshold of 0.400 to 0.450."
             in count, f"the count's conclusion says what matching needs: {count}")
     fail = row_of(page, "concrete-iso-m10", "failure")
     c.check("ensemble: 95 % interval of the mean 18.40 us to 19.60 us, seeds from 15.00 us to 22.00 us; "
-            "12 % of the seeds never reach it" in fail, f"the ensemble spread: {fail}")
+            "12 % of the seeds never reach it (separation.md" in fail, f"the ensemble spread: {fail}")
     c.check("Reproduced within one sample or 10 % by the Weibull reading scale (10.15 us)." in fail,
             "another Weibull reading of summary.csv that reproduces the paper is named")
     c.check(row_of(page, "concrete-iso-m10", "damage points at 11.3 us") == "",

@@ -136,9 +136,21 @@ def threshold_for(phi, paper_n):
                      f"{sum(1 for p in ranked if p > 0.0)} points have any damage at 11.3 us")
     low = ranked[paper_n] if paper_n < len(ranked) else 0.0
     high = ranked[paper_n - 1]
+    if low == high:
+        return tied_threshold(ranked, paper_n, high, at_half)
     return Check(f"a damage threshold in [{low:.3f}, {high:.3f}) instead of {DAMAGE_THRESHOLD} gives "
                  f"{paper_n} points at 11.3 us (phi > {DAMAGE_THRESHOLD}: {at_half})",
                  need=f"a damage threshold of {low:.3f} to {high:.3f}")
+
+
+def tied_threshold(ranked, paper_n, phi, at_half):
+    """No threshold gives the paper's count exactly when many points share the damage phi
+    there (a fraction of the same number of bonds): the counts on either side of it."""
+    above = sum(1 for p in ranked if p > phi)
+    at_or_above = sum(1 for p in ranked if p >= phi)
+    return Check(f"no damage threshold gives exactly {paper_n} points at 11.3 us ({at_or_above - above} points "
+                 f"share phi = {phi:.3f}): phi >= {phi:.3f} counts {at_or_above}, phi > {phi:.3f} counts {above} "
+                 f"(phi > {DAMAGE_THRESHOLD}: {at_half})", need=f"a damage threshold of about {phi:.3f}")
 
 
 def snapshot_threshold(folder, paper_n, label=""):
@@ -160,7 +172,7 @@ def edge_share(series, t_flaw, n_at):
         return None
     before = [n for t, n in zip(series["t"], series["damage_points"]) if t < t_flaw - 1e-12]
     k = before[-1] if before else 0.0
-    return Check(f"{k:.0f} of the {n_at:.0f} points ({k / n_at * 100:.0f} %) were damaged before the crack "
+    return Check(f"{k:.0f} of the {n_at:.0f} points ({k / n_at * 100:.1f} %) were damaged before the crack "
                  f"started at the flaw ({t_flaw / US:.2f} us: edge damage, edge-damage.md); "
                  f"without them {n_at - k:.0f}", value=n_at - k, name="the count without the edge damage")
 
@@ -175,13 +187,16 @@ def ensemble_spread(key, row, paper):
     """The 95 % interval and the seeds that never reached the metric."""
     lo, hi = stat(row, "ci95_low"), stat(row, "ci95_high")
     if lo is None:
-        return Check(f"no seed of {stat(row, 'seeds'):.0f} reaches it")
+        return Check(f"no seed of {stat(row, 'seeds'):.0f} reaches it"
+                     + (" (separation.md: why the m = 10 plates do not fail)" if key == "fail" else ""))
     mn, mx = stat(row, "min"), stat(row, "max")
     text = (f"ensemble: 95 % interval of the mean {shown(key, lo)} to {shown(key, hi)}, seeds from "
             f"{shown(key, mn)} to {shown(key, mx)}")
     never = stat(row, "never_share") or 0.0
     if never > 0:
         text += f"; {never * 100:.0f} % of the seeds never reach it"
+        if key == "fail":
+            text += " (separation.md: why the m = 10 plates do not fail)"
     closest = min((mn, mx), key=lambda v: abs(v - paper))
     return Check(text, value=closest, name="the " + ("fastest" if closest == mn else "slowest") + " seed")
 
