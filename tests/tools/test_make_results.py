@@ -140,7 +140,7 @@ def main(orthopd, fixture, repo):
             in count, f"the count's conclusion says what matching needs: {count}")
     fail = row_of(page, "concrete-iso-m10", "failure")
     c.check("ensemble: 95 % interval of the mean 18.40 us to 19.60 us, seeds from 15.00 us to 22.00 us; "
-            "12 % of the seeds never reach it (separation.md" in fail, f"the ensemble spread: {fail}")
+            "12 % of the seeds never reach it (separation.md: plates that are not separated)" in fail, f"the ensemble spread: {fail}")
     c.check("Reproduced within one sample or 10 % by the Weibull reading scale (10.15 us)." in fail,
             "another Weibull reading of summary.csv that reproduces the paper is named")
     c.check(row_of(page, "concrete-iso-m10", "damage points at 11.3 us") == "",

@@ -188,7 +188,7 @@ def ensemble_spread(key, row, paper):
     lo, hi = stat(row, "ci95_low"), stat(row, "ci95_high")
     if lo is None:
         return Check(f"no seed of {stat(row, 'seeds'):.0f} reaches it"
-                     + (" (separation.md: why the m = 10 plates do not fail)" if key == "fail" else ""))
+                     + (" (separation.md: plates that are not separated)" if key == "fail" else ""))
     mn, mx = stat(row, "min"), stat(row, "max")
     text = (f"ensemble: 95 % interval of the mean {shown(key, lo)} to {shown(key, hi)}, seeds from "
             f"{shown(key, mn)} to {shown(key, mx)}")
@@ -196,7 +196,7 @@ def ensemble_spread(key, row, paper):
     if never > 0:
         text += f"; {never * 100:.0f} % of the seeds never reach it"
         if key == "fail":
-            text += " (separation.md: why the m = 10 plates do not fail)"
+            text += " (separation.md: plates that are not separated)"
     closest = min((mn, mx), key=lambda v: abs(v - paper))
     return Check(text, value=closest, name="the " + ("fastest" if closest == mn else "slowest") + " seed")
 
@@ -319,7 +319,7 @@ def conclusion(key, paper, checks):
     lead = ("No reading of the paper tried reproduces it" if readings
             else "No other reading of the paper applies here, and no check tried reproduces it")
     if not valued:
-        return lead + "." + tail
+        return lead + ": no run here measures another value of it." + tail
     best = min(valued, key=lambda c: abs(c.value - paper))
     return (f"{lead}: closest is {best.name}, {shown(key, best.value)} "
             f"({gap(key, best.value, paper)} from the paper)." + tail)
