@@ -42,6 +42,16 @@ GROUPS = [
      ["concrete-45", "concrete-45-m10", "concrete-45-m20", "concrete-45-m30"]),
 ]
 
+# The checks of the section 5.2 plates, run by tools/run-paper-scenes.sh as `--set` values of
+# each plate scene into runs/<plate><suffix>: suffix -> (overrides, what the check is, whether it
+# is another reading of the paper). The longer run says whether a metric that never happened
+# happens later; the section 6 loading is the other reading of the paper's "0.03 mm/s".
+PLATE_CHECKS = {
+    "-30us": ("time.end=30e-6", "the same loading run to 30 us", False),
+    "-section6-loading": ("loading.mode=edge-velocity;loading.velocity=33.0;loading.ramp=5e-7;time.end=30e-6",
+                          "the section 6 loading (edge velocity 33 m/s, 0.5 us ramp), to 30 us", True),
+}
+
 # The other reading of the section 6 fiber angle (measured from the load axis, +y): run by
 # tools/run-paper-scenes.sh as `--set material.theta=...` of the base scene.
 ALT_READINGS = {
@@ -394,6 +404,16 @@ def throughput_section(all_runs):
     return out
 
 
+def plate_check_runs(runs, plates):
+    """The PLATE_CHECKS runs that exist, by plate: [(run, what it is, whether a reading)]."""
+    out = {}
+    for plate in plates:
+        for suffix, (_, what, reading) in PLATE_CHECKS.items():
+            if (runs / (plate + suffix) / "metrics.json").is_file():
+                out.setdefault(plate, []).append((load_run(runs, plate + suffix), what, reading))
+    return out
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(
         description="Write docs/results.md from runs/<scene>/metrics.json "
@@ -455,8 +475,9 @@ def main(argv=None):
             print(f"  {e}", file=sys.stderr)
         return 1
 
+    checks_by_base = plate_check_runs(runs, groups[0][1] if groups else [])
     all_runs = [runs_by_name[n] for _, ns in groups for n in ns] + list(alt_by_base.values())
-    src = reasons.Sources(runs=runs_by_name, alt_runs=alt_by_base,
+    src = reasons.Sources(runs=runs_by_name, alt_runs=alt_by_base, check_runs=checks_by_base,
                           ensembles=reasons.read_summary(repo_path(args.ensembles)),
                           breaks=reasons.read_breaks(repo_path(args.breaks)), runs_dir=runs)
     lines = header_section(display_path(runs), all_runs)

@@ -6,7 +6,8 @@
 # Runs `build/orthopd run scenes/<name>.toml --out runs/<name>` for every scene in scenes/,
 # then the other reading of the section 6 fiber angle (theta from the load axis):
 # concrete-0 with material.theta = 90 into runs/concrete-0-from-load and concrete-45 with
-# material.theta = 135 into runs/concrete-45-from-load; then tools/make_results.py.
+# material.theta = 135 into runs/concrete-45-from-load; then the section 5.2 plates' checks
+# (runs/<plate>-30us, runs/<plate>-section6-loading); then tools/make_results.py.
 # Every section 6 run (concrete-*) also writes a damage snapshot at 11.3 us (fields.h5), from
 # which tools/make_results.py reads the damage threshold that would give the paper's count.
 # Builds nothing (build first: cmake --build build --target orthopd). Stops at the first
@@ -61,6 +62,12 @@ while read -r name; do
 done < <(for scene in scenes/*.toml; do basename "$scene" .toml; done | LC_ALL=C sort)
 jobs+=("concrete-0-from-load|scenes/concrete-0.toml|material.theta=90.0;$snapshot")
 jobs+=("concrete-45-from-load|scenes/concrete-45.toml|material.theta=135.0;$snapshot")
+# The section 5.2 plates' checks (PLATE_CHECKS in tools/make_results.py): the same loading run
+# longer, and the section 6 loading.
+for plate in plate-crack-0 plate-crack-45 plate-hole-0 plate-hole-45; do
+  jobs+=("$plate-30us|scenes/$plate.toml|time.end=30e-6")
+  jobs+=("$plate-section6-loading|scenes/$plate.toml|loading.mode=edge-velocity;loading.velocity=33.0;loading.ramp=5e-7;time.end=30e-6")
+done
 
 selected=()
 for job in "${jobs[@]}"; do

@@ -1,6 +1,6 @@
 """tools/make_results.py on hand-made run folders with known answers: the Weibull row from an
 ensemble summary, and the "Differences and their reasons" rows computed from series.csv,
-fields.h5, breaks.csv and another Weibull reading of summary.csv.
+fields.h5, breaks.csv, another Weibull reading of summary.csv and a section 5.2 plate's check run.
 
     python3 test_make_results.py ORTHOPD FIXTURE REPO
 """
@@ -98,6 +98,11 @@ def make_page(root, repo):
     (root / "scenes").mkdir()
     make_run(root, "concrete-iso", metrics(8.0 * US, 11.3 * US, 1000))
     make_run(root, "concrete-iso-m10", metrics(8.0 * US, 19.2 * US, 3700))
+    make_run(root, "plate-hole-0", metrics(5.5 * US, None, 10))
+    check = root / "runs" / "plate-hole-0-30us"  # a check run: in runs/, not a scene of its own
+    check.mkdir()
+    (check / "metrics.json").write_text(json.dumps(metrics(5.5 * US, 24.0 * US, 10)))
+    (check / "scene.toml").write_text(SCENE.format(name="plate-hole-0"))
     summary(root / "summary.csv")
     breaks(root / "breaks.csv")
     cmd = [sys.executable, "tools/make_results.py", "--runs", str(root / "runs"), "--scenes", str(root / "scenes"),
@@ -130,6 +135,8 @@ def main(orthopd, fixture, repo):
             "step of the dt 5e-8 run, 8.30 us (-0.50 us from the paper)." in start,
             f"the conclusion names the closest check: {start}")
     c.check(row_of(page, "concrete-iso", "failure") == "", "a match within one sample has no row")
+    plate = row_of(page, "plate-hole-0", "failure")
+    c.check("the same loading run to 30 us (plate-hole-0-30us): 24.00 us" in plate, f"a plate's longer run: {plate}")
     count = row_of(page, "concrete-iso", "damage points at 11.3 us")
     c.check("the count reaches 1330 at 12.10 us (+0.80 us from 11.3 us)" in count, f"time to reach: {count}")
     c.check("a damage threshold in [0.400, 0.450) instead of 0.5 gives 1330 points at 11.3 us (phi > 0.5: 1000)"

@@ -247,9 +247,11 @@ def calibration_note(name, scene):
 @dataclass
 class Sources:
     """What the checks read: the scene runs by name, the other fiber-angle runs by base scene,
+    the section 5.2 plates' check runs (a longer run, the other loading) by plate,
     summary.csv (read_summary) and breaks.csv (read_breaks) rows."""
     runs: dict
     alt_runs: dict
+    check_runs: dict  # scene -> [(run, what the run checks, whether it is another reading)]
     ensembles: dict
     breaks: list
     runs_dir: object
@@ -277,10 +279,19 @@ def count_checks(name, run, paper_n, src, label):
     return out
 
 
+def check_run(key, run, what, reading):
+    value = run_value(run["metrics"], key)
+    return Check(f"{what} ({run['name']}): {shown(key, value)}", value=value, reading=reading, name=what)
+
+
 def time_checks(name, key, run, paper, src):
     out = []
     if name in src.alt_runs:
         out.append(other_reading(key, src.alt_runs[name]))
+    # A check that is no other reading and gives the scene run's own value says nothing new.
+    own = run_value(run["metrics"], key)
+    out += [check_run(key, r, what, reading) for r, what, reading in src.check_runs.get(name, [])
+            if reading or run_value(r["metrics"], key) != own]
     dt = dt_spread(name, key, src.breaks, paper)
     if dt:
         out.append(dt)
