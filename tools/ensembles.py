@@ -3,11 +3,16 @@
 scenes, one run of each homogeneous scene as the m = infinity reference, and
 docs/ensembles.md, docs/ensembles/summary.csv and docs/ensembles/metrics-vs-m.png from them.
 
-    nice -n 19 python3 tools/ensembles.py [--seeds 32] [--jobs 2] [--threads 1]
-                                          [--runs runs/ensembles] [--report-only]
+    nice -n 19 python3 tools/ensembles.py [--seeds 32] [--scale-seeds N] [--readings mean,scale]
+                                          [--jobs 2] [--threads 1] [--runs runs/ensembles]
+                                          [--report-only]
 
-Each ensemble goes to runs/ensembles/<scene>/ (runs/ensembles/reference/<scene>/ for the
-homogeneous runs). `orthopd ensemble` keeps the seeds an earlier call finished with the same
+Two readings of the paper's critical stretch s0 (docs/model.md section 7): "mean", the scenes
+as they are (OrthoPD's: the mean critical stretch is s0), and "scale", s0 as the Weibull scale
+(each of the scene's critical stretches times Gamma(1 + 1/m) by --set, so that the mean is
+s0 Gamma(1 + 1/m)). Each ensemble goes to runs/ensembles/<scene>/ (mean reading),
+runs/ensembles/scale/<scene>/ (scale reading; --scale-seeds seeds, default --seeds) and
+runs/ensembles/reference/<scene>/ for the homogeneous runs, the m = infinity reference of both. `orthopd ensemble` keeps the seeds an earlier call finished with the same
 scene and revision, so the command is rerunnable: a stopped study continues, and a larger
 --seeds adds seeds. --jobs ensembles run side by side, each on --threads threads (the default,
 two on one thread each, is docs/ensembles.md's measured choice for two cores); the wall time of
@@ -19,10 +24,12 @@ import concurrent.futures
 import csv
 import io
 import json
+import math
 import re
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 from orthopd_tools import paper, plotting
@@ -39,6 +46,11 @@ METRICS = [("t_init_flaw", "t_init_flaw", US, "us", "start"),
            ("t_fail", "t_fail", US, "us", "fail"),
            ("damage_points_at_11.3us", "damage points at 11.3 us", 1.0, "", "n_11_3")]
 COMMAND = "nice -n 19 python3 tools/ensembles.py"
+# The readings of the paper's s0 (docs/model.md section 7): name, title, what it means.
+READINGS = {"mean": "mean reading: s0 is the mean critical stretch (the scenes as they are)",
+            "scale": "scale reading: s0 is the Weibull scale, the mean critical stretch s0 Gamma(1 + 1/m)"}
+# The critical stretches a reading scales: the isotropic key, and the orthotropic ones.
+STRETCH_KEYS = ["s0", "s_m0", "s_a0"]
 
 
 class EnsembleStudyError(Exception):
@@ -51,6 +63,27 @@ def weibull_scenes():
 
 def homogeneous_scenes():
     return [f"concrete-{g}" for g, _ in GROUPS]
+
+
+def reading_folder(runs, reading, scene):
+    return runs / scene if reading == "mean" else runs / reading / scene
+
+
+def reading_key(reading, scene):
+    """The name of a reading's ensemble in wall-times.json and the timing table."""
+    return scene if reading == "mean" else f"{scene}@{reading}"
+
+
+def reading_overrides(scene, reading):
+    """The --set overrides that make a scene's ensemble one of a reading: none for the mean
+    reading; for the scale reading each critical stretch of the scene file times Gamma(1 + 1/m),
+    so that the Weibull scale s_mean / Gamma(1 + 1/m) of docs/model.md section 7 is the file's
+    value."""
+    if reading == "mean":
+        return []
+    material = tomllib.loads((REPO / "scenes" / f"{scene}.toml").read_text())["material"]
+    factor = math.gamma(1.0 + 1.0 / float(material["weibull"]["m"]))
+    return [f"material.{k}={float(material[k]) * factor!r}" for k in STRETCH_KEYS if k in material]
 
 
 def binary_revision(binary):
@@ -67,17 +100,22 @@ def run_timed(command):
     return done.returncode, time.monotonic() - t0, done.stdout + done.stderr
 
 
-def run_ensemble(binary, scene, args):
-    out = args.runs / scene
-    command = [str(binary), "ensemble", str(REPO / "scenes" / f"{scene}.toml"), "--seeds", str(args.seeds),
+def run_ensemble(binary, scene, reading, args):
+    out = reading_folder(args.runs, reading, scene)
+    seeds = args.seeds_of[reading]
+    command = [str(binary), "ensemble", str(REPO / "scenes" / f"{scene}.toml"), "--seeds", str(seeds),
                "--threads", str(args.threads), "--out", str(out)]
+    for override in reading_overrides(scene, reading):
+        command += ["--set", override]
+    name = reading_key(reading, scene)
     code, wall, output = run_timed(command)
     if code != 0:
-        raise EnsembleStudyError(f"{scene}: orthopd ensemble exited with {code}:\n{output}")
+        raise EnsembleStudyError(f"{name}: orthopd ensemble exited with {code}:\n{output}")
     summary = json.loads((out / "summary.json").read_text())
-    print(f"{scene}: {args.seeds} seeds in {wall:.1f} s wall ({summary['seeds_kept']} kept, "
+    print(f"{name}: {seeds} seeds in {wall:.1f} s wall ({summary['seeds_kept']} kept, "
           f"{summary['seeds_run']} run, {args.threads} thread(s))", flush=True)
-    return scene, wall
+    # A call that ran nothing keeps the time of the last one that ran seeds.
+    return name, wall if summary["seeds_run"] > 0 else None
 
 
 def run_reference(binary, scene, args, revision):
@@ -103,7 +141,7 @@ def run_all(args):
     revision = binary_revision(binary)
     walls = read_walls(args.runs)
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        jobs = [pool.submit(run_ensemble, binary, s, args) for s in weibull_scenes()]
+        jobs = [pool.submit(run_ensemble, binary, s, r, args) for r in args.readings for s in weibull_scenes()]
         jobs += [pool.submit(run_reference, binary, s, args, revision) for s in homogeneous_scenes()]
         for job in jobs:
             scene, wall = job.result()
@@ -113,7 +151,7 @@ def run_all(args):
     return walls
 
 
-WALLS = "wall-times.json"  # in --runs: the wall time this tool measured of each scene's last call
+WALLS = "wall-times.json"  # in --runs: the wall time this tool measured of each scene's last call that ran seeds
 
 
 def read_walls(runs):
@@ -134,8 +172,29 @@ def read_ensemble(folder):
     first = folder / seeds[0]["folder"]
     scene = read_scene(first)
     summary["m"] = float(scene["material"]["weibull"]["m"])
+    summary["stretches"] = {k: float(scene["material"][k]) for k in STRETCH_KEYS if k in scene["material"]}
     summary["t_end"] = float(scene["time"]["end"])
     return summary, seeds
+
+
+def reading_factor(reading, m):
+    return 1.0 if reading == "mean" else math.gamma(1.0 + 1.0 / m)
+
+
+def check_reading(reading, scene, summary, reference_folder):
+    """Refuses an ensemble whose critical stretches are not its reading's: the homogeneous
+    scene's (the reference run's scene.toml) times 1 (mean) or Gamma(1 + 1/m) (scale)."""
+    if not (reference_folder / "scene.toml").is_file():
+        raise EnsembleStudyError(f"{reference_folder}: no scene.toml (the reference run did not finish; run {COMMAND})")
+    homogeneous = read_scene(reference_folder)["material"]
+    factor = reading_factor(reading, summary["m"])
+    for key, value in summary["stretches"].items():
+        expected = float(homogeneous[key]) * factor
+        if not math.isclose(value, expected, rel_tol=1e-12):
+            raise EnsembleStudyError(
+                f"{scene} ({reading} reading): material.{key} = {value!r}, the {reading} reading's is {expected!r} "
+                f"({reference_folder.name}'s {homogeneous[key]!r} times {factor!r}); the folder was made otherwise, "
+                f"rerun {COMMAND}")
 
 
 def seed_values(seeds, key):
@@ -245,56 +304,137 @@ def metric_rows(ensembles, references, group, key, scale, paper_key):
     return rows
 
 
-def timing_rows(ensembles, walls):
+def timing_rows(readings, walls):
+    rows = []
+    for reading, ensembles in readings.items():
+        rows += timing_rows_of(reading, ensembles, walls)
+    return rows
+
+
+def timing_rows_of(reading, ensembles, walls):
     rows = []
     for scene in weibull_scenes():
         summary, seeds = ensembles[scene]
         seed_s = [float(r["wall_s"]) for r in seeds]
-        measured = walls.get(scene)
-        rows.append([f"`{scene}`", summary["seeds"], summary["seeds_run"], summary["threads"],
+        measured = walls.get(reading_key(reading, scene))
+        rows.append([f"`{scene}`", reading, summary["seeds"], summary["seeds_run"], summary["threads"],
                      "-" if measured is None else f"{measured:.1f}", f"{summary['wall_s']:.1f}",
                      f"{sum(seed_s):.1f}", f"{sum(seed_s) / len(seed_s):.1f}"])
     return rows
 
 
-def page(args, ensembles, references, walls, timing_note):
-    seeds = {ensembles[s][0]["seeds"] for s in ensembles}
-    revision = {ensembles[s][0]["revision"] for s in ensembles}
-    ends = ", ".join(f"{t / US:g} us" for t in sorted({ensembles[s][0]["t_end"] for s in ensembles}))
-    lines = ["# The Weibull scenes as ensembles", "",
-             "<!-- Generated by tools/ensembles.py: do not edit by hand. -->", "",
-             f"Generated by `tools/ensembles.py` (`{COMMAND} --seeds {max(seeds)}`) from the ensembles in "
-             f"`{display_path(args.runs)}/`: each Weibull paper scene run by `orthopd ensemble` for "
-             f"{', '.join(str(s) for s in sorted(seeds))} seeds (material.weibull.seed = 1, 2, ...; revision "
-             f"{', '.join(sorted(revision))}), and one run of each homogeneous scene (m = infinity). The paper's "
-             "values are `tools/orthopd_tools/paper.py`'s; the paper ran one field per scene. Every statistic is "
-             "over the seeds in which the event happened; the 95 % interval is that of the mean (Student t), none "
-             "for one seed; an event that did not happen by the end of the run (time.end = "
-             f"{ends}) "
-             "counts as never. The same numbers are in [`ensembles/summary.csv`](ensembles/summary.csv).", "",
-             "![t_init_flaw, t_fail and damage points at 11.3 us against m](ensembles/metrics-vs-m.png)", "",
-             "Points: one per seed; black: mean and its 95 % interval; grey dashed line: the homogeneous "
-             "scene; red: the paper (x at each m, dotted line for the homogeneous scene).", ""]
+def stretch_text(ensembles, group):
+    """A group's mean critical stretches at m = 10, 20, 30, key by key."""
+    summaries = [ensembles[f"concrete-{group}-m{m}"][0] for m in MS]
+    return "; ".join(f"{k} = " + ", ".join(f"{s['stretches'][k]:.5g}" for s in summaries)
+                     for k in summaries[0]["stretches"])
+
+
+def side_by_side_rows(readings, key, scale, unit):
+    digits = 2 if unit == "us" else 1
+    rows = []
+    for scene in weibull_scenes():
+        row = [f"`{scene}`"]
+        for ensembles in readings.values():
+            summary = ensembles[scene][0]
+            s = summary["metrics"][key]
+            row += [f"{s['n']}/{summary['seeds']}", value_text(s, scale, unit, digits)]
+        rows.append(row)
+    return rows
+
+
+def side_by_side(readings):
+    """t_fail and the damage at 11.3 us of both readings in one table each."""
+    lines = ["## The readings side by side", "",
+             "Each reading's mean and 95 % interval (n: the seeds in which the event happened); the full tables "
+             "and the verdicts are in the sections below.", ""]
+    for key, label, scale, unit, _ in METRICS[1:]:
+        lines += [f"### {label}" + (f" ({unit})" if unit else "") + ", both readings", ""]
+        head = ["scene"]
+        for reading in readings:
+            head += [f"n, {reading}", f"{reading} reading"]
+        lines += table(head, side_by_side_rows(readings, key, scale, unit))
+        lines.append("")
+    return lines
+
+
+def page_command(readings):
+    seeds = {r: max(e[s][0]["seeds"] for s in e) for r, e in readings.items()}
+    command = f"{COMMAND} --seeds {seeds.get('mean', max(seeds.values()))}"
+    if "scale" in seeds and seeds["scale"] != seeds.get("mean", seeds["scale"]):
+        command += f" --scale-seeds {seeds['scale']}"
+    if list(readings) != list(READINGS):
+        command += " --readings " + ",".join(readings)
+    return command
+
+
+def header(args, readings):
+    every = [e[s][0] for e in readings.values() for s in e]
+    revision = ", ".join(sorted({summary["revision"] for summary in every}))
+    ends = ", ".join(f"{t / US:g} us" for t in sorted({summary["t_end"] for summary in every}))
+    counts = "; ".join(f"{r} reading: " + ", ".join(str(n) for n in sorted({e[s][0]["seeds"] for s in e})) + " seeds"
+                       for r, e in readings.items())
+    return [f"Generated by `tools/ensembles.py` (`{page_command(readings)}`) from the ensembles in "
+            f"`{display_path(args.runs)}/`: each Weibull paper scene run by `orthopd ensemble` "
+            f"(material.weibull.seed = 1, 2, ...; {counts}; revision {revision}), and one run of each homogeneous "
+            "scene (m = infinity), the reference of both readings. The paper's values are "
+            "`tools/orthopd_tools/paper.py`'s; the paper ran one field per scene. Every statistic is over the seeds "
+            "in which the event happened; the 95 % interval is that of the mean (Student t), none for one seed; an "
+            f"event that did not happen by the end of the run (time.end = {ends}) counts as never.", "",
+            "The paper does not say whether its s0 is the mean critical stretch or the Weibull scale "
+            "([model.md section 7](model.md#7-weibull-heterogeneity-and-the-seed-eq-31)), so the study is made under both readings:", "",
+            "- **mean** (OrthoPD's): the scenes as they are; the mean critical stretch is the scene's s0 (s_m0, s_a0 "
+            "for the orthotropic scenes). Ensembles in `<runs>/<scene>/`.",
+            "- **scale**: s0 is the Weibull scale; each critical stretch of the scene is multiplied by "
+            "Gamma(1 + 1/m) (`--set material.s0=...`, `material.s_m0`, `material.s_a0`), so that the mean critical "
+            "stretch is 0.951 s0 at m = 10, 0.974 s0 at 20, 0.982 s0 at 30. Ensembles in `<runs>/scale/<scene>/`.", "",
+            "[`ensembles/summary.csv`](ensembles/summary.csv) holds the same numbers, a row per reading, scene and "
+            "metric: its `reading` column is `mean` or `scale`, `s_mean` the scene's mean critical stretch (s0, or "
+            "s_m0 for the orthotropic scenes) in that reading.", "",
+            "![t_init_flaw, t_fail and damage points at 11.3 us against m](ensembles/metrics-vs-m.png)", "",
+            "Points: one per seed, blue for the mean reading (left of each m), orange for the scale reading (right); "
+            "black: mean and its 95 % interval; grey dashed line: the homogeneous scene; red: the paper (x at each "
+            "m, dotted line for the homogeneous scene).", ""]
+
+
+def reading_section(reading, ensembles, references):
+    lines = [f"## The {READINGS[reading]}", ""]
+    seeds = sorted({ensembles[s][0]["seeds"] for s in ensembles})
+    stretches = "; ".join(f"{name}: {stretch_text(ensembles, g)}" for g, name in GROUPS)
+    lines += [f"{', '.join(str(n) for n in seeds)} seeds per scene. The mean critical stretches of the Weibull "
+              f"scenes at m = 10, 20, 30 (from their runs' scene.toml): {stretches}.", ""]
     for key, label, scale, unit, paper_key in METRICS:
-        lines += [f"## {label}" + (f" ({unit})" if unit else ""), ""]
+        lines += [f"### {label}" + (f" ({unit})" if unit else "") + f", {reading} reading", ""]
         for group, name in GROUPS:
-            lines += [f"### {name}", ""]
+            lines += [f"#### {name}, {reading} reading", ""]
             lines += table(["scene", "m", "n / seeds", "mean", "95 % interval", "sd", "median", "range", "never",
                             "paper"], metric_rows(ensembles, references, group, key, scale, paper_key))
             lines.append("")
-    lines += ["## The paper's claims, judged from the numbers", "",
+    lines += [f"### The paper's claims under the {reading} reading", "",
               "A trend is claimed only where the 95 % intervals of the means separate.", ""]
     for group, name in GROUPS:
         lines += [f"- {name}, lower m -> earlier failure (t_fail): "
                   + trend_verdict(ensembles, group, "t_fail", US, "us", smaller_at_lower_m=True),
                   f"- {name}, lower m -> more damage (damage points at 11.3 us): "
                   + trend_verdict(ensembles, group, "damage_points_at_11.3us", 1.0, "", smaller_at_lower_m=False)]
-    lines += ["", "## Wall time", "", timing_note, "",
+    lines.append("")
+    return lines
+
+
+def page(args, readings, references, walls, timing_note):
+    lines = ["# The Weibull scenes as ensembles", "",
+             "<!-- Generated by tools/ensembles.py: do not edit by hand. -->", ""]
+    lines += header(args, readings)
+    if len(readings) > 1:
+        lines += side_by_side(readings)
+    for reading, ensembles in readings.items():
+        lines += reading_section(reading, ensembles, references)
+    lines += ["## Wall time", "", timing_note, "",
               "A call that keeps seeds of an earlier one runs only the others: the last two columns, from each "
               "seed's own `metrics.json`, are the cost of the whole ensemble.", ""]
-    lines += table(["scene", "seeds", "run by the last call", "threads", "last call, measured by this tool [s]",
-                    "ensemble wall_s [s]", "sum of the seeds' wall_s [s]", "per seed [s]"],
-                   timing_rows(ensembles, walls))
+    lines += table(["scene", "reading", "seeds", "run by the last call", "threads",
+                    "last call that ran seeds, measured by this tool [s]", "ensemble wall_s [s]", "sum of the seeds' wall_s [s]",
+                    "per seed [s]"], timing_rows(readings, walls))
     lines.append("")
     return "\n".join(lines) + "\n"
 
@@ -311,25 +451,36 @@ TIMING_NOTE = (
 
 # ---- the plot --------------------------------------------------------------------------------
 
-def plot(ensembles, references, out):
+# Where each reading's points sit beside m, and their colour.
+READING_STYLE = {"mean": (-1.6, "tab:blue"), "scale": (1.6, "tab:orange")}
+
+
+def plot_reading(ax, reading, ensembles, group, key, scale):
+    offset, colour = READING_STYLE[reading]
+    for i, m in enumerate(MS):
+        summary, seeds = ensembles[f"concrete-{group}-m{m}"]
+        values = seed_values(seeds, key)
+        n = len(values)
+        xs = [m + offset + (j - (n - 1) / 2) * (2.4 / max(n, 1)) for j in range(n)]
+        ax.plot(xs, [v / scale for v in values], "o", color=colour, alpha=0.45, markersize=3,
+                label=f"seeds, {reading} reading" if i == 0 else None)
+        s = summary["metrics"][key]
+        if s["mean"] is not None:
+            ci = s["ci95_mean"]
+            err = [[(s["mean"] - ci[0]) / scale], [(ci[1] - s["mean"]) / scale]] if ci else None
+            ax.errorbar([m + offset], [s["mean"] / scale], yerr=err, fmt="s", color="black", capsize=4,
+                        label="mean, 95 % interval" if i == 0 else None)
+
+
+def plot(readings, references, out):
     fig, axes = plt.subplots(len(METRICS), len(GROUPS), figsize=(12, 10), squeeze=False)
     for row, (key, label, scale, unit, paper_key) in enumerate(METRICS):
         for col, (group, name) in enumerate(GROUPS):
             ax = axes[row][col]
-            for i, m in enumerate(MS):
+            for reading, ensembles in readings.items():
+                plot_reading(ax, reading, ensembles, group, key, scale)
+            for m in MS:
                 scene = f"concrete-{group}-m{m}"
-                summary, seeds = ensembles[scene]
-                values = seed_values(seeds, key)
-                n = len(values)
-                xs = [m + (j - (n - 1) / 2) * (4.0 / max(n, 1)) for j in range(n)]
-                ax.plot(xs, [v / scale for v in values], "o", color="tab:blue", alpha=0.45, markersize=3,
-                        label="seeds" if i == 0 else None)
-                s = summary["metrics"][key]
-                if s["mean"] is not None:
-                    ci = s["ci95_mean"]
-                    err = [[(s["mean"] - ci[0]) / scale], [(ci[1] - s["mean"]) / scale]] if ci else None
-                    ax.errorbar([m], [s["mean"] / scale], yerr=err, fmt="s", color="black", capsize=5,
-                                label="mean, 95 % interval" if i == 0 else None)
                 pv = paper_value(scene, paper_key)
                 if pv is not None:
                     ax.plot([m], [pv / scale], "x", color="red", markersize=9, mew=2, label="paper")
@@ -355,45 +506,63 @@ def plot(ensembles, references, out):
     plotting.save(fig, out)
 
 
-def summary_csv(ensembles):
+def summary_csv(readings):
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
-    w.writerow(["scene", "m", "seeds", "metric", "unit", "n", "mean", "sd", "median", "min", "max", "ci95_low",
-                "ci95_high", "never_share"])
-    for scene in weibull_scenes():
-        summary, _ = ensembles[scene]
-        for key, s in summary["metrics"].items():
-            ci = s["ci95_mean"] or [None, None]
-            w.writerow([scene, f"{summary['m']:g}", summary["seeds"], key, s["unit"], s["n"]]
-                       + ["" if v is None else repr(v) for v in (s["mean"], s["sd"], s["median"], s["min"],
-                                                                  s["max"], ci[0], ci[1])]
-                       + [repr(s["never_share"])])
+    w.writerow(["reading", "scene", "m", "s_mean", "seeds", "metric", "unit", "n", "mean", "sd", "median", "min",
+                "max", "ci95_low", "ci95_high", "never_share"])
+    for reading, ensembles in readings.items():
+        for scene in weibull_scenes():
+            summary_rows(w, reading, scene, ensembles[scene][0])
     return out.getvalue()
+
+
+def summary_rows(w, reading, scene, summary):
+    s_mean = summary["stretches"].get("s0", summary["stretches"].get("s_m0"))
+    for key, s in summary["metrics"].items():
+        ci = s["ci95_mean"] or [None, None]
+        w.writerow([reading, scene, f"{summary['m']:g}", repr(s_mean), summary["seeds"], key, s["unit"], s["n"]]
+                   + ["" if v is None else repr(v) for v in (s["mean"], s["sd"], s["median"], s["min"], s["max"],
+                                                              ci[0], ci[1])]
+                   + [repr(s["never_share"])])
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=int, default=32, help="seeds per scene (default 32)")
+    ap.add_argument("--scale-seeds", type=int, help="seeds per scene of the scale reading (default --seeds)")
+    ap.add_argument("--readings", default="mean,scale",
+                    help="readings of the paper's s0, comma-separated: mean, scale (default mean,scale)")
     ap.add_argument("--jobs", type=int, default=2, help="ensembles side by side (default 2)")
     ap.add_argument("--threads", type=int, default=1, help="threads of each ensemble (default 1)")
     ap.add_argument("--runs", default="runs/ensembles", help="folder of the ensembles (default runs/ensembles)")
     ap.add_argument("--report-only", action="store_true", help="run nothing; write the page from the folders")
     ap.add_argument("--docs", default="docs", help=argparse.SUPPRESS)  # the tools tier writes elsewhere
     args = ap.parse_args()
-    if args.seeds < 1 or args.jobs < 1 or args.threads < 1:
-        ap.error("--seeds, --jobs and --threads must be >= 1")
+    args.readings = [r for r in args.readings.split(",") if r]
+    unknown = [r for r in args.readings if r not in READINGS]
+    if unknown or not args.readings or len(set(args.readings)) != len(args.readings):
+        ap.error(f"--readings {','.join(args.readings)}: each of {', '.join(READINGS)} at most once, at least one")
+    args.readings = [r for r in READINGS if r in args.readings]  # the page's order
+    args.seeds_of = {"mean": args.seeds, "scale": args.seeds if args.scale_seeds is None else args.scale_seeds}
+    if min(args.seeds, args.seeds_of["scale"], args.jobs, args.threads) < 1:
+        ap.error("--seeds, --scale-seeds, --jobs and --threads must be >= 1")
     args.runs = repo_path(args.runs)
     docs = repo_path(args.docs)
     try:
         walls = read_walls(args.runs) if args.report_only else run_all(args)
-        ensembles = {s: read_ensemble(args.runs / s) for s in weibull_scenes()}
+        readings = {r: {s: read_ensemble(reading_folder(args.runs, r, s)) for s in weibull_scenes()}
+                    for r in args.readings}
+        for r, ensembles in readings.items():
+            for scene, (summary, _) in ensembles.items():
+                check_reading(r, scene, summary, args.runs / "reference" / scene.rsplit("-m", 1)[0])
         references = {s: read_complete_metrics(args.runs / "reference" / s) for s in homogeneous_scenes()}
     except EnsembleStudyError as e:
         print(f"ensembles.py: {e}", file=sys.stderr)
         return 1
-    plot(ensembles, references, docs / "ensembles" / "metrics-vs-m.png")
-    write_atomic(docs / "ensembles" / "summary.csv", summary_csv(ensembles))
-    write_atomic(docs / "ensembles.md", page(args, ensembles, references, walls, TIMING_NOTE))
+    plot(readings, references, docs / "ensembles" / "metrics-vs-m.png")
+    write_atomic(docs / "ensembles" / "summary.csv", summary_csv(readings))
+    write_atomic(docs / "ensembles.md", page(args, readings, references, walls, TIMING_NOTE))
     print(f"wrote {display_path(docs / 'ensembles.md')}, {display_path(docs / 'ensembles')}/summary.csv and "
           "metrics-vs-m.png")
     return 0
