@@ -76,11 +76,15 @@ def make_run(root, name, m):
 def summary(path):
     cols = ["scene", "m", "seeds", "metric", "unit", "n", "mean", "sd", "median", "min", "max",
             "ci95_low", "ci95_high", "never_share"]
-    rows = [["concrete-iso-m10", 10, 32, "t_fail", "s", 28, 19e-6, 1e-6, 19e-6, 15e-6, 22e-6, 18.4e-6, 19.6e-6, 0.125],
+    # As tools/ensembles.py writes it: a `reading` column ("mean": the scenes as they are) and
+    # each reading's mean critical stretch.
+    cols += ["reading", "s_mean"]
+    rows = [["concrete-iso-m10", 10, 32, "t_fail", "s", 28, 19e-6, 1e-6, 19e-6, 15e-6, 22e-6, 18.4e-6, 19.6e-6, 0.125,
+             "mean", 0.02],
             ["concrete-iso-m10", 10, 32, "damage_points_at_11.3us", "count", 32, 3900, 50, 3900, 3800, 4000,
-             3880, 3920, 0.0],
-            ["concrete-iso-m10-scale", 10, 32, "t_fail", "s", 32, 10.15e-6, 1e-6, 10e-6, 9e-6, 11e-6, 9.9e-6,
-             10.4e-6, 0.0]]
+             3880, 3920, 0.0, "mean", 0.02],
+            ["concrete-iso-m10", 10, 32, "t_fail", "s", 32, 10.15e-6, 1e-6, 10e-6, 9e-6, 11e-6, 9.9e-6,
+             10.4e-6, 0.0, "scale", 0.019]]
     with path.open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(cols)
@@ -148,7 +152,7 @@ def main(orthopd, fixture, repo):
     fail = row_of(page, "concrete-iso-m10", "failure")
     c.check("ensemble: 95 % interval of the mean 18.40 us to 19.60 us, seeds from 15.00 us to 22.00 us; "
             "12 % of the seeds never reach it (separation.md: plates that are not separated)" in fail, f"the ensemble spread: {fail}")
-    c.check("Reproduced within one sample or 10 % by the Weibull reading scale (10.15 us)." in fail,
+    c.check("Reproduced within one sample or 10 % by the Weibull reading 'scale' (ensembles.md) (10.15 us)." in fail,
             "another Weibull reading of summary.csv that reproduces the paper is named")
     c.check(row_of(page, "concrete-iso-m10", "damage points at 11.3 us") == "",
             "the ensemble mean within 10 % has no row, though the seed-1 run is 2.6 % off")

@@ -75,16 +75,20 @@ def run_value(metrics, key):
 
 def read_summary(path):
     """{scene: {reading: {metric: row}}} of summary.csv, by column name. The reading is "" for the
-    scene's own rows; another reading comes from a column outside SUMMARY_COLUMNS (its value
+    scene's own rows; another reading comes from the `reading` column, a column outside SUMMARY_COLUMNS (its value
     when it differs from that of the scene's first row) or a suffix of the scene's name."""
     if not path.is_file():
         return {}
     with path.open(newline="") as f:
         rows = list(csv.DictReader(f))
-    extra = [c for c in (rows[0].keys() if rows else []) if c not in SUMMARY_COLUMNS]
+    # tools/ensembles.py names its readings in a `reading` column ("mean": the scenes as they
+    # are) and gives each reading's mean critical stretch in `s_mean`.
+    extra = [c for c in (rows[0].keys() if rows else []) if c not in SUMMARY_COLUMNS | {"reading", "s_mean"}]
     first, out = {}, {}
     for row in rows:
         base, reading = split_scene(row["scene"])
+        if row.get("reading") not in (None, "", "mean"):
+            reading = ", ".join(x for x in (reading, f"'{row['reading']}' (ensembles.md)") if x)
         first.setdefault(base, {c: row[c] for c in extra})
         for c in extra:
             if row[c] not in ("", first[base][c]):
