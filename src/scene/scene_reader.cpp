@@ -45,6 +45,15 @@ namespace {
 
 using Node = toml::node;
 
+// The rule of a string that is none of the allowed names: "must be one of 'a', 'b'", and
+// the nearest name when v looks like a misspelling of one.
+std::string one_of(const std::vector<std::string>& allowed, const std::string& v) {
+  std::string rule = "must be one of";
+  for (std::size_t i = 0; i < allowed.size(); ++i) rule += (i ? ", '" : " '") + allowed[i] + "'";
+  if (auto hint = detail::did_you_mean(v, allowed)) rule += " (did you mean '" + *hint + "'?)";
+  return rule;
+}
+
 const char* type_name(const Node& n) {
   switch (n.type()) {
     case toml::node_type::string: return "a string";
@@ -336,10 +345,7 @@ class Reader {
       if (v == e.name) return e.value;
       allowed.emplace_back(e.name);
     }
-    std::string rule = "must be one of";
-    for (std::size_t i = 0; i < allowed.size(); ++i) rule += (i ? ", '" : " '") + allowed[i] + "'";
-    if (auto hint = detail::did_you_mean(v, allowed)) rule += " (did you mean '" + *hint + "'?)";
-    out_of_range(&n, s.key(k), toml_string(v), "", rule);
+    out_of_range(&n, s.key(k), toml_string(v), "", one_of(allowed, v));
   }
 
   Vec2 point(const Section& s, std::string_view k) const {
@@ -692,11 +698,7 @@ class Reader {
                      : v == "velocity"     ? &out.velocity
                      : v == "intact_bonds" ? &out.intact_bonds
                                            : nullptr;
-        if (!flag) {
-          std::string rule = "must be one of 'displacement', 'damage', 'velocity', 'intact_bonds'";
-          if (auto hint = detail::did_you_mean(v, names)) rule += " (did you mean '" + *hint + "'?)";
-          out_of_range(&e, key, toml_string(v), "", rule);
-        }
+        if (!flag) out_of_range(&e, key, toml_string(v), "", one_of(names, v));
         if (*flag) fail(&e, key + " = " + toml_string(v) + " is listed twice");
         *flag = true;
       }
@@ -720,8 +722,9 @@ class Reader {
                                               "output.snapshot_interval");
     if (!out.any_field() && snapshot_times) {
       const char* k = o.get("snapshot_at") ? "snapshot_at" : "snapshot_interval";
-      fail(o.get(k), o.key(k) + " needs output.fields: list the fields to write (\"displacement\", "
-                                "\"damage\", \"velocity\", \"intact_bonds\")");
+      std::string fields;
+      for (const std::string& f : o.spec("fields").choices()) fields += (fields.empty() ? "\"" : ", \"") + f + "\"";
+      fail(o.get(k), o.key(k) + " needs output.fields: list the fields to write (" + fields + ")");
     }
   }
 
