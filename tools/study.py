@@ -115,15 +115,21 @@ def beam_sets(ratio, dx_mm):
             f"quasi_static.load_step={BEAM_LOAD!r}", f"quasi_static.load_max={BEAM_LOAD!r}"]
 
 
-def beam_runs(orthopd, runs, threads, reuse, dry):
+def beam_runs(orthopd, runs, threads, reuse, dry, dx_list=BEAM_DX_MM, prefix="beam", extra_sets=(),
+              skip_missing=False):
+    """The beam series: each model, horizon ratio and dx of dx_list, into runs/<prefix>-...,
+    with extra_sets added to every run. Reporting only (dry) with skip_missing, a run that is
+    not there is left out."""
     rows = []
     for model in BEAM_MODELS:
         for ratio in BEAM_RATIOS:
-            for dx_mm in BEAM_DX_MM:
-                out = runs / f"beam-{model}-r{ratio}-dx{dx_mm}mm"
+            for dx_mm in dx_list:
+                out = runs / f"{prefix}-{model}-r{ratio}-dx{dx_mm:g}mm"
                 if not dry:
                     run(orthopd, REPO / "scenes" / "quasi-static" / f"beam-{model}.toml", out,
-                        beam_sets(ratio, dx_mm), threads, reuse)
+                        beam_sets(ratio, dx_mm) + list(extra_sets), threads, reuse)
+                elif skip_missing and not (out / "study.json").is_file():
+                    continue
                 rows.append(beam_row(out, model, ratio, dx_mm))
     return rows
 
@@ -186,17 +192,7 @@ def concrete_runs(orthopd, runs, threads, reuse, dry):
 def surface_beam_runs(orthopd, runs, threads, reuse, dry, dx_list):
     """The beam series with the surface correction, at the dx of dx_list. Reporting only
     (dry), a dx whose runs are not there is left out: the page says which dx it has."""
-    rows = []
-    for model in BEAM_MODELS:
-        for ratio in BEAM_RATIOS:
-            for dx_mm in dx_list:
-                out = runs / f"surface-beam-{model}-r{ratio}-dx{dx_mm:g}mm"
-                if not dry:
-                    run(orthopd, REPO / "scenes" / "quasi-static" / f"beam-{model}.toml", out,
-                        beam_sets(ratio, dx_mm) + [SURFACE_SET], threads, reuse)
-                elif not (out / "study.json").is_file():
-                    continue
-                rows.append(beam_row(out, model, ratio, dx_mm))
+    rows = beam_runs(orthopd, runs, threads, reuse, dry, dx_list, "surface-beam", [SURFACE_SET], skip_missing=True)
     if not rows:
         raise StudyError(f"{runs}: no surface-corrected beam runs")
     return rows
