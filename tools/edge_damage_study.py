@@ -30,13 +30,13 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from orthopd_tools.markdown import table, write_atomic
+from orthopd_tools.markdown import table, us, write_atomic
+from orthopd_tools.paper import DAMAGE_AT, US, damage_points_at
 from orthopd_tools.plates import where_class
 from orthopd_tools.plotting import plt, save
 from orthopd_tools.repo import REPO
 from orthopd_tools.runs import RunError, orthopd_binary, read_complete_metrics, read_scene, read_series, run_recorded
 
-US = 1e-6
 S0 = 0.02  # concrete-iso's critical stretch
 PROBE_SCENE = "scenes/concrete-iso.toml"
 BREAK_SCENES = ["scenes/concrete-iso.toml", "scenes/concrete-0.toml", "scenes/concrete-45.toml",
@@ -179,13 +179,12 @@ def breaks(args):
             m = read_complete_metrics(folder)
             scene = read_scene(folder)
             series = read_series(folder)
-            n113 = next((d["damage_points"] for d in m["damage_points_at"] if abs(d["t"] - 11.3 * US) < 1e-12), None)
             rows.append({
                 "scene": Path(scene_path).stem, "variant": name, "t_break": m["t_break"],
                 "where": where_class(scene, m["t_break_where"]) if m.get("t_break_where") else None,
                 "where_mm": m.get("t_break_where"), "t_init": m["t_init"], "t_init_flaw": m["t_init_flaw"],
                 "t_edge": m["t_edge"], "t_fail": m["t_fail"],
-                "before_flaw": damage_before(series, m["t_init_flaw"]), "n_11_3": n113,
+                "before_flaw": damage_before(series, m["t_init_flaw"]), "n_11_3": damage_points_at(m, DAMAGE_AT),
                 "loop_s": m["loop_s"]})
     return rows
 
@@ -221,10 +220,6 @@ FLAW_METRICS = ("t_init_flaw", "t_edge", "t_fail")
 SAMPLE = 1e-7  # the paper scenes' sampling interval
 
 
-def t_us(t):
-    return "never" if t is None else f"{t / US:.2f}"
-
-
 def shift(t, ref):
     if t is None or ref is None:
         return "" if t is ref else " (was never)" if ref is None else " (now never)"
@@ -240,9 +235,9 @@ def probe_table(probes):
     out = []
     for name, rows in probes.items():
         peak = max(rows, key=lambda r: r["edge"])
-        out.append([name, f"{peak['edge']:.4f}", t_us(first_at_or_above(rows, "edge")),
+        out.append([name, f"{peak['edge']:.4f}", us(first_at_or_above(rows, "edge")),
                     f"{max(r['interior'] for r in rows):.4f}", f"{max(r['grip'] for r in rows):.4f}",
-                    t_us(first_at_or_above(rows, "grip"))])
+                    us(first_at_or_above(rows, "grip"))])
     return "\n".join(table(["variant", "free edge: peak s/s0", "first >= s0 (us)", "interior: peak s/s0", "grip zone: peak s/s0",
                   "first >= s0 (us)"], out))
 
@@ -253,9 +248,9 @@ def break_table(rows, scene):
     out = []
     for r in mine:
         moved = [k for k in FLAW_METRICS if not same_within_sample(r[k], ref[k])]
-        out.append([r["variant"], t_us(r["t_break"]), r["where"] or "",
-                    ", ".join(f"{v * 1e3:.1f}" for v in r["where_mm"]) if r["where_mm"] else "", t_us(r["t_init"]),
-                    *(t_us(r[k]) + shift(r[k], ref[k]) for k in FLAW_METRICS),
+        out.append([r["variant"], us(r["t_break"]), r["where"] or "",
+                    ", ".join(f"{v * 1e3:.1f}" for v in r["where_mm"]) if r["where_mm"] else "", us(r["t_init"]),
+                    *(us(r[k]) + shift(r[k], ref[k]) for k in FLAW_METRICS),
                     "yes" if not moved else "no: " + ", ".join(moved), r["before_flaw"], r["n_11_3"]])
     return "\n".join(table(["variant", "first bond (us)", "where", "at (mm)", "t_init (us)", "t_init_flaw (us)", "t_edge (us)",
                   "t_fail (us)", "flaw metrics within one sample", "damage points before the flaw starts",
