@@ -19,9 +19,9 @@ std::pair<std::int64_t, std::int64_t> cells_over(double lo, double hi, double or
 
 }  // namespace
 
-FlawGrid::FlawGrid(const Scene& scene, const Lattice& lattice, double reach)
-    : x0_(-0.5 * scene.plate.width),
-      y0_(-0.5 * scene.plate.height),
+FlawGrid::FlawGrid(const Lattice& lattice, double reach)
+    : x0_(lattice.u0),
+      y0_(lattice.v0),
       reach_(reach + lattice.dx),
       m_(std::int32_t(std::ceil(reach / lattice.dx)) + 1) {
   cell_ = m_ * lattice.dx;
@@ -30,11 +30,11 @@ FlawGrid::FlawGrid(const Scene& scene, const Lattice& lattice, double reach)
 }
 
 FlawGrid FlawGrid::of_cracks(const Scene& scene, const Lattice& lattice, double reach, double cut_tol) {
-  FlawGrid grid(scene, lattice, reach);
+  FlawGrid grid(lattice, reach);
   std::vector<Entry> entries;
   for (std::size_t c = 0; c < scene.cracks.size(); ++c) {
     const Crack& crack = scene.cracks[c];
-    grid.list_segment(std::int32_t(c), crack.a, crack.b, entries);
+    grid.list_segment(std::int32_t(c), lattice.to_frame(crack.a), lattice.to_frame(crack.b), entries);
     if (cut_tol > 0) grid.list_far_cuts(std::int32_t(c), crack, lattice, cut_tol, entries);
   }
   grid.fill(entries);
@@ -42,19 +42,20 @@ FlawGrid FlawGrid::of_cracks(const Scene& scene, const Lattice& lattice, double 
 }
 
 FlawGrid FlawGrid::of_holes(const Scene& scene, const Lattice& lattice, double reach) {
-  FlawGrid grid(scene, lattice, reach);
+  FlawGrid grid(lattice, reach);
   std::vector<Entry> entries;
   for (std::size_t h = 0; h < scene.holes.size(); ++h) {
     const Hole& hole = scene.holes[h];
-    grid.list_box(std::int32_t(h), hole.center[0] - hole.radius, hole.center[0] + hole.radius,
-                  hole.center[1] - hole.radius, hole.center[1] + hole.radius, entries);
+    const Vec2 c = lattice.to_frame(hole.center);
+    grid.list_box(std::int32_t(h), c[0] - hole.radius, c[0] + hole.radius, c[1] - hole.radius, c[1] + hole.radius,
+                  entries);
   }
   grid.fill(entries);
   return grid;
 }
 
 // Row by row of cells: the part of the segment inside the row's band (grown by the reach)
-// and the columns within the reach of that part.
+// and the columns within the reach of that part. a and b are in the lattice's frame.
 void FlawGrid::list_segment(std::int32_t flaw, const Vec2& a, const Vec2& b, std::vector<Entry>& out) const {
   const double tx = b[0] - a[0], ty = b[1] - a[1], r = reach_;
   const auto [row_first, row_last] = cells_over(std::min(a[1], b[1]) - r, std::max(a[1], b[1]) + r, y0_, cell_, ncy_);
@@ -84,14 +85,19 @@ void FlawGrid::list_box(std::int32_t flaw, double x_lo, double x_hi, double y_lo
 }
 
 // Walks the crack's whole line across the plate, one lattice column (or row, whichever the
-// line runs along) at a time, and evaluates crack_cuts' signed distance, the same bits,
-// at the sites next to it. Such a site L, within tol behind the line, is a bond end whose
-// partner is at most reach away: within one cell of L's, as m dx > reach.
+// line runs along) at a time, in the lattice's frame, and evaluates crack_cuts' signed
+// distance, the same bits, at the sites next to it. Such a site L, within tol behind the
+// line, is a bond end whose partner is at most reach away: within one cell of L's, as
+// m dx > reach.
 void FlawGrid::list_far_cuts(std::int32_t flaw, const Crack& crack, const Lattice& lattice, double tol,
                              std::vector<Entry>& out) const {
   const CrackLine line(crack);
   if (!(line.len > 0)) return;  // NaN distances: a zero-length crack cuts nothing
-  const bool along_x = std::abs(line.tx) >= std::abs(line.ty);
+  Crack framed = crack;
+  framed.a = lattice.to_frame(crack.a);
+  framed.b = lattice.to_frame(crack.b);
+  const CrackLine walk(framed);  // the line in the lattice's frame, which the walk follows
+  const bool along_x = std::abs(walk.tx) >= std::abs(walk.ty);
   const double dx = lattice.dx;
   // Within tol of the line is within sqrt(2) tol of it along the other axis; the rest of
   // the band is for round-off, in lattice spacings.
@@ -101,10 +107,10 @@ void FlawGrid::list_far_cuts(std::int32_t flaw, const Crack& crack, const Lattic
     double v;  // the line's position across, in lattice spacings from the first site
     if (along_x) {
       const double x = x0_ + (u + 0.5) * dx;
-      v = (line.a[1] + (x - line.a[0]) * line.ty / line.tx - y0_) / dx - 0.5;
+      v = (walk.a[1] + (x - walk.a[0]) * walk.ty / walk.tx - y0_) / dx - 0.5;
     } else {
       const double y = y0_ + (u + 0.5) * dx;
-      v = (line.a[0] + (y - line.a[1]) * line.tx / line.ty - x0_) / dx - 0.5;
+      v = (walk.a[0] + (y - walk.a[1]) * walk.tx / walk.ty - x0_) / dx - 0.5;
     }
     const double below = std::floor(v);
     for (const double w : {below, below + 1}) {

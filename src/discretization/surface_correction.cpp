@@ -59,10 +59,9 @@ AlignedVector<double> surface_bond_factors(const Stencil& st, const Bonds& bonds
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const std::size_t i = std::size_t(ii);
     bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
-      // (g_i + g_j) / 2 and the squares of the integer offset are the same bits from j.
+      // (g_i + g_j) / 2 and the squared direction of the integer offset are the same bits from j.
       const double Gx = 0.5 * (g.gx[i] + g.gx[j]), Gy = 0.5 * (g.gy[i] + g.gy[j]);
-      const double a2 = double(st.a[k]) * st.a[k], b2 = double(st.b[k]) * st.b[k];
-      const double nx2 = a2 / (a2 + b2), ny2 = b2 / (a2 + b2);
+      const auto [nx2, ny2] = squared_direction(st, k);
       scale[bonds.slot(i, k)] = Gx == Gy ? Gx : 1.0 / std::sqrt(nx2 / (Gx * Gx) + ny2 / (Gy * Gy));
     });
   }

@@ -22,7 +22,7 @@ BondLaw build_law(const Scene& scene, const Stencil& st) {
       const double E1 = mat.E1, E2 = mat.E2;
       const double theta = mat.theta_deg * pi / 180.0;
       for (std::size_t k = 0; k < n; ++k) {
-        if (!parallel_to(st.a[k], st.b[k], theta)) continue;
+        if (!parallel_to(st.xi_x[k], st.xi_y[k], theta)) continue;
         law.is_fiber[k] = 1;
         law.fiber_sum += st.length[k] * st.weight[k] * law.volume;
         ++law.fiber_offsets;

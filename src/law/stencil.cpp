@@ -3,6 +3,7 @@
 #include "orthopd/law/law.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 namespace orthopd {
@@ -14,15 +15,24 @@ double partial_volume_weight(double L, double delta, double dx) {
   return 0.0;
 }
 
-bool parallel_to(std::int32_t a, std::int32_t b, double theta_rad) {
-  const double len = std::hypot(double(a), double(b));
-  const double sine = (a * std::sin(theta_rad) - b * std::cos(theta_rad)) / len;
+bool parallel_to(double xi_x, double xi_y, double theta_rad) {
+  const double len = std::hypot(xi_x, xi_y);
+  const double sine = (xi_x * std::sin(theta_rad) - xi_y * std::cos(theta_rad)) / len;
   return std::abs(sine) < 1e-6;
 }
 
-Stencil build_stencil(double dx, double horizon_ratio) {
+std::array<double, 2> squared_direction(const Stencil& st, std::size_t k) {
+  const double a = st.a[k], b = st.b[k], n2 = a * a + b * b;
+  const double ex = st.cos_r * a - st.sin_r * b, ey = st.sin_r * a + st.cos_r * b;
+  return {ex * ex / n2, ey * ey / n2};
+}
+
+Stencil build_stencil(double dx, double horizon_ratio, double rotation_deg) {
   Stencil st;
   st.dx = dx;
+  const double r = rotation_deg * std::numbers::pi / 180;
+  st.cos_r = std::cos(r);  // as the lattice takes them (lattice.cpp)
+  st.sin_r = std::sin(r);
   st.delta = horizon_ratio * dx;
   const double limit = horizon_ratio * horizon_ratio + 1e-9;
   const auto reach = static_cast<std::int32_t>(std::floor(horizon_ratio + 1e-9));
@@ -32,8 +42,10 @@ Stencil build_stencil(double dx, double horizon_ratio) {
       st.a.push_back(a);
       st.b.push_back(b);
       st.forward.push_back(b > 0 || (b == 0 && a > 0));
-      st.xi_x.push_back(a * dx);
-      st.xi_y.push_back(b * dx);
+      // Turned as the lattice turns its sites (Lattice::to_plate).
+      const double u = a * dx, v = b * dx;
+      st.xi_x.push_back(st.cos_r * u - st.sin_r * v);
+      st.xi_y.push_back(st.sin_r * u + st.cos_r * v);
       // The length correctly rounded; 1/L and 1/L^2 as inverse_sqrt gives them, and L/l at
       // rest as the kernel computes a deformed bond's (law.hpp: deform), so the reference
       // state has s = 0 and no force exactly. The weight takes the correctly rounded

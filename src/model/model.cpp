@@ -150,7 +150,7 @@ std::string gigabytes(double bytes) {
 // stay in double until they are known to fit: an absurd lattice.dx (1e-300) gives more
 // sites than any integer holds.
 void check_size(const Scene& scene, std::size_t family) {
-  const double sites = scene.lattice_columns() * scene.lattice_rows();
+  const double sites = scene.lattice_box_sites();
   const std::string dx = "lattice.dx = " + format_g(scene.lattice.dx) + " m";
   const std::string count = format_g(sites, 3) + " lattice sites";
   if (!(sites <= max_lattice_sites))  // a scene built in code, not checked by the loader
@@ -182,7 +182,7 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
   SetupProgress& progress = progress_in ? *progress_in : quiet;
   Model m;
   m.scene = scene;
-  m.stencil = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio);
+  m.stencil = build_stencil(scene.lattice.dx, scene.lattice.horizon_ratio, scene.lattice_rotation_deg());
   check_size(scene, m.stencil.size());
   check_intact_bonds_field(scene, m.stencil.size());
   progress.phase("lattice");

@@ -78,12 +78,15 @@ std::string damage_image_name(double t) {
 }
 
 PlateLayout damage_image_layout(const Model& m, int scale) {
-  const int ts = text_scale(m.lattice.nx * scale);
+  // The plate's dx cells (the lattice's box when it is not turned).
+  const auto columns = static_cast<std::int32_t>(m.scene.lattice_columns());
+  const auto rows = static_cast<std::int32_t>(m.scene.lattice_rows());
+  const int ts = text_scale(columns * scale);
   const int pad = 4 * ts;
   PlateLayout l;
   l.scale = scale;
-  l.nx = m.lattice.nx;
-  l.ny = m.lattice.ny;
+  l.nx = columns;
+  l.ny = rows;
   l.left = 2 * pad;
   l.top = IndexedImage::text_height(ts) + 3 * pad;
   return l;
@@ -92,7 +95,7 @@ PlateLayout damage_image_layout(const Model& m, int scale) {
 IndexedImage damage_image(const Model& m, const std::vector<double>& phi, double t, int scale) {
   const Lattice& lat = m.lattice;
   const PlateLayout l = damage_image_layout(m, scale);
-  const int W = lat.nx * scale, H = lat.ny * scale;
+  const int W = l.nx * scale, H = l.ny * scale;
   const int ts = text_scale(W), pad = 4 * ts, th = IndexedImage::text_height(ts);
 
   const std::string title = m.scene.name + "   t = " + micro_seconds(t);
@@ -110,19 +113,21 @@ IndexedImage damage_image(const Model& m, const std::vector<double>& phi, double
 
   img.text(l.left, 2 * pad, title, ink, ts);
 
-  // The plate, row 0 of the image at the top edge (y up on the plate).
-  for (std::int32_t iy = 0; iy < lat.ny; ++iy) {
-    for (std::int32_t ix = 0; ix < lat.nx; ++ix) {
+  // The plate, y up: each pixel shows the point whose dx cell holds the pixel's centre,
+  // blank in a hole or, on a turned lattice, beyond the jagged edge of points.
+  const double hw = 0.5 * m.scene.plate.width, hh = 0.5 * m.scene.plate.height;
+  for (int py = 0; py < H; ++py) {
+    for (int px = 0; px < W; ++px) {
+      const Vec2 p{-hw + (px + 0.5) / scale * lat.dx, hh - (py + 0.5) / scale * lat.dx};
+      const auto [ix, iy] = lat.cell_of(p);
       const std::int32_t i = lat.find(ix, iy);
-      if (i < 0) continue;  // in a hole: left blank
-      img.fill_rect(l.left + ix * scale, l.top + (lat.ny - 1 - iy) * scale, scale, scale, level_of(phi[i]));
+      if (i >= 0) img.set(l.left + px, l.top + py, level_of(phi[i]));
     }
   }
   img.frame(l.left - 1, l.top - 1, W + 2, H + 2, edge);
 
   // Plate coordinates (m, origin at the centre) to pixels.
   const double px_per_m = scale / lat.dx;
-  const double hw = 0.5 * m.scene.plate.width, hh = 0.5 * m.scene.plate.height;
   auto px = [&](double x) { return l.left + (x + hw) * px_per_m; };
   auto py = [&](double y) { return l.top + (hh - y) * px_per_m; };
   const int pen = scale == 1 ? 1 : std::max(2, scale / 2);  // visible, but thinner than a site when zoomed in

@@ -103,6 +103,8 @@ FieldFile::FieldFile(const Model& m, const std::string& dir)
   h5_.set_attribute("/points", "nx", std::int64_t{m.lattice.nx});
   h5_.set_attribute("/points", "ny", std::int64_t{m.lattice.ny});
   h5_.set_attribute("/points", "order", "row-major lattice order: iy, then ix");
+  // ix, iy count along the lattice's own axes, turned by this angle from x (docs/model.md section 18).
+  if (m.lattice.turned()) h5_.set_attribute("/points", "lattice_rotation_deg", m.lattice.rotation_deg);
   if (s.output.intact_bonds) write_family_offsets(h5_, m.stencil);
 
   h5_.create_growing("/snapshot_times", false);

@@ -25,6 +25,10 @@ inline constexpr EnumName<SurfaceCorrection> surface_correction_names[] = {
     {SurfaceCorrection::none, "none"},
     {SurfaceCorrection::energy, "energy"},
 };
+inline constexpr EnumName<LatticeOrientation> orientation_names[] = {
+    {LatticeOrientation::axes, "axes"},
+    {LatticeOrientation::fibers, "fibers"},
+};
 inline constexpr EnumName<Grips> grips_names[] = {
     {Grips::top_bottom, "top-bottom"},
     {Grips::left_right, "left-right"},

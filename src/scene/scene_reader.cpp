@@ -38,6 +38,7 @@ using detail::model_names;
 using detail::grips_names;
 using detail::mode_names;
 using detail::clamp_names;
+using detail::orientation_names;
 using detail::surface_correction_names;
 using detail::solver_names;
 
@@ -169,7 +170,9 @@ class Reader {
     }
     s.description = opt_string(top, "description").value_or(default_string(top.spec("description")));
     read_plate(table(top, "plate"), s.plate);
-    read_lattice(table(top, "lattice"), s);
+    lattice_ = table(top, "lattice");
+    read_lattice(lattice_, s);
+    if (lattice_.get("orientation")) orientation_asked_ = choice(lattice_, "orientation", orientation_names);
     read_material(table(top, "material"), s);
     const Section qs = table(top, "quasi_static");
     if (qs.table) {
@@ -180,6 +183,14 @@ class Reader {
           fail(n, std::string("[") + k + "] is not used by a quasi-static scene ([quasi_static] is given): remove it");
       read_quasi_static(qs, s);
       read_contact(table(top, "contact"), s.contact);
+      // The beam's clamped end and load line are lattice columns and rows.
+      if (s.lattice.orientation == LatticeOrientation::fibers)
+        fail(lattice_.get("orientation") ? lattice_.get("orientation") : top.get("material"),
+             "a quasi-static scene needs the axis-aligned lattice (its supports and load line are lattice columns "
+             "and rows), but " +
+                 lattice_.key("orientation") + " is \"fibers\"" +
+                 (lattice_.get("orientation") ? ""
+                                              : " (no bond of the axis-aligned lattice lies along material.theta)"));
     } else {
       const Section loading = table(top, "loading");
       read_loading(loading, s.loading);
@@ -198,6 +209,8 @@ class Reader {
  private:
   std::string origin_;
   OutputSwitches switches_;
+  Section lattice_;                                      // for messages about the orientation
+  std::optional<LatticeOrientation> orientation_asked_;  // lattice.orientation, when given
 
   std::string where(const Node* at) const {
     if (!at) return "";
@@ -451,7 +464,9 @@ class Reader {
                          "E1 - E2, zero or negative for E1 <= E2 (fibers no stiffer than the matrix); use "
                          "'improved-isotropic' for E1 = E2");
       mat.theta_deg = number(m, "theta");
-      check_theta(m, s);
+      s.lattice.orientation =
+          orientation_asked_.value_or(has_lattice_direction(s) ? LatticeOrientation::axes : LatticeOrientation::fibers);
+      if (s.lattice.orientation == LatticeOrientation::axes) check_theta(m, s);
       mat.s_m0 = number(m, "s_m0");
       mat.s_a0 = number(m, "s_a0");
     } else {
@@ -473,6 +488,10 @@ class Reader {
       }
       mat.s_a0 = mat.s_m0;
       mat.theta_deg = 0;
+      if (orientation_asked_ == LatticeOrientation::fibers)
+        fail(lattice_.get("orientation"), lattice_.key("orientation") +
+                                              " = \"fibers\" turns the lattice along material.theta, and an "
+                                              "isotropic model has no fibers: use \"axes\" or leave the key out");
     }
 
     mat.surface_correction = choice(m, "surface_correction", surface_correction_names);
@@ -497,11 +516,27 @@ class Reader {
                                     model == MaterialModel::improved_isotropic);
   }
 
-  // Fibers are modelled by the bonds along theta, so some lattice offset within the
-  // horizon must point that way (theta and theta + 180 are the same fibers).
+  // True when a bond of the axis-aligned lattice within the horizon lies along theta, by
+  // the law's fiber test (theta and theta + 180 are the same fibers).
+  static bool has_lattice_direction(const Scene& s) {
+    const double theta = s.material.theta_deg * std::numbers::pi / 180;
+    const double ratio = s.lattice.horizon_ratio;
+    const int n = static_cast<int>(std::floor(ratio + 1e-9));
+    for (int b = 0; b <= n; ++b)
+      for (int a = -n; a <= n; ++a) {
+        if ((b == 0 && a <= 0) || a * a + b * b > ratio * ratio + 1e-9) continue;
+        // sin(angle(a, b) - theta), written as the law's fiber test writes it.
+        const double sine = (a * std::sin(theta) - b * std::cos(theta)) / std::hypot(double(a), double(b));
+        if (std::abs(sine) < 1e-6) return true;
+      }
+    return false;
+  }
+
+  // Fibers are modelled by the bonds along theta, so on the axis-aligned lattice some
+  // lattice offset within the horizon must point that way.
   void check_theta(const Section& m, const Scene& s) const {
+    if (has_lattice_direction(s)) return;
     const double pi = std::numbers::pi;
-    const double theta = s.material.theta_deg * pi / 180;
     const double ratio = s.lattice.horizon_ratio;
     const int n = static_cast<int>(std::floor(ratio + 1e-9));
     struct Direction {
@@ -512,9 +547,6 @@ class Reader {
     for (int b = 0; b <= n; ++b) {
       for (int a = -n; a <= n; ++a) {
         if ((b == 0 && a <= 0) || a * a + b * b > ratio * ratio + 1e-9) continue;
-        // sin(angle(a, b) - theta), written as the stencil's fiber test writes it.
-        const double sine = (a * std::sin(theta) - b * std::cos(theta)) / std::hypot(double(a), double(b));
-        if (std::abs(sine) < 1e-6) return;
         dirs.push_back({std::atan2(b, a) * 180 / pi, a, b});
       }
     }
@@ -546,9 +578,11 @@ class Reader {
     if (dirs.size() > max_listed) list += ", ... (" + std::to_string(dirs.size()) + " in all)";
     // The nearest is given in full: theta must match a bond to 1e-6 rad.
     out_of_range(m.get("theta"), m.key("theta"), fmt(s.material.theta_deg), "deg",
-                 "no lattice bond within the horizon (horizon_ratio = " + fmt(ratio) +
+                 "no bond of the axis-aligned lattice (" + lattice_.key("orientation") +
+                     " = \"axes\") within the horizon (horizon_ratio = " + fmt(ratio) +
                      ") lies along it; nearest: " + fmt(nearest.deg) + " (bond offset (" + std::to_string(nearest.a) +
-                     ", " + std::to_string(nearest.b) + ")); available (rounded): " + list);
+                     ", " + std::to_string(nearest.b) + ")); available (rounded): " + list +
+                     "; or turn the lattice with the fibers: " + lattice_.key("orientation") + " = \"fibers\"");
   }
 
   void read_loading(const Section& l, Loading& load) const {

@@ -15,6 +15,7 @@ namespace orthopd {
 
 const char* to_string(MaterialModel m) { return detail::name_of(m, detail::model_names); }
 const char* to_string(SurfaceCorrection c) { return detail::name_of(c, detail::surface_correction_names); }
+const char* to_string(LatticeOrientation o) { return detail::name_of(o, detail::orientation_names); }
 const char* to_string(Grips g) { return detail::name_of(g, detail::grips_names); }
 const char* to_string(LoadMode m) { return detail::name_of(m, detail::mode_names); }
 const char* to_string(ClampedEnd c) { return detail::name_of(c, detail::clamp_names); }
@@ -131,6 +132,15 @@ const KeySpec table[] = {
      .doc = "Horizon delta over dx: below 1.5 too few bonds (below sqrt(2) only the 4 nearest neighbours: no "
             "shear stiffness)",
      .resolved = WRITES(s.lattice.horizon_ratio)},
+    {.key = "lattice.orientation", .type = KeyType::choice, .need = Need::derived,
+     .fallback = "\"axes\" when a bond of the axis-aligned lattice lies along material.theta, else \"fibers\"",
+     .doc = "'axes': the lattice along the plate's edges; 'fibers': turned so that its axis bonds run along "
+            "material.theta (orthotropic dynamic scenes; docs/model.md section 18)",
+     .choices = [] { return detail::names_of(detail::orientation_names); },
+     // Written only when turned, so a scene on the axis-aligned lattice keeps its hash.
+     .resolved = WRITES(s.lattice.orientation == LatticeOrientation::axes
+                            ? KeyValue{}
+                            : KeyValue{std::string(to_string(s.lattice.orientation))})},
 
     {.key = "material", .type = KeyType::table, .need = Need::required,
      .doc = "The material: the keys depend on the model; a key of another model is an error",
@@ -158,8 +168,8 @@ const KeySpec table[] = {
      .resolved = WRITES(ortho(s) ? KeyValue{s.material.E2} : KeyValue{})},
     {.key = "material.theta", .type = KeyType::number, .unit = "deg", .range = {-180, 180, false, false, {}},
      .need = Need::required,
-     .doc = "Fiber angle from +x; some lattice bond within the horizon must lie along it to 1e-6 rad (the error "
-            "names the nearest one in full)",
+     .doc = "Fiber angle from +x; on the axis-aligned lattice some bond within the horizon must lie along it to "
+            "1e-6 rad (the error names the nearest one in full), else the lattice turns with the fibers",
      .model = ForModel::orthotropic, .resolved = WRITES(ortho(s) ? KeyValue{s.material.theta_deg} : KeyValue{})},
     {.key = "material.s_m0", .type = KeyType::number, .range = stretch, .need = Need::required,
      .doc = "Critical stretch of matrix bonds", .model = ForModel::orthotropic,

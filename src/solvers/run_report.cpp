@@ -43,6 +43,7 @@ std::string derived_json(const Model& m) {
   nlohmann::ordered_json d;
   d["points"] = m.lattice.size();
   d["lattice_sites"] = static_cast<std::int64_t>(m.lattice.nx) * m.lattice.ny;
+  if (m.lattice.turned()) d["lattice_rotation_deg"] = m.lattice.rotation_deg;  // docs/model.md section 18
   d["bonds"] = m.bonds.pairs();
   d["bonds_cut_by_cracks"] = m.bonds.cut_by_cracks;
   d["family_offsets"] = m.stencil.size();

@@ -3,7 +3,8 @@
 // points near a flaw test the few flaws close by instead of every flaw of the scene
 // (docs/model-notes.md, "Crack cutting on a grid"; the rule is docs/model.md section 8).
 //
-// The lattice sites are grouped in square cells of m x m sites, m = ceil(reach / dx) + 1,
+// The lattice sites are grouped in square cells of m x m sites (in the lattice's frame when
+// it is turned: the flaws are turned into it), m = ceil(reach / dx) + 1,
 // and each cell lists, in increasing order, the flaws that come within reach + dx of it: a
 // long crack is listed in the cells along it, not in every cell of its bounding box. The
 // margin of one dx dwarfs any round-off of the geometry, so a flaw that comes within reach
@@ -44,14 +45,14 @@ class FlawGrid {
     std::int64_t cell;
     std::int32_t flaw;
   };
-  FlawGrid(const Scene& scene, const Lattice& lattice, double reach);
+  FlawGrid(const Lattice& lattice, double reach);
   void list_segment(std::int32_t flaw, const Vec2& a, const Vec2& b, std::vector<Entry>& out) const;
   void list_box(std::int32_t flaw, double x_lo, double x_hi, double y_lo, double y_hi, std::vector<Entry>& out) const;
   void list_far_cuts(std::int32_t flaw, const Crack& crack, const Lattice& lattice, double tol,
                      std::vector<Entry>& out) const;
   void fill(std::vector<Entry>& entries);
 
-  double x0_ = 0, y0_ = 0;  // m, the plate's lower left corner
+  double x0_ = 0, y0_ = 0;  // m, the lattice box's lower left corner in the lattice's frame
   double cell_ = 0;         // m, a cell's side: m dx
   double reach_ = 0;        // m, reach + dx
   std::int32_t m_ = 1, ncx_ = 0, ncy_ = 0;

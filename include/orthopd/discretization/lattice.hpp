@@ -2,6 +2,8 @@
 // The material points of a scene: cell centres of the square lattice, holes removed,
 // stored in column strips, row-major or Morton order (results do not depend on it).
 
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -14,9 +16,17 @@ namespace orthopd {
 // plate.
 enum class PointOrder { column_strips, row_major, morton };
 
+// Site (i, j) lies at R (u0 + (i + 1/2) dx, v0 + (j + 1/2) dx), R the rotation by the
+// lattice's angle about the plate's centre (docs/model.md section 18). On the axis-aligned
+// lattice R is the identity, (u0, v0) the plate's lower left corner and every site of the
+// nx x ny box lies in the plate; a turned lattice's box is the plate's bounding box in the
+// lattice's frame, and only its sites inside the plate are points.
 struct Lattice {
   double dx = 0;
-  std::int32_t nx = 0, ny = 0;  // lattice sites along x and y (before holes)
+  std::int32_t nx = 0, ny = 0;  // lattice sites along the lattice's axes (before the plate's outline and holes)
+  double rotation_deg = 0;      // the lattice's angle from the plate's x axis
+  double cos_r = 1, sin_r = 0;  // of the rotation
+  double u0 = 0, v0 = 0;        // m, the box's lower left corner in the lattice's frame
   // Columns per strip when points are stored row by row inside vertical strips (nx for
   // row-major order); 0 for Morton order.
   std::int32_t strip_width = 0;
@@ -29,6 +39,16 @@ struct Lattice {
   std::vector<std::int32_t> canonical;
 
   std::size_t size() const { return x.size(); }
+  bool turned() const { return rotation_deg != 0; }
+  // A plate position in the lattice's frame (R^T p); the identity, to the bit, when not turned.
+  Vec2 to_frame(const Vec2& p) const { return {cos_r * p[0] + sin_r * p[1], cos_r * p[1] - sin_r * p[0]}; }
+  // A lattice-frame position in the plate (R q); the identity, to the bit, when not turned.
+  Vec2 to_plate(const Vec2& q) const { return {cos_r * q[0] - sin_r * q[1], sin_r * q[0] + cos_r * q[1]}; }
+  // The site whose dx cell holds the plate position p (it may be outside the box: test with find).
+  std::array<std::int32_t, 2> cell_of(const Vec2& p) const {
+    const Vec2 q = to_frame(p);
+    return {std::int32_t(std::floor((q[0] - u0) / dx)), std::int32_t(std::floor((q[1] - v0) / dx))};
+  }
   std::int32_t site(std::int32_t i, std::int32_t j) const { return j * nx + i; }
   // The strip of lattice column i (strip_width > 0).
   std::int32_t strip(std::int32_t i) const { return i / strip_width; }

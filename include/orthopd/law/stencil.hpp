@@ -4,6 +4,7 @@
 // Every bond of the scene is one of these offsets, so per-offset constants live here
 // once instead of once per bond.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -19,8 +20,9 @@ struct ReferenceBond {
 
 struct Stencil {
   double dx = 0, delta = 0;
-  std::vector<std::int32_t> a, b;     // lattice offset of j from i
-  std::vector<double> xi_x, xi_y;     // m, reference bond vector
+  double cos_r = 1, sin_r = 0;        // of the lattice's angle from the plate's x axis (lattice.hpp)
+  std::vector<std::int32_t> a, b;     // lattice offset of j from i, along the lattice's axes
+  std::vector<double> xi_x, xi_y;     // m, reference bond vector in the plate's frame
   std::vector<double> length;         // m, |xi|
   std::vector<double> inv_length;     // 1/m, y0 = 1/|xi| to a few ulp (inverse_sqrt of |xi|^2)
   std::vector<double> inv_length_sq;  // y0^2: it turns l^2 into q = (l/L)^2 (law.hpp: deform)
@@ -38,13 +40,19 @@ struct Stencil {
 };
 
 // Offsets ordered by (b, a); included when a^2 + b^2 <= ratio^2 (+1e-9, so that an
-// integer ratio keeps the offsets that lie exactly on the horizon).
-Stencil build_stencil(double dx, double horizon_ratio);
+// integer ratio keeps the offsets that lie exactly on the horizon). On a lattice turned by
+// rotation_deg (lattice.hpp) the bond vectors turn with it; at 0 they are (a dx, b dx) to the bit.
+Stencil build_stencil(double dx, double horizon_ratio, double rotation_deg = 0);
 
 // Partial-volume weight of a neighbour at distance L (paper Eq. 27, r = dx/2).
 double partial_volume_weight(double L, double delta, double dx);
 
-// Offsets parallel to the direction theta (a line: theta and theta + 180 deg agree).
-bool parallel_to(std::int32_t a, std::int32_t b, double theta_rad);
+// Bond vectors parallel to the direction theta (a line: theta and theta + 180 deg agree),
+// to 1e-6 rad.
+bool parallel_to(double xi_x, double xi_y, double theta_rad);
+
+// The squared direction cosines of offset k along the plate's x and y axes, from the
+// integer offset and the lattice's angle (the same bits from either end of a bond).
+std::array<double, 2> squared_direction(const Stencil& st, std::size_t k);
 
 }  // namespace orthopd

@@ -25,7 +25,8 @@ Rgb page_colour();
 // "damage-011.300us.png": the file of the image at time t; names sort by time.
 std::string damage_image_name(double t);
 
-// Where the plate is in the image: lattice site (ix, iy) covers the pixels
+// Where the plate is in the image: its dx cell (ix, iy) from the lower left corner (the
+// lattice site (ix, iy) when the lattice is not turned) covers the pixels
 // [left + ix * scale, left + (ix + 1) * scale) x [top + (ny - 1 - iy) * scale, ...).
 struct PlateLayout {
   int left = 0, top = 0, scale = 1, nx = 0, ny = 0;

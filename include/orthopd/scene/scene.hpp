@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,9 +32,16 @@ struct Crack {
   Vec2 b{0, 0};
 };
 
+// How the square lattice lies in the plate (docs/model.md section 18): along the plate's
+// axes, or turned so that one of its axes runs along the fibers.
+enum class LatticeOrientation { axes, fibers };
+
 struct LatticeSpec {
   double dx = 0;             // m, lattice spacing
   double horizon_ratio = 0;  // delta / dx
+  // Resolved by the reader: "fibers" when asked for, or when no bond of the axis-aligned
+  // lattice lies along theta.
+  LatticeOrientation orientation = LatticeOrientation::axes;
 };
 
 enum class MaterialModel { classical_isotropic, improved_isotropic, improved_orthotropic };
@@ -154,6 +162,22 @@ struct Scene {
   // absurd dx gives more than any integer holds, and such a scene is refused from these.
   double lattice_columns() const { return std::round(plate.width / lattice.dx); }
   double lattice_rows() const { return std::round(plate.height / lattice.dx); }
+  // The sites of the lattice's box (lattice.hpp): the plate's cells, or on a turned lattice
+  // (up to twice as many) an upper bound on the cells of the plate's bounding box in the
+  // lattice's frame.
+  double lattice_box_sites() const {
+    const double w = lattice_columns(), h = lattice_rows(), r = lattice_rotation_deg() * std::numbers::pi / 180;
+    if (r == 0) return w * h;
+    const double c = std::abs(std::cos(r)), s = std::abs(std::sin(r));
+    return std::ceil(w * c + h * s + 1) * std::ceil(w * s + h * c + 1);
+  }
+  // Degrees the lattice is turned from the plate's x axis, in [-45, 45]: theta less the
+  // nearest multiple of 90 when the lattice follows the fibers (the square lattice is the
+  // same turned by 90), else 0. Odd in theta, so a mirrored scene gets the mirrored lattice.
+  double lattice_rotation_deg() const {
+    if (lattice.orientation != LatticeOrientation::fibers) return 0.0;
+    return material.theta_deg - 90.0 * std::round(material.theta_deg / 90.0);
+  }
 };
 
 // Points are indexed with 32-bit integers; a lattice of more sites is refused, in these words.
@@ -163,6 +187,7 @@ constexpr const char* max_lattice_sites_reason =
 
 const char* to_string(MaterialModel);
 const char* to_string(SurfaceCorrection);
+const char* to_string(LatticeOrientation);
 const char* to_string(Grips);
 const char* to_string(LoadMode);
 const char* to_string(ClampedEnd);
