@@ -28,6 +28,7 @@ inline constexpr EnumName<SurfaceCorrection> surface_correction_names[] = {
 inline constexpr EnumName<LatticeOrientation> orientation_names[] = {
     {LatticeOrientation::axes, "axes"},
     {LatticeOrientation::fibers, "fibers"},
+    {LatticeOrientation::fibers_diagonal, "fibers-diagonal"},
 };
 inline constexpr EnumName<Grips> grips_names[] = {
     {Grips::top_bottom, "top-bottom"},

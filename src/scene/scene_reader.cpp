@@ -184,11 +184,11 @@ class Reader {
       read_quasi_static(qs, s);
       read_contact(table(top, "contact"), s.contact);
       // The beam's clamped end and load line are lattice columns and rows.
-      if (s.lattice.orientation == LatticeOrientation::fibers)
+      if (s.lattice.orientation != LatticeOrientation::axes)
         fail(lattice_.get("orientation") ? lattice_.get("orientation") : top.get("material"),
              "a quasi-static scene needs the axis-aligned lattice (its supports and load line are lattice columns "
              "and rows), but " +
-                 lattice_.key("orientation") + " is \"fibers\"" +
+                 lattice_.key("orientation") + " is \"" + to_string(s.lattice.orientation) + "\"" +
                  (lattice_.get("orientation") ? ""
                                               : " (no bond of the axis-aligned lattice lies along material.theta)"));
     } else {
@@ -488,10 +488,10 @@ class Reader {
       }
       mat.s_a0 = mat.s_m0;
       mat.theta_deg = 0;
-      if (orientation_asked_ == LatticeOrientation::fibers)
-        fail(lattice_.get("orientation"), lattice_.key("orientation") +
-                                              " = \"fibers\" turns the lattice along material.theta, and an "
-                                              "isotropic model has no fibers: use \"axes\" or leave the key out");
+      if (orientation_asked_ && *orientation_asked_ != LatticeOrientation::axes)
+        fail(lattice_.get("orientation"), lattice_.key("orientation") + " = \"" + to_string(*orientation_asked_) +
+                                              "\" turns the lattice along material.theta, and an isotropic model "
+                                              "has no fibers: use \"axes\" or leave the key out");
     }
 
     mat.surface_correction = choice(m, "surface_correction", surface_correction_names);

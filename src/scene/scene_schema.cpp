@@ -135,7 +135,8 @@ const KeySpec table[] = {
     {.key = "lattice.orientation", .type = KeyType::choice, .need = Need::derived,
      .fallback = "\"axes\" when a bond of the axis-aligned lattice lies along material.theta, else \"fibers\"",
      .doc = "'axes': the lattice along the plate's edges; 'fibers': turned so that its axis bonds run along "
-            "material.theta (orthotropic dynamic scenes; docs/model.md section 18)",
+            "material.theta; 'fibers-diagonal': so that its diagonal bonds do (orthotropic dynamic scenes; "
+            "docs/model.md section 18)",
      .choices = [] { return detail::names_of(detail::orientation_names); },
      // Written only when turned, so a scene on the axis-aligned lattice keeps its hash.
      .resolved = WRITES(s.lattice.orientation == LatticeOrientation::axes

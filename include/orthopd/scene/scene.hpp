@@ -33,8 +33,8 @@ struct Crack {
 };
 
 // How the square lattice lies in the plate (docs/model.md section 18): along the plate's
-// axes, or turned so that one of its axes runs along the fibers.
-enum class LatticeOrientation { axes, fibers };
+// axes, turned so that one of its axes runs along the fibers, or so that a diagonal does.
+enum class LatticeOrientation { axes, fibers, fibers_diagonal };
 
 struct LatticeSpec {
   double dx = 0;             // m, lattice spacing
@@ -171,12 +171,18 @@ struct Scene {
     const double c = std::abs(std::cos(r)), s = std::abs(std::sin(r));
     return std::ceil(w * c + h * s + 1) * std::ceil(w * s + h * c + 1);
   }
-  // Degrees the lattice is turned from the plate's x axis, in [-45, 45]: theta less the
-  // nearest multiple of 90 when the lattice follows the fibers (the square lattice is the
-  // same turned by 90), else 0. Odd in theta, so a mirrored scene gets the mirrored lattice.
+  // Degrees the lattice is turned from the plate's x axis, in [-45, 45] (the square lattice
+  // turned by 90 is itself): theta less the nearest multiple of 90 when an axis follows the
+  // fibers, theta - 45 reduced so when a diagonal does, 0 on the plate's axes. Odd in theta
+  // (but at the ends of the range), so a mirrored scene gets the mirrored lattice.
   double lattice_rotation_deg() const {
-    if (lattice.orientation != LatticeOrientation::fibers) return 0.0;
-    return material.theta_deg - 90.0 * std::round(material.theta_deg / 90.0);
+    const auto reduced = [](double a) { return a - 90.0 * std::round(a / 90.0); };
+    switch (lattice.orientation) {
+      case LatticeOrientation::axes: break;
+      case LatticeOrientation::fibers: return reduced(material.theta_deg);
+      case LatticeOrientation::fibers_diagonal: return reduced(material.theta_deg - 45.0);
+    }
+    return 0.0;
   }
 };
 
