@@ -62,6 +62,19 @@ inline Scene orthotropic_plate(double theta_deg, double ratio = 3.015) {
   return s;
 }
 
+// The scene made orthotropic (E1 = 2 E2) with its fibers at theta on the lattice turned
+// with them (lattice.orientation, docs/model.md section 18): at 30 deg, which no bond of the
+// axis-aligned lattice follows, the lattice is turned by 30 deg.
+inline Scene on_turned_lattice(Scene s, double theta_deg = 30.0,
+                               LatticeOrientation orientation = LatticeOrientation::fibers) {
+  s.material.model = MaterialModel::improved_orthotropic;
+  s.material.E1 = 17.2e9;
+  s.material.E2 = 8.6e9;
+  s.material.theta_deg = theta_deg;
+  s.lattice.orientation = orientation;
+  return s;
+}
+
 // A small plate (40 x 24 sites) with a central crack and a hole that starts to break after
 // about 1.5 us: damage that changes between output times.
 inline Scene breaking_plate() {

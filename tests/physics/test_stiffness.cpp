@@ -17,6 +17,7 @@ namespace {
 
 struct Stiffness {
   double D11 = 0, D22 = 0, D12 = 0, D66 = 0;  // Pa, in the material frame (1 = fiber)
+  double D16 = 0, D26 = 0;                    // Pa, zero when the bonds are orthotropic in that frame
 };
 
 // From a homogeneous strain, a bond along n stretches by s = n.eps.n, so the energy
@@ -28,12 +29,18 @@ void accumulate(Stiffness& D, double k, double L, double nx, double ny, double t
   D.D22 += 0.5 * k * L * n2 * n2 * n2 * n2;
   D.D12 += 0.5 * k * L * n1 * n1 * n2 * n2;
   D.D66 += 0.5 * k * L * n1 * n1 * n2 * n2;
+  D.D16 += 0.5 * k * L * n1 * n1 * n1 * n2;
+  D.D26 += 0.5 * k * L * n1 * n2 * n2 * n2;
 }
 
-// The stiffness the solver's bond rows and law tables give to the point nearest the centre.
+// The stiffness the solver's bond rows and law tables give to the point nearest the centre
+// (on a turned lattice too: its plate-frame bond vectors are turned into the material frame).
 Stiffness from_bond_data(const Model& m) {
   const double theta = m.scene.material.theta_deg * std::numbers::pi / 180.0;
   const std::int32_t i = m.lattice.find(m.lattice.nx / 2, m.lattice.ny / 2);
+  std::size_t bonds = 0;
+  m.bonds.for_each_bond(i, [&](std::size_t, std::int32_t) { ++bonds; });
+  EXPECT_EQ(bonds, m.stencil.size()) << "the point must have its whole family";
   Stiffness D;
   m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t) {
     const double L = m.stencil.length[k];
@@ -42,15 +49,16 @@ Stiffness from_bond_data(const Model& m) {
   return D;
 }
 
-// Independent: every lattice offset within the horizon, constants from the formulas.
-Stiffness brute_force(const Scene& s) {
+// Independent: every lattice offset within the horizon, constants from the formulas. On a
+// lattice turned by rotation_deg each offset (a, b) points at atan2(b, a) + rotation.
+Stiffness brute_force(const Scene& s, double rotation_deg = 0) {
   const double dx = s.lattice.dx, delta = s.horizon(), h = s.plate.thickness, V = dx * dx * h;
   const double E1 = s.material.E1, E2 = s.material.E2, pi = std::numbers::pi;
-  const double theta = s.material.theta_deg * pi / 180.0;
+  const double theta = s.material.theta_deg * pi / 180.0, turn = rotation_deg * pi / 180.0;
   const int reach = int(s.lattice.horizon_ratio) + 1;
   auto weight = [&](double L) { return L <= delta - dx / 2 ? 1.0 : (delta + dx / 2 - L) / dx; };
   auto is_fiber = [&](int a, int b) {
-    const double angle = std::atan2(double(b), double(a));
+    const double angle = std::atan2(double(b), double(a)) + turn;
     return std::abs(std::sin(angle - theta)) < 1e-9;
   };
   const bool ortho = s.material.model == MaterialModel::improved_orthotropic;
@@ -70,7 +78,8 @@ Stiffness brute_force(const Scene& s) {
       if (!(a || b) || L > delta * (1 + 1e-12)) continue;
       const double g = std::pow(1 - (L / delta) * (L / delta), 2);
       const double c = cm * g + (ortho && is_fiber(a, b) ? ca : 0.0);
-      accumulate(D, c * weight(L) * V, L, a * dx / L, b * dx / L, theta);
+      const double angle = std::atan2(double(b), double(a)) + turn;
+      accumulate(D, c * weight(L) * V, L, std::cos(angle), std::sin(angle), theta);
     }
   return D;
 }
@@ -81,9 +90,11 @@ Stiffness continuum(const Scene& s) {
   return {E1 / den, E2 / den, nu12 * E2 / den, nu12 * E2 / den};
 }
 
-Scene interior_scene(double theta_deg, double ratio, bool ortho) {
+Scene interior_scene(double theta_deg, double ratio, bool ortho,
+                     LatticeOrientation orientation = LatticeOrientation::axes) {
   Scene s = ortho ? scenes::orthotropic_plate(theta_deg, ratio) : scenes::elastic_plate();
   s.lattice.horizon_ratio = ratio;
+  s.lattice.orientation = orientation;
   // Wide enough that the centre point has its whole family at every ratio tested.
   s.plate.width = s.plate.height = 2 * (std::ceil(ratio) + 2) * s.lattice.dx * 2;
   return s;
@@ -94,15 +105,95 @@ double rel(double a, double b) { return std::abs(a - b) / std::abs(b); }
 }  // namespace
 
 TEST(Stiffness, BondDataEqualsBruteForceLatticeSum) {
-  for (const auto& [theta, ortho] : {std::pair{0.0, false}, {0.0, true}, {45.0, true}}) {
+  struct Case {
+    double theta;
+    bool ortho;
+    LatticeOrientation orientation;
+    double rotation;  // deg, the lattice's turn (docs/model.md section 18), worked out by hand
+  };
+  const auto axes = LatticeOrientation::axes, fibers = LatticeOrientation::fibers;
+  for (const Case& c : {Case{0.0, false, axes, 0}, Case{0.0, true, axes, 0}, Case{45.0, true, axes, 0},
+                        Case{30.0, true, fibers, 30}, Case{60.0, true, fibers, -30}, Case{-15.0, true, fibers, -15},
+                        Case{0.0, true, LatticeOrientation::fibers_diagonal, 45}}) {
     for (double ratio : {3.015, 4.015, 5.015}) {
-      const Scene s = interior_scene(theta, ratio, ortho);
+      const Scene s = interior_scene(c.theta, ratio, c.ortho, c.orientation);
       const Model m = build_model(s);
-      const Stiffness a = from_bond_data(m), b = brute_force(s);
-      EXPECT_NEAR(a.D11, b.D11, 1e-12 * b.D11) << theta << " " << ratio;
+      ASSERT_EQ(m.lattice.rotation_deg, c.rotation);
+      const Stiffness a = from_bond_data(m), b = brute_force(s, c.rotation);
+      EXPECT_NEAR(a.D11, b.D11, 1e-12 * b.D11) << c.theta << " " << to_string(c.orientation) << " " << ratio;
       EXPECT_NEAR(a.D22, b.D22, 1e-12 * b.D22);
       EXPECT_NEAR(a.D12, b.D12, 1e-12 * b.D12);
+      EXPECT_NEAR(a.D16, b.D16, 1e-12 * b.D11);
+      EXPECT_NEAR(a.D26, b.D26, 1e-12 * b.D11);
     }
+  }
+}
+
+// The lattice turned with the fibers ("fibers") is the axis-aligned lattice turned by theta
+// less a multiple of 90 deg, which maps the square lattice onto itself: in the material
+// frame its bonds, fiber bonds included, are those of the theta = 0 lattice, so its D there
+// (the continuum D rotated by theta, in the plate's frame) is the theta = 0 lattice's to
+// round-off (measured: at most 1.2e-15 relative), and so is its lattice error against the
+// continuum: measured at 3.015 dx D11 +0.39 %, D22 +0.78 %, D12 = D66 -10.5 %, at 5.015 dx
+// D11 +0.16 %, D22 +0.31 %, D12 -2.1 %, the same at every theta. Its D16 and D26 vanish in the
+// material frame, as orthotropy wants: the axis-aligned lattice would give 30 deg fibers
+// nothing of the kind (it has no bond along them, and the loader refuses it).
+TEST(Stiffness, TurnedLatticeHasTheThetaZeroLatticeErrorAtEveryFiberAngle) {
+  for (double ratio : {3.015, 5.015}) {
+    const Scene s0 = interior_scene(0.0, ratio, true);
+    const Stiffness D0 = from_bond_data(build_model(s0)), want = continuum(s0);
+    for (double theta : {15.0, 30.0, 60.0, 75.0, -30.0, 120.0}) {
+      const Scene s = interior_scene(theta, ratio, true, LatticeOrientation::fibers);
+      const Model m = build_model(s);
+      ASSERT_TRUE(m.lattice.turned());
+      const Stiffness D = from_bond_data(m);
+      std::printf(
+          "theta %6.1f fibers ratio %6.3f: D11 %+.4f D22 %+.4f D12 %+.4f D66 %+.4f (theta 0: %+.4f %+.4f %+.4f)\n",
+          theta, ratio, (D.D11 - want.D11) / want.D11, (D.D22 - want.D22) / want.D22, (D.D12 - want.D12) / want.D12,
+          (D.D66 - want.D66) / want.D66, (D0.D11 - want.D11) / want.D11, (D0.D22 - want.D22) / want.D22,
+          (D0.D12 - want.D12) / want.D12);
+      SCOPED_TRACE("theta = " + std::to_string(theta) + ", horizon " + std::to_string(ratio) + " dx");
+      EXPECT_EQ(m.law.fiber_offsets, 2 * std::size_t(ratio)) << "the lattice's axis bonds (+-1..+-3, 0) along theta";
+      EXPECT_NEAR(D.D11, D0.D11, 1e-12 * D0.D11);
+      EXPECT_NEAR(D.D22, D0.D22, 1e-12 * D0.D22);
+      EXPECT_NEAR(D.D12, D0.D12, 1e-12 * D0.D12);
+      EXPECT_NEAR(D.D66, D0.D66, 1e-12 * D0.D66);
+      EXPECT_NEAR(D.D16, 0.0, 1e-12 * D0.D11);
+      EXPECT_NEAR(D.D26, 0.0, 1e-12 * D0.D11);
+      const double worst = std::max({rel(D.D11, D0.D11), rel(D.D22, D0.D22), rel(D.D12, D0.D12), rel(D.D66, D0.D66),
+                                     std::abs(D.D16) / D0.D11, std::abs(D.D26) / D0.D11});
+      std::printf("  against theta 0: %.1e relative\n", worst);
+      // The same lattice error, to round-off.
+      EXPECT_NEAR(rel(D.D11, want.D11), rel(D0.D11, want.D11), 1e-12);
+      EXPECT_NEAR(rel(D.D12, want.D12), rel(D0.D12, want.D12), 1e-12);
+    }
+  }
+  // The bound of the theta = 0 lattice error (ApproachesContinuumAsHorizonGrows).
+  const Scene s = interior_scene(30.0, 3.015, true, LatticeOrientation::fibers);
+  const Stiffness D = from_bond_data(build_model(s)), want = continuum(s);
+  EXPECT_LT(rel(D.D11, want.D11), 0.01);
+  EXPECT_LT(rel(D.D22, want.D22), 0.01);
+  EXPECT_LT(rel(D.D12, want.D12), 0.11);
+}
+
+// The other discretisation of a fiber angle: "fibers-diagonal" turns the lattice so that
+// its diagonal bonds (1, 1) run along the fibers. At theta = 0 that is the axis-aligned
+// lattice with fibers at 45 deg, turned by 45: the same D in the material frame, to round-off.
+TEST(Stiffness, DiagonalFibersAtZeroAreTheAxisAlignedLatticeAt45Turned) {
+  for (double ratio : {3.015, 5.015}) {
+    const Model turned = build_model(interior_scene(0.0, ratio, true, LatticeOrientation::fibers_diagonal));
+    ASSERT_EQ(turned.lattice.rotation_deg, 45.0);
+    const Stiffness D = from_bond_data(turned), D45 = from_bond_data(build_model(interior_scene(45.0, ratio, true)));
+    SCOPED_TRACE("horizon " + std::to_string(ratio) + " dx");
+    EXPECT_EQ(turned.law.fiber_offsets, 2 * std::size_t(ratio / std::numbers::sqrt2)) << "+-(1, 1), +-(2, 2), ...";
+    EXPECT_NEAR(D.D11, D45.D11, 1e-12 * D45.D11);
+    EXPECT_NEAR(D.D22, D45.D22, 1e-12 * D45.D22);
+    EXPECT_NEAR(D.D12, D45.D12, 1e-12 * D45.D12);
+    EXPECT_NEAR(D.D16, 0.0, 1e-12 * D45.D11);
+    EXPECT_NEAR(D.D26, 0.0, 1e-12 * D45.D11);
+    // Another discretisation than "fibers" at theta = 0: D22 and D12 differ by percents.
+    const Stiffness D0 = from_bond_data(build_model(interior_scene(0.0, ratio, true)));
+    EXPECT_GT(rel(D.D12, D0.D12), 0.01);
   }
 }
 

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "orthopd/output/provenance.hpp"
 #include "orthopd/scene/scene_loader.hpp"
 #include "orthopd/support/errors.hpp"
 #include "../common/test_scenes.hpp"
@@ -145,6 +146,7 @@ void expect_same_scene(const Scene& x, const Scene& y) {
   }
   EXPECT_SAME_DOUBLE(x.lattice.dx, y.lattice.dx);
   EXPECT_SAME_DOUBLE(x.lattice.horizon_ratio, y.lattice.horizon_ratio);
+  EXPECT_EQ(x.lattice.orientation, y.lattice.orientation);
   const Material &a = x.material, &b = y.material;
   EXPECT_EQ(a.model, b.model);
   EXPECT_SAME_DOUBLE(a.E1, b.E1);
@@ -293,30 +295,139 @@ TEST(SceneLoader, G0GivesTheCriticalStretchOfEachModel) {
   EXPECT_NEAR(classical.material.s_m0, std::sqrt(4 * pi * 50.0 / (9 * E * delta)), 1e-12);
 }
 
+// The scene with lattice.orientation set (after horizon_ratio, in [lattice]).
+std::string with_orientation(const std::string& text, const std::string& orientation) {
+  return replaced(text, "horizon_ratio = 3.015", "horizon_ratio = 3.015\norientation = \"" + orientation + "\"");
+}
+
 TEST(SceneLoader, ThetaAcceptsEveryLatticeBondDirection) {
+  // On the axis-aligned lattice (asked for, or resolved so because a bond lies along theta).
   const std::string ortho = replaced(kOrtho, "theta = 45.0", "theta = THETA");
   const double atan_half = std::atan(0.5) * 180 / std::numbers::pi;  // offset (2, 1)
   std::ostringstream exact;
   exact.precision(17);
   exact << atan_half;
   for (const std::string& theta :
-       std::vector<std::string>{"0.0", "90", "45", "-45", "135", "180", "-90", exact.str(), "153.43494882292202"})
-    EXPECT_EQ(error_of(replaced(ortho, "THETA", theta)), "") << "theta = " << theta;
+       std::vector<std::string>{"0.0", "90", "45", "-45", "135", "180", "-90", exact.str(), "153.43494882292202"}) {
+    EXPECT_EQ(error_of(with_orientation(replaced(ortho, "THETA", theta), "axes")), "") << "theta = " << theta;
+    // Without the key such a theta keeps the axis-aligned lattice (and the bits it gave before the key existed).
+    EXPECT_EQ(parse(replaced(ortho, "THETA", theta)).lattice.orientation, LatticeOrientation::axes)
+        << "theta = " << theta;
+  }
   // (3, 1) is only inside a horizon of radius >= sqrt(10).
-  const std::string t18 = replaced(ortho, "THETA", "18.43494882292201");
-  EXPECT_HAS(error_of(t18), "no lattice bond");
+  const std::string t18 = with_orientation(replaced(ortho, "THETA", "18.43494882292201"), "axes");
+  EXPECT_HAS(error_of(t18), "no bond of the axis-aligned lattice");
   EXPECT_EQ(error_of(replaced(t18, "horizon_ratio = 3.015", "horizon_ratio = 4")), "");
 }
 
-TEST(SceneLoader, ThetaWithoutABondListsTheAvailableAngles) {
-  const std::string ortho4 =
-      replaced(replaced(kOrtho, "theta = 45.0", "theta = 30"), "horizon_ratio = 3.015", "horizon_ratio = 4");
+TEST(SceneLoader, ThetaWithoutABondListsTheAvailableAnglesOnTheAxisAlignedLattice) {
+  const std::string ortho4 = replaced(with_orientation(replaced(kOrtho, "theta = 45.0", "theta = 30"), "axes"),
+                                      "horizon_ratio = 3.015", "horizon_ratio = 4");
   const std::string msg = error_of(ortho4);
   EXPECT_HAS(msg, kOrigin + ": material.theta = 30 deg is out of range");
+  EXPECT_HAS(msg, "no bond of the axis-aligned lattice (lattice.orientation = \"axes\") within the horizon");
   EXPECT_HAS(msg, "available (rounded): 0, 18.43, 26.57, 33.69, 45, 56.31,");
   EXPECT_HAS(msg, "nearest: 26.56505117707799 (bond offset (2, 1))");
+  // The way out, last.
+  EXPECT_HAS(msg, "; or turn the lattice with the fibers: lattice.orientation = \"fibers\" (line 37)");
   // The nearest angle is printed so that it can be pasted back in.
   EXPECT_EQ(error_of(replaced(ortho4, "theta = 30", "theta = 26.56505117707799")), "");
+}
+
+// lattice.orientation (docs/model.md section 18) and Scene::lattice_rotation_deg: the
+// lattice turned by theta less the nearest multiple of 90 ("fibers"), by theta - 45
+// reduced so ("fibers-diagonal"), in [-45, 45] and odd in theta.
+TEST(SceneLoader, ThetaWithoutALatticeBondTurnsTheLatticeWithTheFibers) {
+  const std::string ortho = replaced(kOrtho, "theta = 45.0", "theta = THETA");
+  struct Case {
+    const char* theta;
+    double rotation;
+  };
+  for (const Case c : {Case{"30", 30}, Case{"-30", -30}, Case{"60", -30}, Case{"-60", 30}, Case{"120", 30},
+                       Case{"150", -30}, Case{"-150", 30}, Case{"15", 15}, Case{"75", -15}, Case{"10", 10}}) {
+    SCOPED_TRACE(std::string("theta = ") + c.theta);
+    const Scene s = parse(replaced(ortho, "THETA", c.theta));
+    EXPECT_EQ(s.lattice.orientation, LatticeOrientation::fibers);
+    EXPECT_SAME_DOUBLE(s.lattice_rotation_deg(), c.rotation);
+    // Asked for, the same scene.
+    const Scene asked = parse(with_orientation(replaced(ortho, "THETA", c.theta), "fibers"));
+    EXPECT_EQ(asked.lattice.orientation, LatticeOrientation::fibers);
+    EXPECT_SAME_DOUBLE(asked.lattice_rotation_deg(), c.rotation);
+  }
+}
+
+TEST(SceneLoader, LatticeRotationOfEachOrientation) {
+  const std::string ortho = replaced(kOrtho, "theta = 45.0", "theta = THETA");
+  struct Case {
+    const char* theta;
+    const char* orientation;
+    double rotation;
+  };
+  // "fibers" at 45: -45 (std::round takes 0.5 away from zero); at -45: +45, so still odd.
+  // A multiple of 90 with "fibers" is the axis-aligned lattice (the square lattice turned
+  // by 90 is itself); 45 with "fibers-diagonal" too (its diagonal bonds lie along 45).
+  for (const Case c :
+       {Case{"45", "fibers", -45}, Case{"-45", "fibers", 45}, Case{"90", "fibers", 0}, Case{"0.0", "fibers", 0},
+        Case{"180", "fibers", 0}, Case{"-90", "fibers", 0}, Case{"45", "fibers-diagonal", 0},
+        Case{"0.0", "fibers-diagonal", 45}, Case{"30", "fibers-diagonal", -15}, Case{"-30", "fibers-diagonal", 15},
+        Case{"90", "fibers-diagonal", -45}, Case{"45", "axes", 0}, Case{"90", "axes", 0}}) {
+    SCOPED_TRACE(std::string("theta = ") + c.theta + ", " + c.orientation);
+    const Scene s = parse(with_orientation(replaced(ortho, "THETA", c.theta), c.orientation));
+    EXPECT_STREQ(to_string(s.lattice.orientation), c.orientation);
+    EXPECT_SAME_DOUBLE(s.lattice_rotation_deg(), c.rotation);
+  }
+}
+
+TEST(SceneLoader, OrientationCanBeSetFromTheCommandLine) {
+  const std::string t30 = replaced(kOrtho, "theta = 45.0", "theta = 30");
+  EXPECT_EQ(parse(t30, {{"lattice.orientation", "fibers-diagonal"}}).lattice.orientation,
+            LatticeOrientation::fibers_diagonal);
+  EXPECT_HAS(error_of(t30, {{"lattice.orientation", "axes"}}),
+             "; or turn the lattice with the fibers: lattice.orientation = \"fibers\"");
+}
+
+TEST(SceneLoader, TurnedLatticesAreRefusedWhereTheyCannotWork) {
+  // An isotropic model has no fibers to turn along, whichever way is asked.
+  for (const char* o : {"fibers", "fibers-diagonal"})
+    EXPECT_EQ(error_of(with_orientation(kIso, o)),
+              kOrigin + ": lattice.orientation = \"" + o +
+                  "\" turns the lattice along material.theta, and an isotropic model has no fibers: use \"axes\" or "
+                  "leave the key out (line 9)");
+  EXPECT_EQ(error_of(with_orientation(kIso, "axes")), "");
+  // A quasi-static scene's supports and load line are lattice columns and rows: refused
+  // when the key asks for a turned lattice and when theta alone resolves to one.
+  const std::string beam = R"(
+[plate]
+width = 0.12
+height = 0.03
+
+[lattice]
+dx = 0.01
+horizon_ratio = 3.015
+
+[material]
+model = "improved-orthotropic"
+rho = 2400.0
+E1 = 38e9
+E2 = 19e9
+theta = 30.0
+s_m0 = 1.0
+s_a0 = 1.0
+
+[quasi_static]
+clamp = "left"
+load_step = 1e3
+load_max = 1e4
+)";
+  const std::string why =
+      "a quasi-static scene needs the axis-aligned lattice (its supports and load line are lattice columns and rows), "
+      "but lattice.orientation is \"fibers\"";
+  EXPECT_EQ(error_of(beam),
+            kOrigin + ": " + why + " (no bond of the axis-aligned lattice lies along material.theta) (line 10)");
+  EXPECT_EQ(error_of(with_orientation(beam, "fibers")), kOrigin + ": " + why + " (line 9)");
+  EXPECT_HAS(error_of(with_orientation(replaced(beam, "theta = 30.0", "theta = 0.0"), "fibers-diagonal")),
+             "but lattice.orientation is \"fibers-diagonal\" (line 9)");
+  EXPECT_EQ(error_of(replaced(beam, "theta = 30.0", "theta = 0.0")), "");
 }
 
 TEST(SceneLoader, CrackMayEndOnThePlateEdge) {
@@ -475,6 +586,40 @@ TEST(SceneRoundTrip, OrthotropicSceneWithFlawsAndWeibull) {
   EXPECT_HAS(text, "[[cracks]]\na = [");  // cracks are written as end points
 }
 
+TEST(SceneRoundTrip, TheResolvedSceneWritesATurnedLatticesOrientation) {
+  const std::string t30 = replaced(kOrtho, "theta = 45.0", "theta = 30");
+  for (const std::string& text : {t30, with_orientation(t30, "fibers"), with_orientation(kOrtho, "fibers-diagonal"),
+                                  with_orientation(kOrtho, "fibers")}) {
+    const Scene s = parse(text);
+    ASSERT_NE(s.lattice.orientation, LatticeOrientation::axes);
+    const std::string resolved = to_toml(s);
+    SCOPED_TRACE(resolved);
+    EXPECT_HAS(resolved, std::string("\norientation = \"") + to_string(s.lattice.orientation) + "\"\n");
+    const Scene back = parse(resolved);
+    expect_same_scene(back, s);
+    EXPECT_EQ(back.lattice_rotation_deg(), s.lattice_rotation_deg());
+    EXPECT_EQ(to_toml(back), resolved);
+    EXPECT_EQ(nlohmann::json::parse(to_json(s))["lattice"]["orientation"], to_string(s.lattice.orientation));
+  }
+  // Resolved from theta or asked for: the same resolved scene, so the same hash.
+  EXPECT_EQ(scene_hash(parse(t30)), scene_hash(parse(with_orientation(t30, "fibers"))));
+}
+
+TEST(SceneRoundTrip, AnAxisAlignedSceneDoesNotWriteTheOrientation) {
+  // So every scene of before the key keeps its resolved text and hash, the key asked for or not.
+  for (const std::string& text : {kOrtho, with_orientation(kOrtho, "axes"), kIso, with_orientation(kIso, "axes")}) {
+    const Scene s = parse(text);
+    EXPECT_EQ(s.lattice.orientation, LatticeOrientation::axes);
+    EXPECT_EQ(to_toml(s).find("orientation"), std::string::npos) << to_toml(s);
+    EXPECT_FALSE(nlohmann::json::parse(to_json(s))["lattice"].contains("orientation"));
+  }
+  EXPECT_EQ(scene_hash(parse(kOrtho)), scene_hash(parse(with_orientation(kOrtho, "axes"))));
+  // theta = 0 with "fibers" is the axis-aligned lattice (rotation 0) but another input:
+  // its resolved scene records the key.
+  const std::string t0 = replaced(kOrtho, "theta = 45.0", "theta = 0.0");
+  EXPECT_NE(scene_hash(parse(t0)), scene_hash(parse(with_orientation(t0, "fibers"))));
+}
+
 TEST(SceneRoundTrip, IsotropicScenesKeepG0OrS0) {
   const Scene with_s0 = parse(kIso);
   const std::string t0 = to_toml(with_s0);
@@ -583,6 +728,9 @@ TEST(SceneRoundTrip, EnumNamesAreTheTomlSpellings) {
   EXPECT_STREQ(to_string(Grips::left_right), "left-right");
   EXPECT_STREQ(to_string(LoadMode::edge_velocity), "edge-velocity");
   EXPECT_STREQ(to_string(LoadMode::strain_rate), "strain-rate");
+  EXPECT_STREQ(to_string(LatticeOrientation::axes), "axes");
+  EXPECT_STREQ(to_string(LatticeOrientation::fibers), "fibers");
+  EXPECT_STREQ(to_string(LatticeOrientation::fibers_diagonal), "fibers-diagonal");
 }
 
 }  // namespace
