@@ -174,6 +174,28 @@ void check_intact_bonds_field(const Scene& scene, std::size_t family) {
                    "sqrt(10) = 3.162; drop \"intact_bonds\" or use a smaller horizon_ratio");
 }
 
+// A grip that holds no point leaves the plate unloaded. The loader accepts a grip depth
+// from dx/2, where the first row of the axis-aligned lattice lies; on a turned lattice the
+// points nearest an edge may lie deeper (up to dx/sqrt(2), at 45 deg: docs/model.md
+// section 18), so the depth is checked against the points themselves.
+void check_grips_hold_points(const Scene& scene, const Model& m) {
+  const bool along_x = m.grips.axis == 0;
+  const double half = 0.5 * (along_x ? scene.plate.width : scene.plate.height);
+  const std::vector<double>& coord = along_x ? m.lattice.x : m.lattice.y;
+  for (const bool positive : {false, true}) {
+    if (!(positive ? m.grips.positive : m.grips.negative).empty() || coord.empty()) continue;
+    double nearest = INFINITY;
+    for (const double c : coord) nearest = std::min(nearest, positive ? half - c : c + half);
+    const char* edge = along_x ? (positive ? "right" : "left") : (positive ? "top" : "bottom");
+    const std::string turned =
+        m.lattice.turned() ? " (the lattice is turned by " + format_g(m.lattice.rotation_deg) + " deg)" : "";
+    throw InputError(scene.source_path + ": " + (scene.loading.grip_depth ? "loading.grip_depth" : "delta") + " = " +
+                     format_g(scene.grip_depth()) + " m holds no point along the " + edge + " edge" + turned +
+                     ": the points nearest it are " + format_g(nearest) +
+                     " m from it; use a larger loading.grip_depth");
+  }
+}
+
 }  // namespace
 
 Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t max_strip_width,
@@ -214,6 +236,7 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
                        to_string(scene.loading.grips) + "'");
     }
   }
+  check_grips_hold_points(scene, m);
   m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);
   progress.phase("dt_crit");
   m.dt_crit = min_dt_crit(m, progress);
