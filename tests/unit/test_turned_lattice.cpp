@@ -28,6 +28,7 @@
 #include "orthopd/output/hdf5_file.hpp"
 #include "orthopd/scene/scene_loader.hpp"
 #include "orthopd/solvers/run.hpp"
+#include "orthopd/support/errors.hpp"
 #include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
 
@@ -297,6 +298,36 @@ TEST(TurnedLattice, GripsHoldThePointsWithinGripDepthOfTheGrippedEdges) {
         EXPECT_NEAR(double(low.size()), per_layer * d / s.lattice.dx, per_layer) << "grip points";
         EXPECT_NEAR(double(high.size()), per_layer * d / s.lattice.dx, per_layer);
       }
+}
+
+// The loader accepts a grip depth from dx/2, the depth of the first row of points on the
+// axis-aligned lattice. On a lattice turned by 45 deg the points nearest an edge lie up to
+// dx/sqrt(2) from it: here 0.343 mm, so a 0.3 mm grip held no point and the plate was not
+// loaded at all (the run "complete", every crack time "never"). The model refuses it.
+TEST(TurnedLattice, AGripDepthThatHoldsNoPointIsRefused) {
+  Scene s = holed_plate(45);
+  s.holes.clear();
+  s.source_path = "scene.toml";
+  s.loading.grip_depth = 0.3e-3;
+  const Lattice lat = build_lattice(s);
+  double nearest = 1;
+  for (std::size_t i = 0; i < lat.size(); ++i) nearest = std::min(nearest, lat.y[i] + 0.5 * s.plate.height);
+  ASSERT_GT(nearest, 0.3e-3);
+  ASSERT_LE(nearest, 0.5e-3 / std::numbers::sqrt2);
+  ASSERT_TRUE(build_grips(s, lat).negative.empty());
+  try {
+    build_model(s);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "scene.toml: loading.grip_depth = 0.0003 m holds no point along the bottom edge (the lattice is turned "
+              "by -45 deg): the points nearest it are 0.000343146 m from it; use a larger loading.grip_depth");
+  }
+  // A depth beyond them holds a row of points along each edge: 20 mm / (dx sqrt(2)) of them.
+  s.loading.grip_depth = 0.35e-3;
+  const Model m = build_model(s);
+  EXPECT_EQ(m.grips.negative.size(), 28u);
+  EXPECT_EQ(m.grips.positive.size(), 28u);
 }
 
 // --- mirror symmetry --------------------------------------------------------------------
