@@ -24,7 +24,7 @@ double cut_tolerance(const Scene& s) { return 1e-9 * s.lattice.dx; }
 // The bonds of the scene whose intact flag differs from testing every crack.
 std::size_t bonds_unlike_every_crack(const Scene& s, PointOrder order) {
   const Lattice lat = build_lattice(s, order);
-  const Stencil st = build_stencil(s.lattice.dx, s.lattice.horizon_ratio);
+  const Stencil st = build_stencil(s.lattice.dx, s.lattice.horizon_ratio, s.lattice_rotation_deg());
   const Bonds bonds = build_bonds(s, lat, st, build_law(s, st));
   std::size_t unlike = 0, cut = 0;
   for (std::size_t i = 0; i < bonds.points; ++i) {
@@ -96,6 +96,64 @@ TEST(FlawGrid, CutsTheBondsThatEveryCrackTestedCuts) {
     EXPECT_EQ(bonds_unlike_every_crack(cracked_plate(seed), PointOrder::column_strips), 0u) << "seed " << seed;
   }
   EXPECT_EQ(bonds_unlike_every_crack(cracked_plate(3), PointOrder::morton), 0u);
+}
+
+// The same on lattices turned with the fibers (docs/model.md section 18), whose grid is in the
+// lattice's frame: random cracks, long ones, cracks along the turned lattice's own rows and
+// columns (through points and half-way between them) and along the plate's edges.
+Scene cracked_turned_plate(double theta, LatticeOrientation orientation, std::uint32_t seed) {
+  Scene s = scenes::on_turned_lattice(scenes::elastic_plate(30e-3, 20e-3, 0.5e-3), theta, orientation);
+  const double dx = s.lattice.dx, hx = 15e-3, hy = 10e-3;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> x(-hx, hx), y(-hy, hy), angle(0, std::numbers::pi), length(dx, 3 * dx);
+  auto polar = [&](double cx, double cy, double len, double a) {
+    s.cracks.push_back({{cx - 0.5 * len * std::cos(a), cy - 0.5 * len * std::sin(a)},
+                        {cx + 0.5 * len * std::cos(a), cy + 0.5 * len * std::sin(a)}});
+  };
+  for (int c = 0; c < 120; ++c) polar(x(rng), y(rng), length(rng), angle(rng));
+  for (int c = 0; c < 3; ++c) s.cracks.push_back({{x(rng), -hy}, {x(rng), hy}});
+  s.cracks.push_back({{-hx, -hy}, {hx, hy}});
+  // Along the lattice's rows and columns, through sites (a whole number of dx from the
+  // box's corner, plus dx/2) and half-way between them, 8 dx long.
+  const Lattice lat = build_lattice(s);
+  for (const double offset : {0.5, 1.0})
+    for (const int axis : {0, 1}) {
+      const double across =
+          (axis == 0 ? lat.v0 : lat.u0) + (std::floor((axis == 0 ? lat.ny : lat.nx) / 2) + offset) * dx;
+      const double along = (axis == 0 ? lat.u0 + lat.nx / 2 * dx : lat.v0 + lat.ny / 2 * dx) - 4 * dx;
+      const Vec2 a = axis == 0 ? Vec2{along, across} : Vec2{across, along};
+      const Vec2 b = axis == 0 ? Vec2{along + 8 * dx, across} : Vec2{across, along + 8 * dx};
+      s.cracks.push_back({lat.to_plate(a), lat.to_plate(b)});
+    }
+  s.cracks.push_back({{-hx, 2e-3}, {-hx + 4 * dx, 2e-3}});
+  s.cracks.push_back({{-10e-3, hy}, {-4e-3, hy}});
+  return s;
+}
+
+TEST(FlawGrid, CutsTheBondsThatEveryCrackTestedCutsOnATurnedLattice) {
+  struct Case {
+    double theta;
+    LatticeOrientation orientation;
+  };
+  for (const Case c : {Case{30, LatticeOrientation::fibers}, Case{-30, LatticeOrientation::fibers},
+                       Case{45, LatticeOrientation::fibers}, Case{10, LatticeOrientation::fibers},
+                       Case{0, LatticeOrientation::fibers_diagonal}}) {
+    const Scene s = cracked_turned_plate(c.theta, c.orientation, 5);
+    ASSERT_NE(s.lattice_rotation_deg(), 0.0);
+    EXPECT_EQ(bonds_unlike_every_crack(s, PointOrder::column_strips), 0u)
+        << "theta " << c.theta << ", " << to_string(c.orientation);
+  }
+  EXPECT_EQ(bonds_unlike_every_crack(cracked_turned_plate(30, LatticeOrientation::fibers, 6), PointOrder::morton), 0u);
+}
+
+TEST(FlawGrid, MarksThePointsNearAFlawThatEveryFlawTestedMarksOnATurnedLattice) {
+  for (const double theta : {30.0, 45.0}) {
+    Scene s = cracked_turned_plate(theta, LatticeOrientation::fibers, 7);
+    s.holes.push_back({{-8e-3, 5e-3}, 2e-3});
+    s.holes.push_back({{15e-3, 0}, 4e-3});  // cut by the right edge
+    s.holes.push_back({{0, -6e-3}, 1.1 * s.lattice.dx});
+    EXPECT_EQ(points_unlike_every_flaw(s), 0u) << "theta " << theta;
+  }
 }
 
 // A bond whose end lies within the tolerance behind a crack line is cut by the crack even
