@@ -89,6 +89,14 @@ TEST(Dynamics, EnergyIsConservedOver2000Steps) {
             0.01);  // the bound; measured 1e-4 % of the grip work
 }
 
+TEST(Dynamics, EnergyIsConservedOnATurnedLattice) {
+  // Fibers at 30 deg on the lattice turned with them: the grips pull along y, across the
+  // lattice's rows. Measured 1e-4 % of the grip work, as on the axis-aligned lattice.
+  EXPECT_LT(energy_drift_over_work(scenes::on_turned_lattice(scenes::elastic_plate(20e-3, 20e-3, 0.5e-3)),
+                                   " on a turned lattice"),
+            0.01);
+}
+
 TEST(Dynamics, EnergyIsConservedWithTheSurfaceCorrection) {
   // The strain energy scales each bond by its factor as the force does (docs/model.md
   // section 17), so the balance holds as without it.
@@ -170,8 +178,11 @@ RunResult run_quietly(Model& m) {
   return run_model(m, opt);
 }
 
-Scene breaking_weibull_scene() {
+// `turned`: orthotropic, fibers at 30 deg on the lattice turned with them (Weibull draws keyed
+// by its own lattice coordinates).
+Scene breaking_weibull_scene(bool turned = false) {
   Scene s = scenes::elastic_plate(20e-3, 12e-3, 0.25e-3);
+  if (turned) s = scenes::on_turned_lattice(s);
   s.material.s_m0 = s.material.s_a0 = 0.004;
   s.material.weibull = Weibull{5.0, 42};
   s.holes.push_back({{0.0, 0.0}, 2e-3});
@@ -212,17 +223,20 @@ void expect_same(const RunResult& a, const RunResult& b, const Model& ma, const 
 }  // namespace
 
 TEST(Reproducibility, BitwiseIdenticalForOneAndTwoThreads) {
-  const Scene s = breaking_weibull_scene();
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  Model m1 = build_model(s);
-  const RunResult one = run_quietly(m1);
-  omp_set_num_threads(2);
-  Model m2 = build_model(s);
-  const RunResult two = run_quietly(m2);
-  omp_set_num_threads(threads);
-  ASSERT_GT(one.broken_bonds_final, 100u);
-  expect_same(one, two, m1, m2);
+  for (const bool turned : {false, true}) {
+    SCOPED_TRACE(turned ? "turned lattice" : "axis-aligned lattice");
+    const Scene s = breaking_weibull_scene(turned);
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    Model m1 = build_model(s);
+    const RunResult one = run_quietly(m1);
+    omp_set_num_threads(2);
+    Model m2 = build_model(s);
+    const RunResult two = run_quietly(m2);
+    omp_set_num_threads(threads);
+    ASSERT_GT(one.broken_bonds_final, 100u);
+    expect_same(one, two, m1, m2);
+  }
 }
 
 TEST(Reproducibility, BitwiseIdenticalForRepeatedRuns) {
@@ -234,14 +248,18 @@ TEST(Reproducibility, BitwiseIdenticalForRepeatedRuns) {
 }
 
 TEST(Reproducibility, BitwiseIdenticalForMortonRowMajorAndColumnStripStorage) {
-  const Scene s = breaking_weibull_scene();
-  Model morton = build_model(s, PointOrder::morton);
-  Model rows = build_model(s, PointOrder::row_major);
-  // Strips of 16 columns: many bonds cross a strip edge.
-  Model strips = build_model(s, PointOrder::column_strips, best_isa(), 16);
-  ASSERT_LT(strips.lattice.strip_width, strips.lattice.nx);
-  const RunResult a = run_quietly(morton), b = run_quietly(rows), c = run_quietly(strips);
-  ASSERT_GT(a.broken_bonds_final, 100u);
-  expect_same(a, b, morton, rows);
-  expect_same(a, c, morton, strips);
+  for (const bool turned : {false, true}) {
+    SCOPED_TRACE(turned ? "turned lattice" : "axis-aligned lattice");
+    const Scene s = breaking_weibull_scene(turned);
+    Model morton = build_model(s, PointOrder::morton);
+    Model rows = build_model(s, PointOrder::row_major);
+    // Strips of 16 columns: many bonds cross a strip edge.
+    Model strips = build_model(s, PointOrder::column_strips, best_isa(), 16);
+    ASSERT_LT(strips.lattice.strip_width, strips.lattice.nx);
+    ASSERT_EQ(morton.lattice.turned(), turned);
+    const RunResult a = run_quietly(morton), b = run_quietly(rows), c = run_quietly(strips);
+    ASSERT_GT(a.broken_bonds_final, 100u);
+    expect_same(a, b, morton, rows);
+    expect_same(a, c, morton, strips);
+  }
 }

@@ -1,7 +1,7 @@
 // Every build of the force and damage kernels (SSE2, AVX2, AVX-512: those this CPU runs)
 // against the scalar reference, on a field that stretches bonds past their critical
 // stretch and pushes points into contact: forces, broken bonds, energies and damage must
-// be the same bits.
+// be the same bits, on the axis-aligned lattice and on one turned with the fibers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -26,10 +26,12 @@ namespace {
 
 struct Variant {
   bool contact, weibull, surface = false;
+  bool turned = false;  // orthotropic, fibers at 30 deg on the lattice turned with them
 };
 
 Scene kernel_scene(const Variant& v) {
   Scene s = scenes::elastic_plate(20e-3, 20e-3, 0.5e-3);
+  if (v.turned) s = scenes::on_turned_lattice(s);
   s.holes.push_back({{4e-3, 3e-3}, 2.2e-3});
   s.cracks.push_back({{-6e-3, -4e-3}, {-1e-3, -2e-3}});
   s.material.s_m0 = s.material.s_a0 = 2e-3;
@@ -88,11 +90,12 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Layout& layout : layouts)
     for (const Variant v : {Variant{false, false}, Variant{true, false}, Variant{false, true}, Variant{true, true},
-                            Variant{false, false, true}, Variant{true, false, true}, Variant{true, true, true}}) {
+                            Variant{false, false, true}, Variant{true, false, true}, Variant{true, true, true},
+                            Variant{true, true, false, true}, Variant{true, true, true, true}}) {
       for (const bool energy : {false, true}) {
         SCOPED_TRACE(std::string(layout.name) + ", contact " + (v.contact ? "on" : "off") + ", weibull " +
                      (v.weibull ? "on" : "off") + ", surface correction " + (v.surface ? "on" : "off") + ", energy " +
-                     (energy ? "on" : "off"));
+                     (energy ? "on" : "off") + (v.turned ? ", turned lattice" : ""));
         const ThreadCount threads(layout.threads);
         const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.strip_width);
         ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
@@ -100,8 +103,9 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
           EXPECT_LT(base.bonds.run_fraction(), 0.1);  // Morton order rarely puts 8 neighbours in a row
         } else {
           // Rows of tiles make most neighbour sets runs: fewer in narrow strips, whose edges
-          // break them (0.47 in strips of 16 columns, 0.31 of 10).
-          EXPECT_GT(base.bonds.run_fraction(), base.lattice.strip_width >= 32 ? 0.5 : 0.25);
+          // break them (0.47 in strips of 16 columns, 0.31 of 10), and on the turned lattice,
+          // whose rows end at the plate's jagged outline (0.24 in strips of 12).
+          EXPECT_GT(base.bonds.run_fraction(), base.lattice.strip_width >= 32 ? 0.5 : v.turned ? 0.2 : 0.25);
         }
         Model ref = base, fast = base;
         fast.kernel.isa = isa;
@@ -142,11 +146,12 @@ TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Layout& layout : layouts)
     for (const int ranks : {2, 3, 5})
-      for (const bool surface : {false, true}) {
+      for (const Variant v :
+           {Variant{true, true, false}, Variant{true, true, true}, Variant{true, true, false, true}}) {
         SCOPED_TRACE(std::string(layout.name) + ", " + std::to_string(ranks) + " ranks, surface correction " +
-                     (surface ? "on" : "off"));
+                     (v.surface ? "on" : "off") + (v.turned ? ", turned lattice" : ""));
         const ThreadCount threads(layout.threads);
-        Model ref = build_model(kernel_scene({true, true, surface}), layout.order, Isa::scalar, layout.strip_width);
+        Model ref = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.strip_width);
         Model fast = ref;
         fast.kernel.isa = isa;
         Fields f_ref = deformed_field(ref, 5), f_split = f_ref;

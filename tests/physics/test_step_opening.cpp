@@ -3,7 +3,8 @@
 // Against the scalar reference, which opens steps in the integrator's own loops, every
 // field, bit and integral must be the same bits after steps that break bonds, push points
 // into contact and move the grips along a ramp, in every storage order and on 1 to 3
-// threads (whose ranges' edges the kernel opens before the others).
+// threads (whose ranges' edges the kernel opens before the others), on the axis-aligned
+// lattice and on one turned with the fibers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 
@@ -26,9 +28,11 @@ using orthopd::test_support::ThreadCount;
 
 namespace {
 
-// A plate with a hole (so a partial last tile), a crack, contact and a ramped grip speed.
-Scene opening_scene(bool clamp_transverse) {
+// A plate with a hole (so a partial last tile), a crack, contact and a ramped grip speed;
+// `turned`: orthotropic, fibers at 30 deg on the lattice turned with them.
+Scene opening_scene(bool clamp_transverse, bool turned = false) {
   Scene s = scenes::elastic_plate(20e-3, 20e-3, 0.5e-3);
+  if (turned) s = scenes::on_turned_lattice(s);
   s.holes.push_back({{4e-3, 3e-3}, 2.2e-3});
   s.cracks.push_back({{-6e-3, -4e-3}, {-1e-3, -2e-3}});
   s.material.s_m0 = s.material.s_a0 = 2e-3;
@@ -79,12 +83,12 @@ TEST_P(StepOpeningInTheForcePass, GivesTheIntegratorsStepsBitForBit) {
   const Isa isa = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Order& order : orders)
-    for (const bool clamp : {false, true})
+    for (const auto& [clamp, turned] : {std::pair{false, false}, {true, false}, {false, true}, {true, true}})
       for (const int threads : {1, 2, 3}) {
         SCOPED_TRACE(std::string(order.name) + ", clamp " + (clamp ? "on" : "off") + ", " + std::to_string(threads) +
-                     " threads");
+                     " threads" + (turned ? ", turned lattice" : ""));
         const ThreadCount count(threads);
-        const Model base = build_model(opening_scene(clamp), order.order, Isa::scalar, order.strip_width);
+        const Model base = build_model(opening_scene(clamp, turned), order.order, Isa::scalar, order.strip_width);
         ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
         Model ref = base, fast = base;
         fast.kernel.isa = isa;
