@@ -78,6 +78,13 @@ bool in_plate(const Scene& s, const Vec2& p) {
          std::none_of(s.holes.begin(), s.holes.end(), [&](const Hole& h) { return inside(h, p); });
 }
 
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 // Site (i, j)'s position, from the rotation in degrees (not from the lattice's cos_r, sin_r).
 Vec2 site_position(const Lattice& lat, double rotation_deg, std::int32_t i, std::int32_t j) {
   const double r = rotation_deg * pi / 180, u = lat.u0 + (i + 0.5) * lat.dx, v = lat.v0 + (j + 0.5) * lat.dx;
@@ -127,9 +134,9 @@ TEST(TurnedLattice, PointsAreExactlyTheSitesInsideThePlateAndOutsideTheHoles) {
 }
 
 // A turned lattice has about one point per dx^2 of the plate (less the holes), within the
-// cells its jagged outline cuts: its perimeter over dx. Measured (points against the area
-// over dx^2, holes out): 30 deg 960 against 960.0 with no holes, 875 against 878.8 with
-// them; every turn within 6 points of the area, against a margin of 156.
+// cells its jagged outline cuts: its perimeter over dx. Measured: 958 points against an
+// area of 960.0 dx^2 at 30, -30 and 60 deg (845 against 848.9 with the holes), 940 (828) at
+// 45 deg and on the diagonal turn: within 21 points, against a margin of 128 (181).
 TEST(TurnedLattice, HasAPointPerCellOfThePlateWithinItsPerimeter) {
   for (const Turn& t : turns)
     for (const bool holes : {false, true}) {
@@ -330,6 +337,32 @@ TEST(TurnedLattice, AGripDepthThatHoldsNoPointIsRefused) {
   EXPECT_EQ(m.grips.positive.size(), 28u);
 }
 
+// What a run on a turned lattice says of it: derived.json's lattice_rotation_deg and the
+// attribute of fields.h5's /points (its ix, iy count along the turned axes); neither on the
+// axis-aligned lattice, so the files of every earlier scene stay as they were.
+TEST(TurnedLattice, TheRunFolderRecordsTheTurn) {
+  for (const Turn& t : {turns[0], turns[2], turns[4]}) {
+    SCOPED_TRACE(name_of(t));
+    Scene s = holed_plate(t.theta, t.orientation);
+    s.time.end = 2e-7;
+    s.output.displacement = true;
+    s.output.snapshot_at = {0.0};
+    Model m = build_model(s);
+    EXPECT_EQ(nlohmann::json::parse(derived_json(m))["lattice_rotation_deg"], t.rotation);
+    const fs::path dir = fresh_dir("turn-recorded");
+    RunOptions opt;
+    opt.log = false;
+    opt.out_dir = dir.string();
+    run_model(m, opt);
+    const Hdf5File h5((dir / "fields.h5").string(), Hdf5File::Mode::read);
+    EXPECT_EQ(h5.attribute_double("/points", "lattice_rotation_deg"), t.rotation);
+    EXPECT_EQ(nlohmann::json::parse(read_text(dir / "derived.json"))["lattice_rotation_deg"], t.rotation);
+    fs::remove_all(dir);
+  }
+  EXPECT_FALSE(nlohmann::json::parse(derived_json(build_model(holed_plate(45, LatticeOrientation::axes))))
+                   .contains("lattice_rotation_deg"));
+}
+
 // --- mirror symmetry --------------------------------------------------------------------
 
 namespace {
@@ -511,13 +544,6 @@ TEST(TurnedLattice, AHalfMirroredSceneGivesAnotherRun) {
 
 namespace {
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // The files of a run folder, relative to it, sorted.
 std::vector<std::string> files_of(const fs::path& dir) {
   std::vector<std::string> out;
@@ -614,7 +640,7 @@ void expect_same_run(const Scene& turned, const Scene& axes, const std::string& 
   std::size_t images = 0;
   for (const std::string& f : files) {
     SCOPED_TRACE(f);
-    const std::string x = read_file(dir_a / f), y = read_file(dir_b / f);
+    const std::string x = read_text(dir_a / f), y = read_text(dir_b / f);
     if (f == "metrics.json") {
       EXPECT_EQ(physics_of(x), physics_of(y));
       EXPECT_NE(nlohmann::json::parse(x)["scene_hash"], nlohmann::json::parse(y)["scene_hash"]);
