@@ -11,7 +11,6 @@
 #include <fstream>
 #include <numbers>
 #include <random>
-#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -24,9 +23,7 @@
 #include "orthopd/law/law.hpp"
 #include "orthopd/law/stencil.hpp"
 #include "orthopd/model/model.hpp"
-#include "orthopd/observers/damage.hpp"
 #include "orthopd/output/hdf5_file.hpp"
-#include "orthopd/scene/scene_loader.hpp"
 #include "orthopd/solvers/run.hpp"
 #include "orthopd/support/errors.hpp"
 #include "../common/test_files.hpp"
@@ -246,11 +243,12 @@ TEST(TurnedLattice, StorageOrdersGiveTheSamePointsBondsAndWeibullStrengths) {
   struct Order {
     PointOrder order;
     std::int32_t strip_width;
+    const char* name;
   };
-  for (const Order o : {Order{PointOrder::morton, 0}, Order{PointOrder::column_strips, 8},
-                        Order{PointOrder::column_strips, 12}, Order{PointOrder::column_strips, 0}}) {
-    SCOPED_TRACE(std::string(point_order_name(build_lattice(s, o.order, o.strip_width))) + ", strips of " +
-                 std::to_string(o.strip_width));
+  for (const Order o :
+       {Order{PointOrder::morton, 0, "Morton"}, Order{PointOrder::column_strips, 8, "strips of 8"},
+        Order{PointOrder::column_strips, 12, "strips of 12"}, Order{PointOrder::column_strips, 0, "default strips"}}) {
+    SCOPED_TRACE(o.name);
     const Model m = build_model(s, o.order, best_isa(), o.strip_width);
     ASSERT_EQ(m.lattice.size(), ref.lattice.size());
     EXPECT_EQ(m.bonds.cut_by_cracks, ref.bonds.cut_by_cracks);
