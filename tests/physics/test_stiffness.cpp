@@ -259,39 +259,70 @@ TEST(Stiffness, ApproachesContinuumAsHorizonGrows) {
 }
 
 TEST(Equilibrium, ZeroForceInTheReferenceConfiguration) {
-  Scene s = scenes::orthotropic_plate(45.0);
-  s.cracks.push_back({{-2e-3, -3e-3}, {2e-3, 3e-3}});
-  s.holes.push_back({{4e-3, 4e-3}, 2e-3});
-  s.contact.enabled = true;
-  Model m = build_model(s);
-  Fields f(m.lattice.size());
-  compute_forces(m.kernel, m.stencil, m.law, m.bonds, f);
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    EXPECT_EQ(f.fx[i], 0.0);
-    EXPECT_EQ(f.fy[i], 0.0);
+  // Also on the lattice turned with the fibers (30 deg), with the surface correction: the
+  // reference bond vectors are the turned offsets, not the differences of the positions.
+  for (const bool turned : {false, true}) {
+    SCOPED_TRACE(turned ? "turned lattice" : "axis-aligned lattice");
+    Scene s = turned ? scenes::on_turned_lattice(scenes::orthotropic_plate(30.0)) : scenes::orthotropic_plate(45.0);
+    s.cracks.push_back({{-2e-3, -3e-3}, {2e-3, 3e-3}});
+    s.holes.push_back({{4e-3, 4e-3}, 2e-3});
+    s.contact.enabled = true;
+    if (turned) s.material.surface_correction = SurfaceCorrection::energy;
+    Model m = build_model(s);
+    ASSERT_EQ(m.lattice.turned(), turned);
+    Fields f(m.lattice.size());
+    compute_forces(m.kernel, m.stencil, m.law, m.bonds, f);
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      EXPECT_EQ(f.fx[i], 0.0);
+      EXPECT_EQ(f.fy[i], 0.0);
+    }
   }
 }
 
 TEST(Equilibrium, InternalForcesSumToZero) {
-  Scene s = scenes::orthotropic_plate(0.0);
-  s.material.s_m0 = s.material.s_a0 = 10.0;
-  s.contact.enabled = true;
-  Model m = build_model(s);
-  Fields f(m.lattice.size());
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> jitter(-0.3 * s.lattice.dx, 0.3 * s.lattice.dx);
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    f.ux[i] = jitter(rng);
-    f.uy[i] = jitter(rng);
+  // Also on the turned lattice with the surface correction, whose bond factors must be the
+  // same from either end.
+  for (const bool turned : {false, true}) {
+    SCOPED_TRACE(turned ? "turned lattice" : "axis-aligned lattice");
+    Scene s = turned ? scenes::on_turned_lattice(scenes::orthotropic_plate(30.0)) : scenes::orthotropic_plate(0.0);
+    s.material.s_m0 = s.material.s_a0 = 10.0;
+    s.contact.enabled = true;
+    if (turned) s.material.surface_correction = SurfaceCorrection::energy;
+    Model m = build_model(s);
+    Fields f(m.lattice.size());
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> jitter(-0.3 * s.lattice.dx, 0.3 * s.lattice.dx);
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      f.ux[i] = jitter(rng);
+      f.uy[i] = jitter(rng);
+    }
+    compute_forces(m.kernel, m.stencil, m.law, m.bonds, f);
+    double sx = 0, sy = 0, scale = 0;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      sx += f.fx[i];
+      sy += f.fy[i];
+      scale += std::abs(f.fx[i]) + std::abs(f.fy[i]);
+    }
+    ASSERT_GT(scale, 0.0);
+    EXPECT_LT(std::abs(sx) / scale, 1e-13);
+    EXPECT_LT(std::abs(sy) / scale, 1e-13);
+    if (turned) {
+      // The bond factors, from either end, bit for bit; 1 between points of whole families.
+      std::vector<std::size_t> family(m.bonds.points, 0);
+      for (std::size_t i = 0; i < m.bonds.points; ++i)
+        m.bonds.for_each_bond(i, [&](std::size_t, std::int32_t) { ++family[i]; });
+      std::size_t corrected = 0, whole = 0;
+      for (std::size_t i = 0; i < m.bonds.points; ++i)
+        m.bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
+          ASSERT_EQ(m.bonds.stiffness_of(i, k), m.bonds.stiffness_of(std::size_t(j), m.stencil.reverse[k]));
+          corrected += m.bonds.stiffness_of(i, k) != 1.0;
+          if (family[i] == m.stencil.size() && family[std::size_t(j)] == m.stencil.size()) {
+            EXPECT_EQ(m.bonds.stiffness_of(i, k), 1.0);
+            ++whole;
+          }
+        });
+      EXPECT_GT(corrected, 0u);
+      EXPECT_GT(whole, 0u);
+    }
   }
-  compute_forces(m.kernel, m.stencil, m.law, m.bonds, f);
-  double sx = 0, sy = 0, scale = 0;
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    sx += f.fx[i];
-    sy += f.fy[i];
-    scale += std::abs(f.fx[i]) + std::abs(f.fy[i]);
-  }
-  ASSERT_GT(scale, 0.0);
-  EXPECT_LT(std::abs(sx) / scale, 1e-13);
-  EXPECT_LT(std::abs(sy) / scale, 1e-13);
 }
