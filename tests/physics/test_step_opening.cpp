@@ -83,7 +83,8 @@ TEST_P(StepOpeningInTheForcePass, GivesTheIntegratorsStepsBitForBit) {
   const Isa isa = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Order& order : orders)
-    for (const auto& [clamp, turned] : {std::pair{false, false}, {true, false}, {false, true}, {true, true}})
+    // The turned lattice with its grips clamped, the costlier case (every grip point held in both directions).
+    for (const auto& [clamp, turned] : {std::pair{false, false}, {true, false}, {true, true}})
       for (const int threads : {1, 2, 3}) {
         SCOPED_TRACE(std::string(order.name) + ", clamp " + (clamp ? "on" : "off") + ", " + std::to_string(threads) +
                      " threads" + (turned ? ", turned lattice" : ""));

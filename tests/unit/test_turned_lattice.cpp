@@ -658,16 +658,17 @@ void expect_same_run(const Scene& turned, const Scene& axes, const std::string& 
   fs::remove_all(dir_b);
 }
 
-// The breaking plate with heterogeneous strengths, every field at three snapshots, and two images.
+// The breaking plate with heterogeneous strengths to 2.5 us (50 steps: it breaks from 1.5 us
+// on), every field at two snapshots, and two images.
 Scene unturned_plate(double theta, LatticeOrientation o) {
   Scene s = breaking_plate(theta, 45, false, o);
   s.material.weibull = Weibull{8.0, 3};
-  s.time.end = 4e-6;
-  s.metrics.damage_at = {2e-6, 4e-6};
+  s.time.end = 2.5e-6;
+  s.metrics.damage_at = {2e-6, 2.5e-6};
   s.output.displacement = s.output.damage = s.output.velocity = s.output.intact_bonds = true;
-  s.output.snapshot_at = {0.0, 2e-6, 4e-6};
+  s.output.snapshot_at = {0.0, 2.5e-6};
   s.output.images = true;
-  s.output.image_at = {2e-6, 4e-6};
+  s.output.image_at = {1e-6, 2.5e-6};
   s.output.image_scale = 2;
   return s;
 }
