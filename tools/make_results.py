@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Writes docs/results.md: OrthoPD's runs of the paper's scenes beside the paper's numbers.
 
-Reads runs/<scene>/metrics.json and runs/<scene>/scene.toml for every scene in scenes/, plus
+Reads runs/<scene>/metrics.json and runs/<scene>/scene.toml for every scene in scenes/ (a scene
+the paper gives no values for, such as concrete-30, goes to the table "Scenes beyond the
+paper" with OrthoPD's figures alone), plus
 the alternative fiber-angle readings runs/concrete-0-from-load and runs/concrete-45-from-load
 when they exist; the Weibull scenes' values come from their 32-seed ensembles
 (docs/ensembles/summary.csv). The reasons of the differences from the paper read the runs'
@@ -389,6 +391,37 @@ def differences_section(groups, src):
     return out
 
 
+BEYOND_COLUMNS = ["scene", "theta (deg)", "lattice.orientation", "t_init_flaw", "t_init", "t_edge", "t_fail",
+                  "N(11.3 us)", "crack direction (deg)", "alignment", "along it?"]
+
+
+def beyond_row(run):
+    m, scene = run["metrics"], run["scene"]
+    theta = theta_of(scene)
+    p = m.get("crack_path", {})
+    n = damage_points_at(m, DAMAGE_AT)
+    return (run["name"], "—" if theta is None else f"{theta:g}",
+            scene.get("lattice", {}).get("orientation", "axes"), us(m.get("t_init_flaw")), us(m.get("t_init")),
+            us(m.get("t_edge")), us(m.get("t_fail")), "not sampled" if n is None else n,
+            f"{p.get('direction_deg', 0.0):.1f}", f"{p.get('alignment', 0.0):.2f}", verdict(run))
+
+
+def beyond_section(beyond_runs):
+    """The scenes of scenes/ for which the paper gives no values: OrthoPD's figures alone."""
+    if not beyond_runs:
+        return []
+    out = ["## Scenes beyond the paper", "",
+           "Scenes of `scenes/` for which the paper gives no values (`PAPER` has none): OrthoPD's "
+           "figures alone, with the metrics of the tables above (times in us; the crack direction from "
+           f"`crack_path`, \"along it?\" within {ALONG_TOLERANCE_DEG:g} deg of the fibers or, isotropic, of "
+           "the centreline). The fiber angle from 0 to 90 deg on the lattice turned with the fibers, and "
+           "the two discretisations of the fibers at 0 and 45 deg: [fiber-angle.md](fiber-angle.md) "
+           "(`python3 tools/fiber_sweep.py`).", ""]
+    out += table(BEYOND_COLUMNS, [beyond_row(r) for r in beyond_runs])
+    out.append("")
+    return out
+
+
 def throughput_section(all_runs):
     out = ["## Throughput", "",
            "Bond updates per second over the time loop (`bond_updates_per_s`), the time-loop "
@@ -438,7 +471,8 @@ def main(argv=None):
     grouped = {n for _, ns in GROUPS for n in ns}
     groups = [(title, [n for n in ns if n in names]) for title, ns in GROUPS]
     groups = [(t, ns) for t, ns in groups if ns]
-    others = [n for n in names if n not in grouped]
+    beyond = [n for n in names if n not in grouped and n not in PAPER]  # no paper values: their own table
+    others = [n for n in names if n not in grouped and n in PAPER]
     if others:
         groups.append(("Other scenes", others))
 
@@ -476,7 +510,8 @@ def main(argv=None):
         return 1
 
     checks_by_base = plate_check_runs(runs, groups[0][1] if groups else [])
-    all_runs = [runs_by_name[n] for _, ns in groups for n in ns] + list(alt_by_base.values())
+    beyond_runs = [runs_by_name[n] for n in beyond]
+    all_runs = [runs_by_name[n] for _, ns in groups for n in ns] + list(alt_by_base.values()) + beyond_runs
     src = reasons.Sources(runs=runs_by_name, alt_runs=alt_by_base, check_runs=checks_by_base,
                           ensembles=reasons.read_summary(repo_path(args.ensembles)),
                           breaks=reasons.read_breaks(repo_path(args.breaks)), runs_dir=runs)
@@ -485,6 +520,7 @@ def main(argv=None):
     lines += differences_section(groups, src)
     lines += paths_section(groups, runs_by_name, list(alt_by_base.values()))
     lines += fiber_section(runs_by_name, alt_by_base, missing_alt)
+    lines += beyond_section(beyond_runs)
     lines += throughput_section(all_runs)
     write_atomic(out_file, "\n".join(lines).rstrip() + "\n")
     print(f"make_results: wrote {shown(out_file)} ({len(all_runs)} runs)")

@@ -1,6 +1,7 @@
 """tools/make_results.py on hand-made run folders with known answers: the Weibull row from an
 ensemble summary, and the "Differences and their reasons" rows computed from series.csv,
-fields.h5, breaks.csv, another Weibull reading of summary.csv and a section 5.2 plate's check run.
+fields.h5, breaks.csv, another Weibull reading of summary.csv and a section 5.2 plate's check run;
+a scene the paper gives no values for in the table "Scenes beyond the paper" alone.
 
     python3 test_make_results.py ORTHOPD FIXTURE REPO
 """
@@ -29,6 +30,10 @@ ramp = 5e-7
 [time]
 end = 22e-6
 """
+
+# A scene the paper gives no values for (PAPER has no concrete-30): fibers at 30 deg.
+FIBER_SCENE = SCENE.replace('model = "improved-isotropic"', 'model = "improved-orthotropic"\ntheta = 30.0') + \
+    '[lattice]\norientation = "fibers"\n'
 
 
 def metrics(t_flaw, t_fail, n_11_3):
@@ -63,12 +68,12 @@ def fields(folder):
         f.attrs["scene"] = "stand-in"
 
 
-def make_run(root, name, m):
+def make_run(root, name, m, scene=SCENE):
     folder = root / "runs" / name
     folder.mkdir(parents=True)
     (folder / "metrics.json").write_text(json.dumps(m))
-    (folder / "scene.toml").write_text(SCENE.format(name=name))
-    (root / "scenes" / f"{name}.toml").write_text(SCENE.format(name=name))
+    (folder / "scene.toml").write_text(scene.format(name=name))
+    (root / "scenes" / f"{name}.toml").write_text(scene.format(name=name))
     series(folder)
     fields(folder)
 
@@ -103,6 +108,9 @@ def make_page(root, repo):
     make_run(root, "concrete-iso", metrics(8.0 * US, 11.3 * US, 1000))
     make_run(root, "concrete-iso-m10", metrics(8.0 * US, 19.2 * US, 3700))
     make_run(root, "plate-hole-0", metrics(5.5 * US, None, 10))
+    beyond = metrics(8.4 * US, 13.3 * US, 1260)
+    beyond["crack_path"]["direction_deg"] = 25.0
+    make_run(root, "concrete-30", beyond, FIBER_SCENE)
     check = root / "runs" / "plate-hole-0-30us"  # a check run: in runs/, not a scene of its own
     check.mkdir()
     (check / "metrics.json").write_text(json.dumps(metrics(5.5 * US, 24.0 * US, 10)))
@@ -156,7 +164,22 @@ def main(orthopd, fixture, repo):
             "another Weibull reading of summary.csv that reproduces the paper is named")
     c.check(row_of(page, "concrete-iso-m10", "damage points at 11.3 us") == "",
             "the ensemble mean within 10 % has no row, though the seed-1 run is 2.6 % off")
+    beyond_section(c, page)
     return c.done()
+
+
+def beyond_section(c, page):
+    """A scene without paper values: its own table of OrthoPD's figures, in no table against the paper."""
+    _, _, beyond = page.partition("## Scenes beyond the paper")
+    beyond = beyond.split("\n## ", 1)[0]
+    c.check("[fiber-angle.md](fiber-angle.md)" in beyond and "`python3 tools/fiber_sweep.py`" in beyond,
+            "the section links the fiber-angle page and names its command")
+    c.check("| concrete-30 | 30 | fibers | 8.40 | 5.00 | never | 13.30 | 1260 | 25.0 | 0.90 | yes (5.0 deg off) |"
+            in beyond, f"the row of concrete-30: {beyond}")
+    before = page.partition("## Scenes beyond the paper")[0].partition("## Throughput")[0]
+    c.check("| concrete-30 |" not in before and "Other scenes" not in before,
+            "concrete-30 is in no table against the paper (times, differences, crack paths)")
+    c.check("| concrete-30 | 1.000e+09 |" in page.partition("## Throughput")[2], "concrete-30 has its throughput row")
 
 
 if __name__ == "__main__":
