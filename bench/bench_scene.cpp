@@ -5,9 +5,14 @@
 //   Scaling/dx=<mm>/<config>/<threads>      200 steps at dx = 0.5, 0.2, 0.1, 0.05 mm
 //                                           (11,200 to 1.1 million lattice sites)
 //   WidePlate/10000x100/<config>/<threads>  200 steps of a 2 m x 20 mm plate, per point
+//   Fibers/concrete-<theta>/<config>/<threads>  2,000 steps of the 70k plate with fibers:
+//                                           at 30 deg on the lattice turned with them
+//                                           (68,022 points), at 45 and 0 deg on the
+//                                           axis-aligned one (68,024)
 //
 // Counters: ms per step, bond updates per second (pairs x steps / loop time), point
-// steps per second, ns per point-step, and bytes per bond of the whole model.
+// steps per second, ns per point-step, bytes per bond of the whole model, and the share
+// of neighbour sets loaded as one vector (Bonds::run_fraction).
 #include <benchmark/benchmark.h>
 
 #include <omp.h>
@@ -28,6 +33,7 @@ void report(benchmark::State& state, const Model& m, const RunResult& r) {
   state.counters["points"] = points;
   state.counters["strip_columns"] = double(m.lattice.strip_width);  // 0 in Morton order
   state.counters["bytes_per_bond"] = double(m.bytes()) / double(m.bonds.pairs());
+  state.counters["neighbour_runs"] = m.bonds.run_fraction();
   state.counters["forces_share"] = r.phases.forces / r.loop_s;
   state.counters["threads"] = double(state.range(0));
 }
@@ -83,6 +89,18 @@ int main(int argc, char** argv) {
   for (const bench::Config& c : all) {
     if (c.isa != widest || c.order == PointOrder::morton) continue;
     benchmark::RegisterBenchmark(("WidePlate/10000x100/" + c.name).c_str(), run_scene, wide, c)
+        ->Arg(2)
+        ->Iterations(1)
+        ->UseManualTime()
+        ->Unit(benchmark::kSecond);
+  }
+  // The turned lattice's cost (docs/performance.md, "A turned lattice"): the default build on the fiber plates, turned
+  // (concrete-30) and not (concrete-45, concrete-0). Not under Scene/: that table is concrete-iso's.
+  for (const char* name : {"concrete-30", "concrete-45", "concrete-0"}) {
+    const bench::Config& c = all.back();
+    benchmark::RegisterBenchmark(("Fibers/" + std::string(name) + "/" + c.name).c_str(), run_scene,
+                                 bench::paper_scene(name, {"time.end=2e-5"}), c)
+        ->Arg(1)
         ->Arg(2)
         ->Iterations(1)
         ->UseManualTime()
