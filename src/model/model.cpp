@@ -59,9 +59,10 @@ double run_peak_bytes(const Scene& scene, const RunSizes& z) {
                      z.slots / 8;
   // Passing: the graph searches of the crack observer (two flags per point, metrics.cpp);
   // a checkpoint (its 1 MiB buffer: it is written from the run's own arrays,
-  // checkpoint.hpp); a damage image (a byte per pixel).
-  const double scale = out.image_scale;
-  const double passing = std::max({2 * z.points, double(1 << 20), out.wants_images() ? z.sites * scale * scale : 0.0});
+  // checkpoint.hpp); a damage image (a byte per pixel of the plate's cells, not of a turned
+  // lattice's larger box).
+  const double scale = out.image_scale, cells = scene.lattice_columns() * scene.lattice_rows();
+  const double passing = std::max({2 * z.points, double(1 << 20), out.wants_images() ? cells * scale * scale : 0.0});
   return process_base_bytes + model + run + passing;
 }
 
