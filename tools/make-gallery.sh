@@ -4,7 +4,7 @@
 #
 #   bash tools/make-gallery.sh [--threads N] [--runs DIR] [--skip-runs]
 #
-# Builds the solver (build/, as tools/build.sh configured it), runs the 16 scenes into
+# Builds the solver (build/, as tools/build.sh configured it), runs the 16 paper scenes into
 # runs/gallery/ (about 10 minutes on 2 cores) and writes the page. --skip-runs remakes the
 # page from the runs already there.
 set -euo pipefail
