@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <numeric>
 #include <utility>
 
 #include "orthopd/discretization/morton.hpp"
+#include "orthopd/law/stencil.hpp"
 
 namespace orthopd {
 
@@ -39,9 +39,9 @@ void place(Lattice& lat, const Scene& scene) {
   const double hw = 0.5 * scene.plate.width, hh = 0.5 * scene.plate.height;
   lat.dx = scene.lattice.dx;
   lat.rotation_deg = scene.lattice_rotation_deg();
-  const double r = lat.rotation_deg * std::numbers::pi / 180;
-  lat.cos_r = std::cos(r);
-  lat.sin_r = std::sin(r);
+  const auto [c, s] = cos_sin_of_turn(lat.rotation_deg);
+  lat.cos_r = c;
+  lat.sin_r = s;
   double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
   for (const Vec2& corner : {Vec2{-hw, -hh}, Vec2{hw, -hh}, Vec2{-hw, hh}, Vec2{hw, hh}}) {
     const Vec2 q = lat.to_frame(corner);

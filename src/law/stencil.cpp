@@ -27,12 +27,17 @@ std::array<double, 2> squared_direction(const Stencil& st, std::size_t k) {
   return {ex * ex / n2, ey * ey / n2};
 }
 
+std::array<double, 2> cos_sin_of_turn(double rotation_deg) {
+  const double r = rotation_deg * std::numbers::pi / 180;
+  return {std::cos(r), std::sin(r)};
+}
+
 Stencil build_stencil(double dx, double horizon_ratio, double rotation_deg) {
   Stencil st;
   st.dx = dx;
-  const double r = rotation_deg * std::numbers::pi / 180;
-  st.cos_r = std::cos(r);  // as the lattice takes them (lattice.cpp)
-  st.sin_r = std::sin(r);
+  const auto [c, s] = cos_sin_of_turn(rotation_deg);
+  st.cos_r = c;
+  st.sin_r = s;
   st.delta = horizon_ratio * dx;
   const double limit = horizon_ratio * horizon_ratio + 1e-9;
   const auto reach = static_cast<std::int32_t>(std::floor(horizon_ratio + 1e-9));

@@ -44,6 +44,10 @@ struct Stencil {
 // rotation_deg (lattice.hpp) the bond vectors turn with it; at 0 they are (a dx, b dx) to the bit.
 Stencil build_stencil(double dx, double horizon_ratio, double rotation_deg = 0);
 
+// cos and sin of the lattice's turn: the stencil's bond vectors and the lattice's sites
+// (lattice.hpp) take the same bits from here.
+std::array<double, 2> cos_sin_of_turn(double rotation_deg);
+
 // Partial-volume weight of a neighbour at distance L (paper Eq. 27, r = dx/2).
 double partial_volume_weight(double L, double delta, double dx);
 
