@@ -7,6 +7,7 @@
 #include "orthopd/scene/scene_loader.hpp"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -516,19 +517,26 @@ class Reader {
                                     model == MaterialModel::improved_isotropic);
   }
 
+  // The offsets (a, b) of the axis-aligned lattice within the horizon, one of each pair
+  // (a, b), (-a, -b): b > 0, or b = 0 and a > 0 (a fiber line is either sense).
+  static std::vector<std::array<int, 2>> half_family(double ratio) {
+    const int n = static_cast<int>(std::floor(ratio + 1e-9));
+    std::vector<std::array<int, 2>> offsets;
+    for (int b = 0; b <= n; ++b)
+      for (int a = -n; a <= n; ++a)
+        if (!(b == 0 && a <= 0) && a * a + b * b <= ratio * ratio + 1e-9) offsets.push_back({a, b});
+    return offsets;
+  }
+
   // True when a bond of the axis-aligned lattice within the horizon lies along theta, by
   // the law's fiber test (theta and theta + 180 are the same fibers).
   static bool has_lattice_direction(const Scene& s) {
     const double theta = s.material.theta_deg * std::numbers::pi / 180;
-    const double ratio = s.lattice.horizon_ratio;
-    const int n = static_cast<int>(std::floor(ratio + 1e-9));
-    for (int b = 0; b <= n; ++b)
-      for (int a = -n; a <= n; ++a) {
-        if ((b == 0 && a <= 0) || a * a + b * b > ratio * ratio + 1e-9) continue;
-        // sin(angle(a, b) - theta), written as the law's fiber test writes it.
-        const double sine = (a * std::sin(theta) - b * std::cos(theta)) / std::hypot(double(a), double(b));
-        if (std::abs(sine) < 1e-6) return true;
-      }
+    for (const auto [a, b] : half_family(s.lattice.horizon_ratio)) {
+      // sin(angle(a, b) - theta), written as the law's fiber test writes it.
+      const double sine = (a * std::sin(theta) - b * std::cos(theta)) / std::hypot(double(a), double(b));
+      if (std::abs(sine) < 1e-6) return true;
+    }
     return false;
   }
 
@@ -538,18 +546,12 @@ class Reader {
     if (has_lattice_direction(s)) return;
     const double pi = std::numbers::pi;
     const double ratio = s.lattice.horizon_ratio;
-    const int n = static_cast<int>(std::floor(ratio + 1e-9));
     struct Direction {
       double deg;  // in [0, 180)
       int a, b;    // shortest lattice offset along it
     };
     std::vector<Direction> dirs;
-    for (int b = 0; b <= n; ++b) {
-      for (int a = -n; a <= n; ++a) {
-        if ((b == 0 && a <= 0) || a * a + b * b > ratio * ratio + 1e-9) continue;
-        dirs.push_back({std::atan2(b, a) * 180 / pi, a, b});
-      }
-    }
+    for (const auto [a, b] : half_family(ratio)) dirs.push_back({std::atan2(b, a) * 180 / pi, a, b});
     std::sort(dirs.begin(), dirs.end(), [](const Direction& x, const Direction& y) {
       return x.deg != y.deg ? x.deg < y.deg : x.a * x.a + x.b * x.b < y.a * y.a + y.b * y.b;
     });
