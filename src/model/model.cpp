@@ -157,8 +157,8 @@ void check_size(const Scene& scene, std::size_t family) {
   if (!(sites <= max_lattice_sites))  // a scene built in code, not checked by the loader
     throw InputError(scene.source_path + ": " + dx + " gives " + count + ": " + max_lattice_sites_reason);
   // A turned lattice's empty box sites take only their 4 B index: the plate's cells are the points.
-  const double bytes = estimated_peak_bytes(scene, scene.lattice_columns() * scene.lattice_rows(), family) +
-                       4.0 * (sites - scene.lattice_columns() * scene.lattice_rows());
+  const double cells = scene.lattice_columns() * scene.lattice_rows();
+  const double bytes = estimated_peak_bytes(scene, cells, family) + 4.0 * (sites - cells);
   const double memory = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
   if (memory > 0 && bytes > memory)
     throw InputError(scene.source_path + ": " + dx + " gives " + count + " with " + std::to_string(family) +
