@@ -59,20 +59,27 @@ std::size_t points_unlike_every_flaw(const Scene& s) {
   return unlike;
 }
 
-// A 40 x 30 mm plate (80 x 60 sites) with every kind of crack the grid must not miss.
-Scene cracked_plate(std::uint32_t seed) {
-  Scene s = scenes::elastic_plate(40e-3, 30e-3, 0.5e-3);
-  const double dx = s.lattice.dx, hx = 20e-3, hy = 15e-3;
+// `short_ones` cracks of one to three dx at random places and angles, then `long_ones` from
+// the bottom edge to the top, all drawn from `seed`, on a plate of half-sides hx, hy.
+void add_random_cracks(Scene& s, double hx, double hy, int short_ones, int long_ones, std::uint32_t seed) {
+  const double dx = s.lattice.dx;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> x(-hx, hx), y(-hy, hy), angle(0, std::numbers::pi), length(dx, 3 * dx);
   auto polar = [&](double cx, double cy, double len, double a) {
     s.cracks.push_back({{cx - 0.5 * len * std::cos(a), cy - 0.5 * len * std::sin(a)},
                         {cx + 0.5 * len * std::cos(a), cy + 0.5 * len * std::sin(a)}});
   };
-  for (int c = 0; c < 300; ++c) polar(x(rng), y(rng), length(rng), angle(rng));   // many short ones
-  for (int c = 0; c < 4; ++c) s.cracks.push_back({{x(rng), -hy}, {x(rng), hy}});  // long, edge to edge
-  s.cracks.push_back({{-hx, -hy}, {hx, hy}});                                     // the diagonals
-  s.cracks.push_back({{hx, -hy}, {-hx, hy + 5 * dx}});                            // beyond the plate
+  for (int c = 0; c < short_ones; ++c) polar(x(rng), y(rng), length(rng), angle(rng));
+  for (int c = 0; c < long_ones; ++c) s.cracks.push_back({{x(rng), -hy}, {x(rng), hy}});
+}
+
+// A 40 x 30 mm plate (80 x 60 sites) with every kind of crack the grid must not miss.
+Scene cracked_plate(std::uint32_t seed) {
+  Scene s = scenes::elastic_plate(40e-3, 30e-3, 0.5e-3);
+  const double dx = s.lattice.dx, hx = 20e-3, hy = 15e-3;
+  add_random_cracks(s, hx, hy, 300, 4, seed);
+  s.cracks.push_back({{-hx, -hy}, {hx, hy}});           // the diagonals
+  s.cracks.push_back({{hx, -hy}, {-hx, hy + 5 * dx}});  // beyond the plate
   // Along the edges of the grid's cells (4 and 5 sites a side, for bonds and near_flaw),
   // along lattice rows and columns (through points) and half-way between them.
   for (double side : {4 * dx, 5 * dx}) {
@@ -104,14 +111,7 @@ TEST(FlawGrid, CutsTheBondsThatEveryCrackTestedCuts) {
 Scene cracked_turned_plate(double theta, LatticeOrientation orientation, std::uint32_t seed) {
   Scene s = scenes::on_turned_lattice(scenes::elastic_plate(30e-3, 20e-3, 0.5e-3), theta, orientation);
   const double dx = s.lattice.dx, hx = 15e-3, hy = 10e-3;
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> x(-hx, hx), y(-hy, hy), angle(0, std::numbers::pi), length(dx, 3 * dx);
-  auto polar = [&](double cx, double cy, double len, double a) {
-    s.cracks.push_back({{cx - 0.5 * len * std::cos(a), cy - 0.5 * len * std::sin(a)},
-                        {cx + 0.5 * len * std::cos(a), cy + 0.5 * len * std::sin(a)}});
-  };
-  for (int c = 0; c < 120; ++c) polar(x(rng), y(rng), length(rng), angle(rng));
-  for (int c = 0; c < 3; ++c) s.cracks.push_back({{x(rng), -hy}, {x(rng), hy}});
+  add_random_cracks(s, hx, hy, 120, 3, seed);
   s.cracks.push_back({{-hx, -hy}, {hx, hy}});
   // Along the lattice's rows and columns, through sites (a whole number of dx from the
   // box's corner, plus dx/2) and half-way between them, 8 dx long.
