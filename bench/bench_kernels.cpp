@@ -10,6 +10,8 @@
 //                                                  fibers (concrete-30, 68,022 points),
 //                                                  against Forces/fiber-45 and Forces/fiber,
 //                                                  the same plate on the axis-aligned lattice
+//   Forces/iso-mixed/..., weibull-mixed, fiber-mixed  numerics.precision = "mixed" (docs/model.md
+//                                                  section 19), against Forces/iso, ...
 //   Gathers/scattered|whole-tiles/...              concrete-0 with sets gathered instead of
 //                                                  loaded, down to concrete-30's run fraction
 //   StripWidth/dx=<mm>/w=<columns>/...             the column strips' width, on the 70k
@@ -50,6 +52,9 @@ const SceneVariant variants[] = {
     {"iso-surface", "concrete-iso", {"material.surface_correction=\"energy\""}},
     {"fiber-45", "concrete-45", {}},
     {"fiber-30-turned", "concrete-30", {}},
+    {"iso-mixed", "concrete-iso", {"numerics.precision=\"mixed\""}},
+    {"weibull-mixed", "concrete-iso-m10", {"numerics.precision=\"mixed\""}},
+    {"fiber-mixed", "concrete-0", {"numerics.precision=\"mixed\""}},
 };
 
 const SceneVariant& variant(const std::string& name) {

@@ -9,6 +9,10 @@
 //                                           at 30 deg on the lattice turned with them
 //                                           (68,022 points), at 45 and 0 deg on the
 //                                           axis-aligned one (68,024)
+//   Mixed/concrete-iso/<config>/<threads>   Scene/concrete-iso in mixed precision
+//                                           (numerics.precision = "mixed")
+//   TimeToSolution/concrete-iso/<setting>/<config>/2  the whole paper run (15 us) at the
+//                                           paper's dt and at dt = 5e-8 s, in double and mixed
 //
 // Counters: ms per step, bond updates per second (pairs x steps / loop time), point
 // steps per second, ns per point-step, bytes per bond of the whole model, and the share
@@ -16,6 +20,10 @@
 #include <benchmark/benchmark.h>
 
 #include <omp.h>
+
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "orthopd/solvers/run.hpp"
 #include "bench_common.hpp"
@@ -101,6 +109,31 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark(("Fibers/" + std::string(name) + "/" + c.name).c_str(), run_scene,
                                  bench::paper_scene(name, {"time.end=2e-5"}), c)
         ->Arg(1)
+        ->Arg(2)
+        ->Iterations(1)
+        ->UseManualTime()
+        ->Unit(benchmark::kSecond);
+  }
+  // Mixed precision (docs/model.md section 19): the 2,000 steps of Scene/, and the whole
+  // paper run at the paper's step and at 5e-8 s, in each precision (docs/accuracy.md says
+  // what each costs in accuracy).
+  const bench::Config& fastest = all.back();
+  benchmark::RegisterBenchmark(("Mixed/concrete-iso/" + fastest.name).c_str(), run_scene,
+                               bench::paper_scene("concrete-iso", {"time.end=2e-5", "numerics.precision=\"mixed\""}),
+                               fastest)
+      ->Arg(1)
+      ->Arg(2)
+      ->Iterations(1)
+      ->UseManualTime()
+      ->Unit(benchmark::kSecond);
+  const std::pair<const char*, std::vector<std::string>> settings[] = {
+      {"paper", {}},
+      {"mixed", {"numerics.precision=\"mixed\""}},
+      {"dt=5e-8", {"time.dt=5e-8"}},
+      {"dt=5e-8-mixed", {"time.dt=5e-8", "numerics.precision=\"mixed\""}}};
+  for (const auto& [name, sets] : settings) {
+    benchmark::RegisterBenchmark(("TimeToSolution/concrete-iso/" + std::string(name) + "/" + fastest.name).c_str(),
+                                 run_scene, bench::paper_scene("concrete-iso", sets), fastest)
         ->Arg(2)
         ->Iterations(1)
         ->UseManualTime()

@@ -1,9 +1,9 @@
 // orthopd: the command line of the OrthoPD peridynamic fracture solver.
 //   orthopd run SCENE [--out DIR] [--threads N] [--set key=value ...] [--no-images] [--no-fields]
-//               [--checkpoint-interval SECONDS]
+//               [--checkpoint-interval SECONDS] [--precision double|mixed]
 //   orthopd run --resume DIR [--threads N]
 //   orthopd ensemble SCENE --seeds N [--first-seed S] [--threads T] [--out DIR] [--set key=value ...]
-//                    [--images] [--fields]
+//                    [--images] [--fields] [--precision double|mixed]
 //   orthopd info SCENE [--set key=value ...] [--ranks N]
 //   orthopd stability [--out FILE] [--steps N]   the stability matrix (docs/stability.md)
 
@@ -99,7 +99,7 @@ std::vector<orthopd::Override> parse_overrides(const std::vector<std::string>& s
 
 // What the command line says: every command's options land here.
 struct CommandLine {
-  std::string scene_path, out_dir, order = "strips", kernel = "auto", resume_dir, checkpoint_interval;
+  std::string scene_path, out_dir, order = "strips", kernel = "auto", resume_dir, checkpoint_interval, precision;
   std::vector<std::string> sets;
   int threads = 0;
   bool no_images = false, no_fields = false;
@@ -129,6 +129,13 @@ orthopd::PointOrder point_order(const std::string& order) {
                                 : orthopd::PointOrder::morton;
 }
 
+CLI::Option* add_precision(CLI::App& command, std::string& precision) {
+  return command
+      .add_option("--precision", precision,
+                  "the force kernel's arithmetic: double or mixed (the same as --set numerics.precision=\"...\")")
+      ->check(CLI::IsMember({"double", "mixed"}));
+}
+
 CLI::App* add_run_command(CLI::App& app, CommandLine& cl) {
   CLI::App* run = app.add_subcommand("run", "run a scene and write its results");
   CLI::Option* scene_opt = run->add_option("scene", cl.scene_path, "scene file (TOML)");
@@ -142,6 +149,7 @@ CLI::App* add_run_command(CLI::App& app, CommandLine& cl) {
       "--resume", cl.resume_dir, "continue the run in this folder from its checkpoint, as its scene.toml says");
   run->add_option("--kernel", cl.kernel, "force kernel build: auto (widest this CPU runs), scalar, sse2, avx2, avx512")
       ->default_str("auto");
+  CLI::Option* precision_opt = add_precision(*run, cl.precision);
   add_point_order(*run, cl.order,
                   "storage order of the points: strips (rows inside column strips: fastest), row-major or morton; "
                   "results do not depend on it");
@@ -149,7 +157,7 @@ CLI::App* add_run_command(CLI::App& app, CommandLine& cl) {
       run->add_flag("--no-images", cl.no_images, "write no damage images, whatever the scene's [output] asks");
   CLI::Option* no_fields_opt =
       run->add_flag("--no-fields", cl.no_fields, "write no field file (fields.h5), whatever the scene's [output] asks");
-  for (CLI::Option* o : {scene_opt, out_opt, set_opt, interval_opt, no_images_opt, no_fields_opt})
+  for (CLI::Option* o : {scene_opt, out_opt, set_opt, interval_opt, precision_opt, no_images_opt, no_fields_opt})
     resume_opt->excludes(o);
   return run;
 }
@@ -166,6 +174,7 @@ CLI::App* add_ensemble_command(CLI::App& app, CommandLine& cl) {
   e->add_option("--threads", cl.threads, "OpenMP threads of each seed's run (default: all cores)")
       ->check(CLI::Range(1, 1024));
   e->add_option("--set", cl.sets, "override a scene key for every seed (repeatable; not the seed)");
+  add_precision(*e, cl.precision);
   CLI::Option* images =
       e->add_flag("--images", cl.images,
                   "write the damage images the scene's [output] asks for (an ensemble writes none by default)");
@@ -232,6 +241,7 @@ void parse(CLI::App& app, const Commands& c, int argc, char** argv, CommandLine&
     throw CLI::ValidationError("orthopd run needs a scene file (orthopd run SCENE) or the folder of a run to "
                                "continue (orthopd run --resume DIR)");
   if (!cl.checkpoint_interval.empty()) cl.sets.push_back("output.checkpoint_interval=" + cl.checkpoint_interval);
+  if (!cl.precision.empty()) cl.sets.push_back("numerics.precision=\"" + cl.precision + "\"");
 }
 
 int run_stability(const CommandLine& cl) {

@@ -8,6 +8,7 @@
 #include "orthopd/discretization/crack_cut.hpp"
 #include "orthopd/discretization/flaw_grid.hpp"
 #include "orthopd/discretization/weibull.hpp"
+#include "orthopd/law/law_single.hpp"
 #include "orthopd/support/setup_progress.hpp"
 
 namespace orthopd {
@@ -15,7 +16,8 @@ namespace orthopd {
 std::size_t Bonds::bytes() const {
   return neighbor.size() * sizeof(neighbor[0]) + intact.size() * sizeof(intact[0]) +
          run_start.size() * sizeof(run_start[0]) + break_q.size() * sizeof(double) +
-         stiffness_scale.size() * sizeof(double);
+         stiffness_scale.size() * sizeof(double) +
+         (break_p_single.size() + stiffness_scale_single.size()) * sizeof(float);
 }
 
 double Bonds::run_fraction() const {
@@ -124,6 +126,14 @@ Bonds build_bonds(const Scene& scene, const Lattice& lat, const Stencil& st, con
     }
   }
   return bonds;
+}
+
+void add_single_precision_slots(Bonds& bonds) {
+  bonds.break_p_single.resize(bonds.break_q.size());
+  for (std::size_t b = 0; b < bonds.break_q.size(); ++b) bonds.break_p_single[b] = break_p_single(bonds.break_q[b]);
+  bonds.stiffness_scale_single.resize(bonds.stiffness_scale.size());
+  for (std::size_t b = 0; b < bonds.stiffness_scale.size(); ++b)
+    bonds.stiffness_scale_single[b] = float(bonds.stiffness_scale[b]);
 }
 
 std::size_t broken_pairs(const Bonds& bonds) {

@@ -62,6 +62,14 @@ void damage_scalar(const DamageArgs& a, std::size_t begin, std::size_t end);
 std::int64_t forces_sse2(const ForceArgs& a);
 std::int64_t forces_avx2(const ForceArgs& a);
 std::int64_t forces_avx512(const ForceArgs& a);
+// The mixed-precision builds (law_single.hpp): the scalar reference over the points
+// [begin, end), and the vector builds over the tiles, which read Fields::ux_single and
+// uy_single as they are.
+std::int64_t forces_single_scalar(const ForceArgs& a, std::size_t begin, std::size_t end);
+std::int64_t forces_single_sse2(const ForceArgs& a);
+std::int64_t forces_single_avx2(const ForceArgs& a);
+std::int64_t forces_single_avx512(const ForceArgs& a);
+
 void damage_sse2(const DamageArgs& a);
 void damage_avx2(const DamageArgs& a);
 void damage_avx512(const DamageArgs& a);

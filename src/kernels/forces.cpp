@@ -9,8 +9,9 @@
 
 namespace orthopd {
 
-KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa) {
-  return KernelOptions{contact_enabled, !bonds.break_q.empty(), !bonds.stiffness_scale.empty(), isa};
+KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa, Precision precision) {
+  return KernelOptions{contact_enabled, !bonds.break_q.empty(), !bonds.stiffness_scale.empty(),
+                       precision == Precision::mixed, isa};
 }
 
 namespace kernels {
@@ -97,6 +98,11 @@ void damage_scalar(const DamageArgs& a, std::size_t begin, std::size_t end) {
 std::int64_t forces_sse2(const ForceArgs& a) { return forces_scalar(a, a.point_begin(), a.point_end()); }
 std::int64_t forces_avx2(const ForceArgs& a) { return forces_scalar(a, a.point_begin(), a.point_end()); }
 std::int64_t forces_avx512(const ForceArgs& a) { return forces_scalar(a, a.point_begin(), a.point_end()); }
+std::int64_t forces_single_sse2(const ForceArgs& a) { return forces_single_scalar(a, a.point_begin(), a.point_end()); }
+std::int64_t forces_single_avx2(const ForceArgs& a) { return forces_single_scalar(a, a.point_begin(), a.point_end()); }
+std::int64_t forces_single_avx512(const ForceArgs& a) {
+  return forces_single_scalar(a, a.point_begin(), a.point_end());
+}
 void damage_sse2(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
 void damage_avx2(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
 void damage_avx512(const DamageArgs& a) { damage_scalar(a, 0, a.bonds.points); }
@@ -121,6 +127,26 @@ std::int32_t per_point_strip_columns(const Stencil& st) {
   return std::int32_t(std::max<std::size_t>(8, width / 8 * 8));
 }
 
+namespace {
+// The mixed-precision kernel: the single-precision displacements first, unless the step's
+// opening writes them as it moves the points.
+std::int64_t single_precision_forces(Isa isa, const kernels::ForceArgs& a) {
+  Fields& f = a.fields;
+  if (f.ux_single.size() != f.size()) {
+    f.ux_single.resize(f.size());
+    f.uy_single.resize(f.size());
+  }
+  if (!a.opening) round_displacements(f, 0, f.size());
+  switch (isa) {
+    case Isa::sse2: return kernels::forces_single_sse2(a);
+    case Isa::avx2: return kernels::forces_single_avx2(a);
+    case Isa::avx512: return kernels::forces_single_avx512(a);
+    case Isa::scalar: break;
+  }
+  return kernels::forces_single_scalar(a, a.point_begin(), a.point_end());
+}
+}  // namespace
+
 std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const BondLaw& law, Bonds& bonds, Fields& fld,
                             double* point_energy, std::optional<TileRange> tiles, StepOpening* opening) {
   const TileRange range = tiles.value_or(TileRange{0, bonds.tiles});
@@ -131,6 +157,7 @@ std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const B
   const kernels::ForceArgs a{
       st,          law,       bonds,  fld, point_energy, opt.contact, opt.per_bond_stretch, opt.per_bond_stiffness,
       range.begin, range.end, opening};
+  if (opt.single_bonds) return single_precision_forces(opt.isa, a);
   switch (opt.isa) {
     case Isa::sse2: return kernels::forces_sse2(a);
     case Isa::avx2: return kernels::forces_avx2(a);

@@ -3,6 +3,7 @@
 #include <immintrin.h>
 
 #include "kernels/simd_forces.hpp"
+#include "kernels/simd_forces_single.hpp"
 
 namespace orthopd::kernels {
 
@@ -21,6 +22,22 @@ struct Lanes<xsimd::avx2> {
   static unsigned bits(const M& m) { return unsigned(_mm256_movemask_pd(__m256d(m))); }
 };
 
+template <>
+struct SingleLanes<xsimd::avx2> {
+  using F = xsimd::batch<float, xsimd::avx2>;
+  using B = xsimd::batch<double, xsimd::avx2>;
+  using M = xsimd::batch_bool<float, xsimd::avx2>;
+  static M mask(unsigned bits) {
+    const __m256i lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    const __m256i set = _mm256_and_si256(_mm256_set1_epi32(int(bits)), lane_bit);
+    return M(_mm256_castsi256_ps(_mm256_cmpeq_epi32(set, lane_bit)));
+  }
+  static unsigned bits(const M& m) { return unsigned(_mm256_movemask_ps(__m256(m))); }
+  static B low(const F& x) { return _mm256_cvtps_pd(_mm256_castps256_ps128(x)); }
+  static B high(const F& x) { return _mm256_cvtps_pd(_mm256_extractf128_ps(x, 1)); }
+};
+
+std::int64_t forces_single_avx2(const ForceArgs& a) { return simd_single_forces<xsimd::avx2>(a); }
 std::int64_t forces_avx2(const ForceArgs& a) { return simd_forces<xsimd::avx2>(a); }
 void damage_avx2(const DamageArgs& a) { simd_damage<xsimd::avx2>(a); }
 

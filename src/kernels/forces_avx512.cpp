@@ -3,6 +3,7 @@
 #include <immintrin.h>
 
 #include "kernels/simd_forces.hpp"
+#include "kernels/simd_forces_single.hpp"
 
 namespace orthopd::kernels {
 
@@ -18,6 +19,21 @@ struct Lanes<xsimd::avx512f> {
   static unsigned bits(const M& m) { return unsigned(__mmask8(m)); }
 };
 
+template <>
+struct SingleLanes<xsimd::avx512f> {
+  using F = xsimd::batch<float, xsimd::avx512f>;
+  using B = xsimd::batch<double, xsimd::avx512f>;
+  using M = xsimd::batch_bool<float, xsimd::avx512f>;
+  static M mask(unsigned bits) { return M(__mmask16(bits)); }
+  static unsigned bits(const M& m) { return unsigned(__mmask16(m)); }
+  static B low(const F& x) { return _mm512_cvtps_pd(_mm512_castps512_ps256(x)); }
+  static B high(const F& x) { return _mm512_cvtps_pd(_mm512_extractf32x8_ps(x, 1)); }
+  static F join(const float* low, const float* high) {
+    return _mm512_insertf32x8(_mm512_castps256_ps512(_mm256_loadu_ps(low)), _mm256_loadu_ps(high), 1);
+  }
+};
+
+std::int64_t forces_single_avx512(const ForceArgs& a) { return simd_single_forces<xsimd::avx512f>(a); }
 std::int64_t forces_avx512(const ForceArgs& a) { return simd_forces<xsimd::avx512f>(a); }
 void damage_avx512(const DamageArgs& a) { simd_damage<xsimd::avx512f>(a); }
 

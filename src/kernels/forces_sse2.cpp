@@ -3,6 +3,7 @@
 #include <emmintrin.h>
 
 #include "kernels/simd_forces.hpp"
+#include "kernels/simd_forces_single.hpp"
 
 namespace orthopd::kernels {
 
@@ -21,6 +22,22 @@ struct Lanes<xsimd::sse2> {
   static unsigned bits(const M& m) { return unsigned(_mm_movemask_pd(__m128d(m))); }
 };
 
+template <>
+struct SingleLanes<xsimd::sse2> {
+  using F = xsimd::batch<float, xsimd::sse2>;
+  using B = xsimd::batch<double, xsimd::sse2>;
+  using M = xsimd::batch_bool<float, xsimd::sse2>;
+  static M mask(unsigned bits) {
+    const __m128i lane_bit = _mm_setr_epi32(1, 2, 4, 8);
+    const __m128i set = _mm_and_si128(_mm_set1_epi32(int(bits)), lane_bit);
+    return M(_mm_castsi128_ps(_mm_cmpeq_epi32(set, lane_bit)));
+  }
+  static unsigned bits(const M& m) { return unsigned(_mm_movemask_ps(__m128(m))); }
+  static B low(const F& x) { return _mm_cvtps_pd(x); }
+  static B high(const F& x) { return _mm_cvtps_pd(_mm_movehl_ps(x, x)); }
+};
+
+std::int64_t forces_single_sse2(const ForceArgs& a) { return simd_single_forces<xsimd::sse2>(a); }
 std::int64_t forces_sse2(const ForceArgs& a) { return simd_forces<xsimd::sse2>(a); }
 void damage_sse2(const DamageArgs& a) { simd_damage<xsimd::sse2>(a); }
 

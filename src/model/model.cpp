@@ -240,7 +240,8 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
     }
   }
   check_grips_hold_points(scene, m);
-  m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);
+  m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa, scene.numerics.precision);
+  if (m.kernel.single_bonds) add_single_precision_slots(m.bonds);
   progress.phase("dt_crit");
   m.dt_crit = min_dt_crit(m, progress);
   const std::string& file = scene.source_path;

@@ -30,6 +30,10 @@ inline constexpr EnumName<LatticeOrientation> orientation_names[] = {
     {LatticeOrientation::fibers, "fibers"},
     {LatticeOrientation::fibers_diagonal, "fibers-diagonal"},
 };
+inline constexpr EnumName<Precision> precision_names[] = {
+    {Precision::double_precision, "double"},
+    {Precision::mixed, "mixed"},
+};
 inline constexpr EnumName<Grips> grips_names[] = {
     {Grips::top_bottom, "top-bottom"},
     {Grips::left_right, "left-right"},

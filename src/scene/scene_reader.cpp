@@ -40,6 +40,7 @@ using detail::grips_names;
 using detail::mode_names;
 using detail::clamp_names;
 using detail::orientation_names;
+using detail::precision_names;
 using detail::surface_correction_names;
 using detail::solver_names;
 
@@ -184,6 +185,13 @@ class Reader {
           fail(n, std::string("[") + k + "] is not used by a quasi-static scene ([quasi_static] is given): remove it");
       read_quasi_static(qs, s);
       read_contact(table(top, "contact"), s.contact);
+      read_numerics(table(top, "numerics"), s.numerics);
+      // The solvers converge to a residual of 1e-6 of the load and below (quasi_static.tolerance),
+      // which single-precision bonds cannot resolve.
+      if (s.numerics.precision != Precision::double_precision)
+        fail(table(top, "numerics").get("precision"),
+             "numerics.precision = \"mixed\" is for dynamic scenes: a quasi-static solve converges below what "
+             "single-precision bonds resolve; remove it or use \"double\"");
       // The beam's clamped end and load line are lattice columns and rows.
       if (s.lattice.orientation != LatticeOrientation::axes)
         fail(lattice_.get("orientation") ? lattice_.get("orientation") : top.get("material"),
@@ -199,6 +207,7 @@ class Reader {
       time_ = table(top, "time");
       read_time(time_, s.time);
       read_contact(table(top, "contact"), s.contact);
+      read_numerics(table(top, "numerics"), s.numerics);
       read_metrics(table(top, "metrics"), s);
       read_output(table(top, "output"), s);
     }
@@ -651,6 +660,11 @@ class Reader {
   void read_contact(const Section& c, Contact& contact) const {
     check_keys(c);
     contact.enabled = opt_bool(c, "enabled");
+  }
+
+  void read_numerics(const Section& n, Numerics& numerics) const {
+    check_keys(n);
+    numerics.precision = choice(n, "precision", precision_names);
   }
 
   void read_metrics(const Section& m, Scene& s) const {

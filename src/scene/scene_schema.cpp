@@ -16,6 +16,7 @@ namespace orthopd {
 const char* to_string(MaterialModel m) { return detail::name_of(m, detail::model_names); }
 const char* to_string(SurfaceCorrection c) { return detail::name_of(c, detail::surface_correction_names); }
 const char* to_string(LatticeOrientation o) { return detail::name_of(o, detail::orientation_names); }
+const char* to_string(Precision p) { return detail::name_of(p, detail::precision_names); }
 const char* to_string(Grips g) { return detail::name_of(g, detail::grips_names); }
 const char* to_string(LoadMode m) { return detail::name_of(m, detail::mode_names); }
 const char* to_string(ClampedEnd c) { return detail::name_of(c, detail::clamp_names); }
@@ -265,6 +266,18 @@ const KeySpec table[] = {
      .resolved = WRITES(entries(true))},
     {.key = "contact.enabled", .type = KeyType::boolean, .need = Need::defaulted, .fallback = "true",
      .doc = "Short-range repulsive force (docs/model.md section 9)", .resolved = WRITES(s.contact.enabled)},
+
+    {.key = "numerics", .type = KeyType::table, .need = Need::optional, .doc = "The force kernel's arithmetic",
+     .resolved = WRITES(entries(s.numerics.precision != Precision::double_precision))},
+    {.key = "numerics.precision", .type = KeyType::choice, .need = Need::defaulted, .fallback = "\"double\"",
+     .doc = "'double': every operation in double precision; 'mixed': each bond's deformation, stretch, breaking "
+            "test and force in single precision, the per-point sums and the integrator's state in double "
+            "(dynamic scenes; docs/model.md section 19)",
+     .choices = [] { return detail::names_of(detail::precision_names); },
+     // Written only when mixed, so a scene in double precision keeps its hash.
+     .resolved = WRITES(s.numerics.precision == Precision::double_precision
+                            ? KeyValue{}
+                            : KeyValue{std::string(to_string(s.numerics.precision))})},
 
     {.key = "metrics", .type = KeyType::table, .need = Need::optional,
      .doc = "Sampling of the metrics (not in a quasi-static scene)", .resolved = WRITES(entries(dynamic(s)))},

@@ -67,7 +67,8 @@ std::string derived_json(const Model& m) {
                  {"strip_columns", m.lattice.strip_width},
                  {"contact", m.kernel.contact},
                  {"per_bond_critical_stretch", m.kernel.per_bond_stretch},
-                 {"per_bond_stiffness", m.kernel.per_bond_stiffness}};
+                 {"per_bond_stiffness", m.kernel.per_bond_stiffness},
+                 {"precision", m.kernel.single_bonds ? "mixed" : "double"}};
   if (!m.bonds.stiffness_scale.empty()) {
     // The surface correction's bond factors (docs/model.md section 17), over the bonds.
     double lo = 1, hi = 1;
@@ -207,8 +208,9 @@ void print_run_summary(const Model& m, const RunResult& r) {
   if (steps_opened_in_force_pass(m.kernel, distributed)) {
     std::printf("  (the force pass also kicks and moves the points and holds the grips)\n");
   }
-  std::printf("  memory %.1f MB (%.1f B per bond), bond layout: %s, ", double(m.bytes()) / 1e6,
-              double(m.bytes()) / double(std::max<std::size_t>(m.bonds.pairs(), 1)), bond_layout_name(m.kernel));
+  std::printf("  memory %.1f MB (%.1f B per bond), bond layout: %s%s, ", double(m.bytes()) / 1e6,
+              double(m.bytes()) / double(std::max<std::size_t>(m.bonds.pairs(), 1)), bond_layout_name(m.kernel),
+              m.kernel.single_bonds ? " in mixed precision" : "");
   const Lattice& lat = m.lattice;
   if (lat.strip_width >= lat.nx) {
     std::printf("points in rows\n");

@@ -97,6 +97,17 @@ TEST(Dynamics, EnergyIsConservedOnATurnedLattice) {
             0.01);
 }
 
+TEST(Dynamics, EnergyIsConservedInMixedPrecision) {
+  // Each bond in single precision, the sums and the state in double (docs/model.md section
+  // 19): the balance, with the strain energy evaluated in double, holds to the same bound.
+  Scene s = scenes::elastic_plate(20e-3, 20e-3, 0.5e-3);
+  s.numerics.precision = Precision::mixed;
+  EXPECT_LT(energy_drift_over_work(s, " in mixed precision"), 0.01);
+  s = scenes::on_turned_lattice(s);
+  s.material.surface_correction = SurfaceCorrection::energy;
+  EXPECT_LT(energy_drift_over_work(s, " in mixed precision, turned lattice, surface correction"), 0.01);
+}
+
 TEST(Dynamics, EnergyIsConservedWithTheSurfaceCorrection) {
   // The strain energy scales each bond by its factor as the force does (docs/model.md
   // section 17), so the balance holds as without it.

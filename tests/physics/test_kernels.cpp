@@ -1,7 +1,8 @@
 // Every build of the force and damage kernels (SSE2, AVX2, AVX-512: those this CPU runs)
 // against the scalar reference, on a field that stretches bonds past their critical
 // stretch and pushes points into contact: forces, broken bonds, energies and damage must
-// be the same bits, on the axis-aligned lattice and on one turned with the fibers.
+// be the same bits, on the axis-aligned lattice and on one turned with the fibers, in double
+// and in mixed precision (each build against the scalar reference of its precision).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <tuple>
 
 #include "orthopd/discretization/decomposition.hpp"
 #include "orthopd/kernels/forces.hpp"
@@ -29,8 +31,9 @@ struct Variant {
   bool turned = false;  // orthotropic, fibers at 30 deg on the lattice turned with them
 };
 
-Scene kernel_scene(const Variant& v) {
+Scene kernel_scene(const Variant& v, Precision precision = Precision::double_precision) {
   Scene s = scenes::elastic_plate(20e-3, 20e-3, 0.5e-3);
+  s.numerics.precision = precision;
   if (v.turned) s = scenes::on_turned_lattice(s);
   s.holes.push_back({{4e-3, 3e-3}, 2.2e-3});
   s.cracks.push_back({{-6e-3, -4e-3}, {-1e-3, -2e-3}});
@@ -66,7 +69,7 @@ int close_pairs(const Model& m, const Fields& f) {
   return close;
 }
 
-class KernelBuilds : public ::testing::TestWithParam<Isa> {};
+class KernelBuilds : public ::testing::TestWithParam<std::tuple<Isa, Precision>> {};
 
 struct Layout {
   PointOrder order;
@@ -86,7 +89,7 @@ const Layout layouts[] = {{PointOrder::morton, 0, 2, "Morton"},
                           {PointOrder::column_strips, 0, 2, "default strips, 2 threads"}};
 
 TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
-  const Isa isa = GetParam();
+  const auto [isa, precision] = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Layout& layout : layouts)
     for (const Variant v : {Variant{false, false}, Variant{true, false}, Variant{false, true}, Variant{true, true},
@@ -97,7 +100,7 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
                      (v.weibull ? "on" : "off") + ", surface correction " + (v.surface ? "on" : "off") + ", energy " +
                      (energy ? "on" : "off") + (v.turned ? ", turned lattice" : ""));
         const ThreadCount threads(layout.threads);
-        const Model base = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.strip_width);
+        const Model base = build_model(kernel_scene(v, precision), layout.order, Isa::scalar, layout.strip_width);
         ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
         if (layout.order == PointOrder::morton) {
           EXPECT_LT(base.bonds.run_fraction(), 0.1);  // Morton order rarely puts 8 neighbours in a row
@@ -125,8 +128,10 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
         EXPECT_TRUE(same_bits(f_fast.fy, f_ref.fy));
         if (energy) {
           EXPECT_TRUE(same_bits(e_fast, e_ref));
-          // The energy the kernel sums is the one energy.hpp defines.
-          EXPECT_EQ(canonical_sum(ref.lattice, e_ref), strain_energy(ref, f_ref));
+          // The energy the kernel sums in double precision is the one energy.hpp defines.
+          if (precision == Precision::double_precision) {
+            EXPECT_EQ(canonical_sum(ref.lattice, e_ref), strain_energy(ref, f_ref));
+          }
         }
         std::vector<double> phi_ref, phi_fast;
         compute_damage(ref, phi_ref);
@@ -142,7 +147,7 @@ TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
   // its own bond bits and its own and its ghosts' displacements: here every other point's
   // displacement is NaN and every other tile's bits are flipped while a rank computes, and
   // the ranks' results put together must be the one-process result.
-  const Isa isa = GetParam();
+  const auto [isa, precision] = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
   for (const Layout& layout : layouts)
     for (const int ranks : {2, 3, 5})
@@ -151,7 +156,7 @@ TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
         SCOPED_TRACE(std::string(layout.name) + ", " + std::to_string(ranks) + " ranks, surface correction " +
                      (v.surface ? "on" : "off") + (v.turned ? ", turned lattice" : ""));
         const ThreadCount threads(layout.threads);
-        Model ref = build_model(kernel_scene(v), layout.order, Isa::scalar, layout.strip_width);
+        Model ref = build_model(kernel_scene(v, precision), layout.order, Isa::scalar, layout.strip_width);
         Model fast = ref;
         fast.kernel.isa = isa;
         Fields f_ref = deformed_field(ref, 5), f_split = f_ref;
@@ -193,9 +198,9 @@ TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
 
 TEST_P(KernelBuilds, CarryANonFiniteDisplacementIntoTheForce) {
   // The integrator detects a failing run from its forces: a NaN must not be masked.
-  const Isa isa = GetParam();
+  const auto [isa, precision] = GetParam();
   if (!isa_available(isa)) GTEST_SKIP() << to_string(isa) << " is not available on this CPU or build";
-  Model m = build_model(kernel_scene({true, false}), PointOrder::morton, isa);
+  Model m = build_model(kernel_scene({true, false}, precision), PointOrder::morton, isa);
   Fields f(m.lattice.size());
   const std::int32_t i = m.lattice.find(m.lattice.nx / 2, 2);
   f.ux[i] = std::nan("");
@@ -216,7 +221,12 @@ TEST(KernelArrays, Are64ByteAligned) {
   EXPECT_EQ(offset(m.bonds.break_q.data()), 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Isa, KernelBuilds, ::testing::Values(Isa::sse2, Isa::avx2, Isa::avx512),
-                         [](const auto& info) { return std::string(to_string(info.param)); });
+INSTANTIATE_TEST_SUITE_P(Isa, KernelBuilds,
+                         ::testing::Combine(::testing::Values(Isa::sse2, Isa::avx2, Isa::avx512),
+                                            ::testing::Values(Precision::double_precision, Precision::mixed)),
+                         [](const auto& info) {
+                           return std::string(to_string(std::get<0>(info.param))) +
+                                  (std::get<1>(info.param) == Precision::mixed ? "_mixed" : "");
+                         });
 
 }  // namespace

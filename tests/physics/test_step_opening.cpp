@@ -4,7 +4,7 @@
 // field, bit and integral must be the same bits after steps that break bonds, push points
 // into contact and move the grips along a ramp, in every storage order and on 1 to 3
 // threads (whose ranges' edges the kernel opens before the others), on the axis-aligned
-// lattice and on one turned with the fibers.
+// lattice and on one turned with the fibers, in double and in mixed precision.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -30,8 +30,9 @@ namespace {
 
 // A plate with a hole (so a partial last tile), a crack, contact and a ramped grip speed;
 // `turned`: orthotropic, fibers at 30 deg on the lattice turned with them.
-Scene opening_scene(bool clamp_transverse, bool turned = false) {
+Scene opening_scene(bool clamp_transverse, bool turned = false, Precision precision = Precision::double_precision) {
   Scene s = scenes::elastic_plate(20e-3, 20e-3, 0.5e-3);
+  s.numerics.precision = precision;
   if (turned) s = scenes::on_turned_lattice(s);
   s.holes.push_back({{4e-3, 3e-3}, 2.2e-3});
   s.cracks.push_back({{-6e-3, -4e-3}, {-1e-3, -2e-3}});
@@ -85,41 +86,44 @@ TEST_P(StepOpeningInTheForcePass, GivesTheIntegratorsStepsBitForBit) {
   for (const Order& order : orders)
     // The turned lattice with its grips clamped, the costlier case (every grip point held in both directions).
     for (const auto& [clamp, turned] : {std::pair{false, false}, {true, false}, {true, true}})
-      for (const int threads : {1, 2, 3}) {
-        SCOPED_TRACE(std::string(order.name) + ", clamp " + (clamp ? "on" : "off") + ", " + std::to_string(threads) +
-                     " threads" + (turned ? ", turned lattice" : ""));
-        const ThreadCount count(threads);
-        const Model base = build_model(opening_scene(clamp, turned), order.order, Isa::scalar, order.strip_width);
-        ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
-        Model ref = base, fast = base;
-        fast.kernel.isa = isa;
-        ASSERT_TRUE(steps_opened_in_force_pass(fast.kernel, false));
-        ASSERT_FALSE(steps_opened_in_force_pass(ref.kernel, false));
-        Fields f_ref = stretched_field(base), f_fast = f_ref;
-        VelocityVerlet v_ref(ref, f_ref, /*track_energy=*/true), v_fast(fast, f_fast, true);
-        const std::size_t broken_at_start = broken_pairs(ref.bonds);
-        advance(v_ref, 45);
-        advance(v_fast, 45);
-        ASSERT_TRUE(v_ref.finite());
-        ASSERT_TRUE(v_fast.complete_step() && v_ref.complete_step());
-        EXPECT_GT(broken_pairs(ref.bonds), broken_at_start + 50) << "the steps should break bonds";
-        EXPECT_EQ(v_fast.steps_done(), v_ref.steps_done());
-        EXPECT_EQ(fast.bonds.intact, ref.bonds.intact);
-        EXPECT_TRUE(same_bits(f_fast.ux, f_ref.ux));
-        EXPECT_TRUE(same_bits(f_fast.uy, f_ref.uy));
-        EXPECT_TRUE(same_bits(f_fast.vx, f_ref.vx));
-        EXPECT_TRUE(same_bits(f_fast.vy, f_ref.vy));
-        EXPECT_TRUE(same_bits(f_fast.fx, f_ref.fx));
-        EXPECT_TRUE(same_bits(f_fast.fy, f_ref.fy));
-        EXPECT_EQ(v_fast.strain_energy(), v_ref.strain_energy());
-        EXPECT_EQ(v_fast.grip_work(), v_ref.grip_work());
-        EXPECT_EQ(v_fast.grip_force(), v_ref.grip_force());
-        // The grips held their points on the ramp's path.
-        const double u = ref.grips.displacement(v_ref.time());
-        ASSERT_FALSE(ref.grips.positive.empty());
-        EXPECT_EQ(f_fast.uy[ref.grips.positive.front()], u);
-        EXPECT_EQ(f_fast.uy[ref.grips.negative.front()], -u);
-      }
+      for (const int threads : {1, 2, 3})
+        for (const Precision precision : {Precision::double_precision, Precision::mixed}) {
+          SCOPED_TRACE(std::string(order.name) + ", clamp " + (clamp ? "on" : "off") + ", " + std::to_string(threads) +
+                       " threads" + (turned ? ", turned lattice" : "") +
+                       (precision == Precision::mixed ? ", mixed precision" : ""));
+          const ThreadCount count(threads);
+          const Model base =
+              build_model(opening_scene(clamp, turned, precision), order.order, Isa::scalar, order.strip_width);
+          ASSERT_NE(base.lattice.size() % Bonds::tile, 0u) << "the scene should exercise a partial tile";
+          Model ref = base, fast = base;
+          fast.kernel.isa = isa;
+          ASSERT_TRUE(steps_opened_in_force_pass(fast.kernel, false));
+          ASSERT_FALSE(steps_opened_in_force_pass(ref.kernel, false));
+          Fields f_ref = stretched_field(base), f_fast = f_ref;
+          VelocityVerlet v_ref(ref, f_ref, /*track_energy=*/true), v_fast(fast, f_fast, true);
+          const std::size_t broken_at_start = broken_pairs(ref.bonds);
+          advance(v_ref, 45);
+          advance(v_fast, 45);
+          ASSERT_TRUE(v_ref.finite());
+          ASSERT_TRUE(v_fast.complete_step() && v_ref.complete_step());
+          EXPECT_GT(broken_pairs(ref.bonds), broken_at_start + 50) << "the steps should break bonds";
+          EXPECT_EQ(v_fast.steps_done(), v_ref.steps_done());
+          EXPECT_EQ(fast.bonds.intact, ref.bonds.intact);
+          EXPECT_TRUE(same_bits(f_fast.ux, f_ref.ux));
+          EXPECT_TRUE(same_bits(f_fast.uy, f_ref.uy));
+          EXPECT_TRUE(same_bits(f_fast.vx, f_ref.vx));
+          EXPECT_TRUE(same_bits(f_fast.vy, f_ref.vy));
+          EXPECT_TRUE(same_bits(f_fast.fx, f_ref.fx));
+          EXPECT_TRUE(same_bits(f_fast.fy, f_ref.fy));
+          EXPECT_EQ(v_fast.strain_energy(), v_ref.strain_energy());
+          EXPECT_EQ(v_fast.grip_work(), v_ref.grip_work());
+          EXPECT_EQ(v_fast.grip_force(), v_ref.grip_force());
+          // The grips held their points on the ramp's path.
+          const double u = ref.grips.displacement(v_ref.time());
+          ASSERT_FALSE(ref.grips.positive.empty());
+          EXPECT_EQ(f_fast.uy[ref.grips.positive.front()], u);
+          EXPECT_EQ(f_fast.uy[ref.grips.negative.front()], -u);
+        }
 }
 
 TEST_P(StepOpeningInTheForcePass, FailsThePendingStepOnANonFiniteVelocity) {

@@ -53,6 +53,11 @@ struct Bonds {
   // Per slot: the factor on the bond's micromodulus (surface_correction.hpp); empty unless
   // the scene asks for a surface correction.
   AlignedVector<double> stiffness_scale;
+  // The same two per-slot values in single precision, for the mixed-precision kernel
+  // (law_single.hpp: (1 + s0)^2 - 1, and the factor); empty unless the scene asks for
+  // numerics.precision = "mixed" and has them.
+  AlignedVector<float> break_p_single;
+  AlignedVector<float> stiffness_scale_single;
 
   std::size_t slot(std::size_t i, std::size_t k) const { return ((i / tile) * family + k) * tile + i % tile; }
   std::size_t flag_byte(std::size_t i, std::size_t k) const { return (i / tile) * family + k; }
@@ -94,6 +99,10 @@ class SetupProgress;
 // to `progress` when given (setup_progress.hpp).
 Bonds build_bonds(const Scene& scene, const Lattice& lattice, const Stencil& stencil, const BondLaw& law,
                   SetupProgress* progress = nullptr);
+
+// Fills break_p_single and stiffness_scale_single from break_q and stiffness_scale (those the
+// scene has), for the mixed-precision kernel.
+void add_single_precision_slots(Bonds& bonds);
 
 // Number of broken pairs (cut by cracks included).
 std::size_t broken_pairs(const Bonds& bonds);

@@ -26,12 +26,14 @@ struct KernelOptions {
   bool contact = false;             // short-range repulsive force
   bool per_bond_stretch = false;    // Weibull critical stretch per bond
   bool per_bond_stiffness = false;  // surface correction: a stiffness factor per bond
+  bool single_bonds = false;        // numerics.precision = "mixed": each bond in single precision
   Isa isa = Isa::scalar;            // which build of the kernel runs
 };
 
 // The options of a run with these bonds. The vector builds visit each bond from both of
 // its ends, each point summing its own slots, in any storage order.
-KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa);
+KernelOptions kernel_options_for(const Bonds& bonds, bool contact_enabled, Isa isa,
+                                 Precision precision = Precision::double_precision);
 
 // "reference" (the scalar build) or "per-point" (a vector build): what derived.json and
 // the run log say.
@@ -44,6 +46,9 @@ inline bool steps_opened_in_force_pass(const KernelOptions& options, bool distri
 }
 
 // Writes f from u; returns the number of bonds (pairs) that broke in this call.
+// With single_bonds, the bonds read u rounded to single precision (Fields::ux_single,
+// written here, or by the opening as it moves the points) and their pieces are summed in
+// double (law_single.hpp); the bits are again the same in every build.
 // With point_energy (one value per point), also writes the strain energy, J, of the pairs
 // whose forward end the point is (half of c w V L s^2 V per intact pair, and the contact
 // potential): each pair counted once, from the same stretches the forces use.

@@ -90,6 +90,14 @@ struct Contact {
   bool enabled = true;  // short-range repulsive force (docs/model.md section 9)
 };
 
+// The force kernel's arithmetic (docs/model.md section 19): "double" everywhere, or "mixed",
+// each bond in single precision and every sum and the integrator's state in double.
+enum class Precision { double_precision, mixed };
+
+struct Numerics {
+  Precision precision = Precision::double_precision;
+};
+
 struct MetricsSpec {
   double interval = 1e-7;         // s, sampling interval of metrics and series
   std::vector<double> damage_at;  // s, times at which the damage-point count is reported
@@ -149,6 +157,7 @@ struct Scene {
   Loading loading;
   TimeControl time;
   Contact contact;
+  Numerics numerics;
   MetricsSpec metrics;
   OutputSpec output;
   std::optional<QuasiStatic> quasi_static;  // set: a quasi-static scene (loading, time unused)
@@ -194,6 +203,7 @@ constexpr const char* max_lattice_sites_reason =
 const char* to_string(MaterialModel);
 const char* to_string(SurfaceCorrection);
 const char* to_string(LatticeOrientation);
+const char* to_string(Precision);
 const char* to_string(Grips);
 const char* to_string(LoadMode);
 const char* to_string(ClampedEnd);
