@@ -11,6 +11,10 @@
     stats     the A/B statistics: ratios, their median and quartiles
     stability the stability matrix's summary (docs/stability.md, the section of docs/accuracy.md)
     plates    where a point of a dynamic scene's plate lies (grip, free edge, flaw, interior)
+    timestep  the time-step and precision grid of tools/study.py: scenes, dt, runs, rows
+    timestep_choice  its criteria, the cheapest setting of a scene and the one for every scene
+    timestep_convergence  which of its metrics converge in dt, and the sentences saying why
+    timestep_report  its section of docs/accuracy.md, plots, timestep.csv, timestep-choice.json
 
 A script in tools/ imports it as `from orthopd_tools import ...`: the package sits beside the
 scripts, and a script's own folder is the first entry of Python's module path.

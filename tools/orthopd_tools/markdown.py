@@ -38,3 +38,29 @@ def write_atomic(path, text):
     part = path.with_name(path.name + ".part")
     part.write_text(text)
     part.replace(path)
+
+
+def block(name, lines):
+    """A generated block of a page: its lines between two markers that name it, so that the
+    part of a generator that makes it can rewrite it alone (splice_block)."""
+    return [f"<!-- begin {name}: written whole by its generator -->"] + lines + [f"<!-- end {name} -->"]
+
+
+def find_block(text, name):
+    """The block `name` of a page's text (markers included), or None."""
+    start = text.find(f"<!-- begin {name}:")
+    end = text.find(f"<!-- end {name} -->", start)
+    if start < 0 or end < 0:
+        return None
+    return text[start:end + len(f"<!-- end {name} -->")]
+
+
+def splice_block(text, name, new, before):
+    """The page's text with its block `name` replaced by `new` (block()'s lines as text);
+    without one, `new` goes in before the first line that is `before` (a heading), or at the end."""
+    old = find_block(text, name)
+    if old is not None:
+        return text.replace(old, new, 1)
+    lines = text.split("\n")
+    at = lines.index(before) if before in lines else len(lines)
+    return "\n".join(lines[:at] + new.split("\n") + [""] + lines[at:])

@@ -6,14 +6,21 @@ import math
 
 
 def where_class(scene, xy):
-    """Free edge, grip, flaw or interior: where a point at xy lies in a section 6 plate."""
+    """Free edge, grip, flaw or interior: where a point at xy lies in a plate gripped at its
+    top and bottom edges (section 6) or at its left and right edges (section 5.2)."""
     hx, hy = scene["plate"]["width"] / 2, scene["plate"]["height"] / 2
     delta = scene["lattice"]["dx"] * scene["lattice"]["horizon_ratio"]
     depth = scene["loading"].get("grip_depth", delta)
     x, y = xy
-    if abs(y) >= hy - depth - delta:
+    # along: the coordinate along the load, normal to the gripped edges; across: normal to
+    # the free edges.
+    if scene["loading"].get("grips") == "left-right":
+        (along, half_along), (across, half_across) = (x, hx), (y, hy)
+    else:
+        (along, half_along), (across, half_across) = (y, hy), (x, hx)
+    if abs(along) >= half_along - depth - delta:
         return "grip"
-    if abs(x) >= hx - delta:
+    if abs(across) >= half_across - delta:
         return "free edge"
     for h in scene.get("holes", []):
         if math.hypot(x - h["center"][0], y - h["center"][1]) <= h["radius"] + 2 * delta:
