@@ -13,6 +13,7 @@ from orthopd_tools.timestep import DT_CRIT_LIMIT, REFERENCE_DT, REFERENCE_PRECIS
 from orthopd_tools.timestep_choice import (DAMAGE_TOLERANCE, FLAW_METRICS, SAMPLE, cheapest, common_setting,
                                            damage_difference, failures, flaw_failures, largest_errors, time_difference)
 from orthopd_tools.timestep_convergence import convergence_lines, why_lines
+from orthopd_tools.timestep_precision import precision_lines
 
 BLOCK = "timestep"  # the name of the section's generated block in docs/accuracy.md
 COMMAND = "nice -n 19 python3 tools/study.py --part timestep"
@@ -222,6 +223,7 @@ def section_lines(rows, missing):
     lines += ["### Summary", ""] + summary_lines(summary(scenes)) + [""]
     lines += ["A single fast setting for every scene (the largest dt that meets the criteria in all",
               f"{len(scenes)} scenes, per precision):", ""] + fast_lines(scenes) + [""]
+    lines += precision_lines(scenes)
     lines += ["### Which metrics converge in dt", "",
               "Over the double runs, per dt: the scenes within the metric's tolerance of the reference, out of",
               "those run, and (in brackets) the largest difference.", ""] + convergence_lines(scenes) + [""]
