@@ -1,7 +1,7 @@
 """tools/study.py's timestep part on synthetic rows: the criteria (flaw metrics within one
 sample, a metric missing in both runs equal and in one a miss, damage counts within 5 %, a zero
 reference count), the cheapest setting of a scene (never a run finer than the reference), the
-one setting for every scene, the dt grid (steps dividing the sampling interval up to 0.9
+one setting for every scene, mixed against double at the same dt (one sample, 2 %), the dt grid (steps dividing the sampling interval up to 0.9
 dt_crit), and the page's time-step block rewritten alone, the rest of the page kept.
 
     python3 test_timestep_study.py ORTHOPD FIXTURE REPO
@@ -42,6 +42,19 @@ def criteria(c, choice):
     c.check(choice.largest_errors(row(2e-8, 1.5, t_fail=None), ref)[0] is None, "largest error of a missing metric")
     c.check(choice.flaw_failures(row(2e-8, 1.5, t_fail=13 * US, damage={7500: 10}), ref) == ["t_fail"],
             "the flaw metrics alone")
+
+
+def mixed_against_double(c, precision):
+    double = row(1e-8, 3.0)
+    double["max_energy_ratio"] = 1.01
+    same = dict(row(1e-8, 1.8, precision="mixed", t_fail=12.1 * US, damage={7500: 102, 11300: 980}), max_energy_ratio=1.01)
+    off = dict(row(1e-8, 1.8, precision="mixed", damage={7500: 103, 11300: 1000}), max_energy_ratio=1.01)
+    c.check(precision.within(same, double), "one sample and 2 % are within")
+    c.check(not precision.within(off, double), "3 % is not")
+    scenes = {"a": (double, [double, same]), "b": (double, [double, off])}
+    lines = "\n".join(precision.precision_lines(scenes))
+    c.check("1 of 2 scenes within (out: b)" in lines, "the line per dt names the scene out")
+    c.check("(out)" in lines and "0.1 / 2.0 %" in lines, f"the table's cells: {lines}")
 
 
 def choosing(c, choice):
@@ -93,10 +106,11 @@ def page(c, markdown):
 def main(orthopd, fixture, repo):
     c = Checks()
     sys.path.insert(0, str(Path(repo) / "tools"))
-    from orthopd_tools import markdown, timestep, timestep_choice
+    from orthopd_tools import markdown, timestep, timestep_choice, timestep_precision
 
     criteria(c, timestep_choice)
     choosing(c, timestep_choice)
+    mixed_against_double(c, timestep_precision)
     grid(c, timestep)
     page(c, markdown)
     return c.done()
