@@ -48,7 +48,7 @@ foreach(candidate ${ORTHOPD_PATH_PYTHON3} /usr/bin/python3)
 endforeach()
 set(tools_fixture ${CMAKE_SOURCE_DIR}/tests/fixtures/small-crack.toml)
 if(orthopd_python)
-  foreach(name bench_tools calibrate doc_citations docs edge_damage_study ensembles fiber_sweep fields_h5 format layers make_results mpi_scaling_report package plot_tools paraview_xdmf separation_study stability_report study)
+  foreach(name bench_tools calibrate doc_citations docs edge_damage_study ensembles fiber_sweep fields_h5 format lammps_deck lammps_peer layers make_results mpi_scaling_report package plot_tools paraview_xdmf separation_study stability_report study)
     add_test(NAME tools.${name}
              COMMAND ${orthopd_python} ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_${name}.py
                      $<TARGET_FILE:orthopd> ${tools_fixture} ${CMAKE_SOURCE_DIR})

@@ -22,13 +22,19 @@ packages=(
   python3-scipy                          # tools/separation_study.py: max flow, shortest paths on the bonds
 )
 # With --mpi, also Open MPI for the build with MPI (tools/build.sh --mpi); the default
-# build needs no MPI.
-if [ "${1:-}" = "--mpi" ]; then
-  packages+=(libopenmpi-dev openmpi-bin)
-elif [ -n "${1:-}" ]; then
-  echo "usage: bash tools/setup.sh [--mpi]" >&2
-  exit 2
-fi
+# build needs no MPI. With --lammps, also LAMMPS (binary lmp; it brings Open MPI's runtime)
+# for tools/lammps_peer.py, the peer in the benchmark (docs/performance.md, "Against
+# LAMMPS"); nothing else uses it.
+for flag in "$@"; do
+  case "$flag" in
+    --mpi) packages+=(libopenmpi-dev openmpi-bin) ;;
+    --lammps) packages+=(lammps) ;;
+    *)
+      echo "usage: bash tools/setup.sh [--mpi] [--lammps]" >&2
+      exit 2
+      ;;
+  esac
+done
 # Not installed here, used when present: ffmpeg (MP4s of the damage images; large) and
 # ParaView's pvpython (packages paraview, python3-paraview: the XDMF test; very large).
 missing=()

@@ -15,8 +15,8 @@ from common import Checks
 
 # Scripts with an argparse --help; the others are run by their own tests (bench_table,
 # bench_ab, compare_runs by the MPI tier) or compute on start (fit_near_inverse).
-WITH_HELP = ["bench_compare", "calibrate", "ensembles", "make_gallery", "make_results", "make_stability", "montage",
-             "mpi_scaling", "plot_runs", "study"]
+WITH_HELP = ["bench_compare", "calibrate", "ensembles", "lammps_peer", "make_gallery", "make_results", "make_stability",
+             "montage", "mpi_scaling", "plot_runs", "study"]
 
 
 def main(orthopd, fixture, repo):
