@@ -9,12 +9,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from orthopd_tools.bench import TO_MS, medians
+from orthopd_tools.bench import TO_MS, is_benchmark_file, medians
 
 
 def load(path):
-    """Plain benchmark name -> median time in ms, over a folder's JSON files or one file."""
-    files = [path] if path.is_file() else sorted(path.glob("*.json"))
+    """Plain benchmark name -> median time in ms, over a folder's Google Benchmark files or one
+    file (the folder's other JSON, such as tools/lammps_peer.py's lammps.json, is not)."""
+    files = [path] if path.is_file() else [f for f in sorted(path.glob("*.json")) if is_benchmark_file(f)]
     out = {}
     for f in files:
         for name, b in medians(f)[1].items():

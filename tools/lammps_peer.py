@@ -31,6 +31,7 @@ import os
 import platform
 import re
 import shutil
+import signal
 import statistics
 import subprocess
 import sys
@@ -80,6 +81,22 @@ def model(a):
     return plate, len(sites), lammps_deck.pairs(plate, sites), lammps_deck.deck(plate, run, len(sites))
 
 
+def run_child(cmd, **kw):
+    """subprocess.run, but a stopped benchmark (Ctrl-C, SIGTERM) first asks the child to stop
+    with SIGTERM, which mpirun passes on to its ranks, instead of killing mpirun alone."""
+    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw) as child:
+        try:
+            out, err = child.communicate()
+        except BaseException:
+            child.terminate()
+            try:
+                child.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                child.kill()
+            raise
+    return subprocess.CompletedProcess(cmd, child.returncode, out, err)
+
+
 def lammps_command(a, deck_path):
     lmp = [a.lmp, "-in", str(deck_path), "-log", "none", "-nocite"]
     return lmp if a.threads == 1 else [a.mpirun, "-np", str(a.threads), *lmp]
@@ -95,7 +112,7 @@ def lammps_env():
 def run_lammps(a, deck_path, points):
     """One LAMMPS run: its ms/step and largest damage at the end."""
     cmd = lammps_command(a, deck_path)
-    r = subprocess.run(cmd, cwd=deck_path.parent, env=lammps_env(), capture_output=True, text=True)
+    r = run_child(cmd, cwd=deck_path.parent, env=lammps_env())
     if r.returncode != 0:
         sys.exit(f"lammps_peer: {' '.join(cmd)} failed (exit {r.returncode}):\n{r.stdout[-3000:]}{r.stderr[-2000:]}")
     m = LOOP.search(r.stdout)
@@ -121,7 +138,7 @@ def run_orthopd(a, plate, out, points):
     """One OrthoPD run: its ms/step and whether a bond broke (t_break)."""
     shutil.rmtree(out, ignore_errors=True)
     cmd = orthopd_command(a, plate, out)
-    r = subprocess.run(cmd, capture_output=True, text=True)
+    r = run_child(cmd)
     if r.returncode != 0:
         sys.exit(f"lammps_peer: {' '.join(cmd)} failed (exit {r.returncode}):\n{r.stdout[-3000:]}{r.stderr[-2000:]}")
     m = json.loads((out / "metrics.json").read_text())
@@ -198,11 +215,18 @@ def report(out):
     print(f"OrthoPD ({out['orthopd']['configuration']}): median {out['orthopd']['median_ms_per_step']:.4g} ms/step")
     print(f"median ratio LAMMPS/OrthoPD: {r['median']:.2f} (quartiles {r['q1']:.2f} and {r['q3']:.2f}; "
           f"rounds from {r['low']:.2f} to {r['high']:.2f}), {out['rounds']} rounds of {out['steps']} steps")
+    print(f"machine's 1-minute load average before and after: {out['load_average_1min_before_after'][0]:.2f}, "
+          f"{out['load_average_1min_before_after'][1]:.2f} (on {out['cores']} cores)")
     if out["bonds_broke"]:
         print("WARNING: bonds broke in the window; lower --pull or --steps to time intact-bond work")
 
 
+def stop(signum, frame):
+    raise KeyboardInterrupt
+
+
 def main(argv):
+    signal.signal(signal.SIGTERM, stop)
     a = arguments(argv)
     try:
         plate, points, bonds, deck = model(a)
@@ -225,8 +249,11 @@ def main(argv):
         work = Path(tmp)
         deck_path = work / "in.plate"
         deck_path.write_text(deck)
+        load = [os.getloadavg()[0]]  # other work on the cores slows one arm more than the other
         runs = alternate(a, deck_path, plate, points, work)
+        load.append(os.getloadavg()[0])
     out = summary(a, runs, plate, points, bonds)
+    out["load_average_1min_before_after"] = load
     report(out)
     if a.json:
         Path(a.json).write_text(json.dumps(out, indent=2) + "\n")
@@ -234,4 +261,7 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    try:
+        sys.exit(main(sys.argv[1:]))
+    except KeyboardInterrupt:
+        sys.exit("lammps_peer: stopped")

@@ -13,6 +13,11 @@ def normal(name):
     return "/".join(p for p in name.split("/") if not p.startswith("iterations:") and not p.endswith("_time"))
 
 
+def is_benchmark_file(path):
+    """Whether a JSON file is Google Benchmark's output (it has the "benchmarks" list)."""
+    return "benchmarks" in json.loads(Path(path).read_text())
+
+
 def medians(path):
     """(context, plain name -> benchmark entry) of one result file, medians only."""
     data = json.loads(Path(path).read_text())
