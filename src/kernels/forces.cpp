@@ -128,15 +128,22 @@ std::int32_t per_point_strip_columns(const Stencil& st) {
 }
 
 namespace {
-// The mixed-precision kernel: the single-precision displacements first, unless the step's
-// opening writes them as it moves the points.
+// The mixed-precision kernel: the single-precision displacements first, on every thread (as
+// round_displacements), unless the step's opening writes them as it moves the points.
 std::int64_t single_precision_forces(Isa isa, const kernels::ForceArgs& a) {
   Fields& f = a.fields;
   if (f.ux_single.size() != f.size()) {
     f.ux_single.resize(f.size());
     f.uy_single.resize(f.size());
   }
-  if (!a.opening) round_displacements(f, 0, f.size());
+  if (!a.opening) {
+    const std::int64_t n = std::int64_t(f.size());
+#pragma omp parallel for simd schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) {
+      f.ux_single[i] = float(f.ux[i]);
+      f.uy_single[i] = float(f.uy[i]);
+    }
+  }
   switch (isa) {
     case Isa::sse2: return kernels::forces_single_sse2(a);
     case Isa::avx2: return kernels::forces_single_avx2(a);

@@ -32,6 +32,9 @@ struct SingleLanes<xsimd::avx2> {
     const __m256i set = _mm256_and_si256(_mm256_set1_epi32(int(bits)), lane_bit);
     return M(_mm256_castsi256_ps(_mm256_cmpeq_epi32(set, lane_bit)));
   }
+  static M intact(const std::uint8_t* flags0, const std::uint8_t*, std::size_t g) {
+    return mask(intact_bits<xsimd::avx2>(flags0, g));
+  }
   static unsigned bits(const M& m) { return unsigned(_mm256_movemask_ps(__m256(m))); }
   static B low(const F& x) { return _mm256_cvtps_pd(_mm256_castps256_ps128(x)); }
   static B high(const F& x) { return _mm256_cvtps_pd(_mm256_extractf128_ps(x, 1)); }

@@ -24,7 +24,10 @@ struct SingleLanes<xsimd::avx512f> {
   using F = xsimd::batch<float, xsimd::avx512f>;
   using B = xsimd::batch<double, xsimd::avx512f>;
   using M = xsimd::batch_bool<float, xsimd::avx512f>;
-  static M mask(unsigned bits) { return M(__mmask16(bits)); }
+  // The two tiles' intact bytes as the 16 lanes' mask: two byte masks and an unpack.
+  static M intact(const std::uint8_t* flags0, const std::uint8_t* flags1, std::size_t) {
+    return M(_mm512_kunpackb(__mmask16(_cvtu32_mask8(*flags1)), __mmask16(_cvtu32_mask8(*flags0))));
+  }
   static unsigned bits(const M& m) { return unsigned(__mmask16(m)); }
   static B low(const F& x) { return _mm512_cvtps_pd(_mm512_castps512_ps256(x)); }
   static B high(const F& x) { return _mm512_cvtps_pd(_mm512_extractf32x8_ps(x, 1)); }

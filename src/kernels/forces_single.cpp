@@ -1,6 +1,7 @@
 // The scalar reference of the mixed-precision kernel (docs/model.md section 19): each
-// bond in single precision (law_single.hpp), its force and energy summed per point in
-// double. The vector builds (simd_forces_single.hpp) do these operations lane by lane.
+// bond in single precision (law_single.hpp), its force summed per point in single precision
+// and its energy in double. The vector builds (simd_forces_single.hpp) do these operations
+// lane by lane.
 #include <algorithm>
 #include <vector>
 
@@ -30,7 +31,8 @@ std::int64_t single_force_loop(const ForceArgs& a, std::size_t begin, std::size_
     for (std::size_t i = std::max(begin, std::size_t(t) * Bonds::tile);
          i < std::min(end, std::size_t(t + 1) * Bonds::tile); ++i) {
       const float uxi = ux[i], uyi = uy[i];
-      double sum_x = 0.0, sum_y = 0.0, energy = 0.0;
+      float sum_x = 0.0f, sum_y = 0.0f;
+      double energy = 0.0;
       for (std::size_t k = 0; k < bonds.family; ++k) {
         const std::size_t b = bonds.slot(i, k);
         const std::int32_t j = bonds.neighbor[b];
@@ -48,11 +50,11 @@ std::int64_t single_force_loop(const ForceArgs& a, std::size_t begin, std::size_
         if constexpr (kEnergy) {
           if (st.forward[k]) energy = energy + double(terms.strain_energy) + double(terms.contact_energy);
         }
-        sum_x += double(terms.per_length * d.ex);
-        sum_y += double(terms.per_length * d.ey);
+        sum_x += terms.per_length * d.ex;
+        sum_y += terms.per_length * d.ey;
       }
-      fx[i] = sum_x;
-      fy[i] = sum_y;
+      fx[i] = double(sum_x);
+      fy[i] = double(sum_y);
       if constexpr (kEnergy) a.point_energy[i] = energy * a.law.volume;
     }
   return broke;

@@ -32,6 +32,9 @@ struct SingleLanes<xsimd::sse2> {
     const __m128i set = _mm_and_si128(_mm_set1_epi32(int(bits)), lane_bit);
     return M(_mm_castsi128_ps(_mm_cmpeq_epi32(set, lane_bit)));
   }
+  static M intact(const std::uint8_t* flags0, const std::uint8_t*, std::size_t g) {
+    return mask(intact_bits<xsimd::sse2>(flags0, g));
+  }
   static unsigned bits(const M& m) { return unsigned(_mm_movemask_ps(__m128(m))); }
   static B low(const F& x) { return _mm_cvtps_pd(x); }
   static B high(const F& x) { return _mm_cvtps_pd(_mm_movehl_ps(x, x)); }

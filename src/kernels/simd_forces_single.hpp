@@ -6,9 +6,9 @@
 //
 // A float batch holds twice the lanes of a double one: the k-th bonds of 16 points (two
 // tiles) on AVX-512, 8 (a tile) on AVX2, 4 on SSE2. Each lane does the scalar reference's
-// operations (forces_single.cpp) in its order: the bond in single precision, its force and
-// energy widened to double and summed per point in stencil order. So the bits are the
-// reference's.
+// operations (forces_single.cpp) in its order: the bond in single precision, its force summed
+// per point in stencil order in single precision, and its energy widened to double and summed
+// in double. So the bits are the reference's.
 
 #include <algorithm>
 #include <bit>
@@ -25,7 +25,7 @@
 namespace orthopd::kernels {
 
 template <class A>
-struct SingleLanes;  // mask(bits), bits(mask), low(F), high(F) (and join(lo, hi) with 16 lanes)
+struct SingleLanes;  // intact(flags0, flags1, g), bits(mask), low(F), high(F) (and join(lo, hi) with 16 lanes)
 
 }  // namespace orthopd::kernels
 
@@ -111,12 +111,12 @@ inline xsimd::batch<float, A> neighbour_floats(const float* u, const std::int32_
   }
 }
 
-// A batch's intact bits from its tiles' (tile, offset) bytes, and the breaks written back.
+// A batch's intact bits from its tile's (tile, offset) byte, for the sets whose batch lies
+// in one tile (SingleLanes<A>::intact with two tiles joins their bytes itself); and the
+// breaks written back.
 template <class A>
-inline unsigned intact_bits(const std::uint8_t* flags0, const std::uint8_t* flags1, std::size_t g) {
-  using S = SingleShape<A>;
-  if constexpr (S::tiles == 2) return unsigned(*flags0) | (unsigned(*flags1) << 8);
-  else return (unsigned(*flags0) >> g) & ((1u << S::N) - 1);
+inline unsigned intact_bits(const std::uint8_t* flags0, std::size_t g) {
+  return (unsigned(*flags0) >> g) & ((1u << SingleShape<A>::N) - 1);
 }
 template <class A>
 inline void clear_bits(std::uint8_t* flags0, std::uint8_t* flags1, std::size_t g, unsigned breaking) {
@@ -128,7 +128,7 @@ inline void clear_bits(std::uint8_t* flags0, std::uint8_t* flags1, std::size_t g
   }
 }
 
-// The per-point sums of a float batch's points, in double: lanes [0, N/2) and [N/2, N).
+// The per-point sums of a float batch's points in double: lanes [0, N/2) and [N/2, N).
 template <class A>
 struct WideSum {
   using B = xsimd::batch<double, A>;
@@ -144,7 +144,8 @@ struct WideSum {
 };
 
 // One batch of points (from i0 = t T + g): the k-th bonds in stencil order, each in single
-// precision, summed per point in double.
+// precision; the forces summed per point in single precision (docs/model.md section 19 says
+// why) and stored in double, the energies summed in double.
 template <class A, bool kContact, bool kPerBondStretch, bool kScaled, bool kEnergy>
 [[gnu::always_inline]] inline void single_batch(const ForceArgs& a, const SingleTables& o, std::size_t t, std::size_t g,
                                                 std::int64_t& broke) {
@@ -160,7 +161,8 @@ template <class A, bool kContact, bool kPerBondStretch, bool kScaled, bool kEner
   std::uint8_t* const flags_of = bonds.intact.data();
   const std::size_t i0 = t * T + g, t1 = S::tiles == 2 ? t + 1 : t;
   const F uxi = F::load_unaligned(ux + i0), uyi = F::load_unaligned(uy + i0);
-  WideSum<A> sum_x, sum_y, energy;
+  F sum_x(0.0f), sum_y(0.0f);
+  WideSum<A> energy;
   for (std::size_t k = 0; k < K; ++k) {
     const std::size_t slot0 = (t * K + k) * T + g, slot1 = (t1 * K + k) * T;
     const std::int32_t run0 = runs[t * K + k], run1 = runs[t1 * K + k];
@@ -171,7 +173,7 @@ template <class A, bool kContact, bool kPerBondStretch, bool kScaled, bool kEner
     const F break_p = kPerBondStretch ? slot_floats<A>(o.bond_break_p, slot0, slot1) : F(row.break_p);
     std::uint8_t* const flags0 = flags_of + t * K + k;
     std::uint8_t* const flags1 = flags_of + t1 * K + k;
-    const auto was_intact = SingleLanes<A>::mask(intact_bits<A>(flags0, flags1, g));
+    const auto was_intact = SingleLanes<A>::intact(flags0, flags1, g);
     const auto over = breaks_single(d.p, break_p);
     if (xsimd::any(was_intact && over)) [[unlikely]] {
       const unsigned breaking = SingleLanes<A>::bits(was_intact && over);
@@ -180,8 +182,8 @@ template <class A, bool kContact, bool kPerBondStretch, bool kScaled, bool kEner
     }
     const F scale = kScaled ? slot_floats<A>(o.bond_scale, slot0, slot1) : F(1.0f);
     const BondTerms<F> terms = bond_terms_single<kContact, kEnergy, kScaled>(row, d, was_intact && !over, scale);
-    sum_x.add(terms.per_length * d.ex);
-    sum_y.add(terms.per_length * d.ey);
+    sum_x += terms.per_length * d.ex;
+    sum_y += terms.per_length * d.ey;
     if constexpr (kEnergy) {
       if (o.forward[k]) {
         energy.low = energy.low + SingleLanes<A>::low(terms.strain_energy) + SingleLanes<A>::low(terms.contact_energy);
@@ -190,8 +192,11 @@ template <class A, bool kContact, bool kPerBondStretch, bool kScaled, bool kEner
       }
     }
   }
-  sum_x.store(a.fields.fx.data() + i0);
-  sum_y.store(a.fields.fy.data() + i0);
+  WideSum<A> fx, fy;
+  fx.add(sum_x);
+  fy.add(sum_y);
+  fx.store(a.fields.fx.data() + i0);
+  fy.store(a.fields.fy.data() + i0);
   if constexpr (kEnergy) {
     const B volume(a.law.volume);
     (energy.low * volume).store_unaligned(a.point_energy + i0);

@@ -29,12 +29,8 @@ def main(orthopd, fixture, repo):
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "peer.json"
         cmd = [sys.executable, "tools/lammps_peer.py", "--rounds", "2", "--steps", "20", "--threads", str(threads),
-               "--orthopd", orthopd, "--orthopd-set", 'numerics.precision="double"', "--json", str(out)]
+               "--orthopd", orthopd, "--orthopd-set", 'numerics.precision="mixed"', "--json", str(out)]
         r = subprocess.run(cmd, cwd=repo, capture_output=True, text=True)
-        if r.returncode != 0 and "numerics.precision" in r.stderr:
-            # A build without the precision key: the pass-through is still what is tested.
-            cmd = cmd[:cmd.index("--orthopd-set")] + cmd[cmd.index("--json"):]
-            r = subprocess.run(cmd, cwd=repo, capture_output=True, text=True)
         c.check(r.returncode == 0, f"{' '.join(cmd)}: exit {r.returncode}\n{r.stdout}{r.stderr}")
         if r.returncode != 0:
             return c.done()

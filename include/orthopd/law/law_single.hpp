@@ -79,7 +79,8 @@ inline constexpr float near_band_low_p = float(near_band_low - 1.0), near_band_h
 // h(p) = (1 - (1 + p)^(-1/2)) / p to 9e-9 relative in the band: the quartic with the smallest
 // largest relative error there (Lawson's iteration on Chebyshev points, as
 // tools/fit_near_inverse.py fits deform's); evaluated in single precision, g = p h(p) is
-// within 1.3e-7 of its value (two units in the last place).
+// within 2.2e-7 of its value (four units in the last place; Estrin's scheme, whose chain is
+// two operations shorter than Horner's).
 inline constexpr float near_stretch_quartic[5] = {0.49999999982689347f, -0.37499955947419356f, 0.31250058603169395f,
                                                   -0.27414270007715125f, 0.24617415962020217f};
 
@@ -103,7 +104,8 @@ template <class T>
   b.ey = xi_y + du_y;
   const T p = (du_x * (xi_x + b.ex) + du_y * (xi_y + b.ey)) * T(c.inv_length_sq);
   const float* h = near_stretch_quartic;
-  T g = p * (T(h[0]) + p * (T(h[1]) + p * (T(h[2]) + p * (T(h[3]) + p * T(h[4])))));
+  const T p2 = p * p;
+  T g = p * (((T(h[0]) + T(h[1]) * p) + (T(h[2]) + T(h[3]) * p) * p2) + T(h[4]) * (p2 * p2));
   const auto in_band = Lanes::between(p, T(near_band_low_p), T(near_band_high_p));
   b.near = Lanes::all(in_band);
   if (!b.near) [[unlikely]]
