@@ -76,13 +76,13 @@ inline T inverse_sqrt_single(T x) {
 // deform's band (l within 2.5 % of L) in p.
 inline constexpr float near_band_low_p = float(near_band_low - 1.0), near_band_high_p = float(near_band_high - 1.0);
 
-// h(p) = (1 - (1 + p)^(-1/2)) / p to 9e-9 relative in the band: the quartic with the smallest
-// largest relative error there (Lawson's iteration on Chebyshev points, as
-// tools/fit_near_inverse.py fits deform's); evaluated in single precision, g = p h(p) is
+// h(p) = (1 - (1 + p)^(-1/2)) / p to 8.8e-9 relative in the band: the quartic with the smallest
+// largest relative error there (made by tools/fit_near_inverse.py --single); evaluated in
+// single precision, g = p h(p) is
 // within 2.2e-7 of its value (four units in the last place; Estrin's scheme, whose chain is
 // two operations shorter than Horner's).
-inline constexpr float near_stretch_quartic[5] = {0.49999999982689347f, -0.37499955947419356f, 0.31250058603169395f,
-                                                  -0.27414270007715125f, 0.24617415962020217f};
+inline constexpr float near_stretch_quartic[5] = {0.4999999997640647f, -0.3749995598169132f, 0.3125007867749928f,
+                                                  -0.27414245932595294f, 0.24609375641977896f};
 
 // A deformed bond in single precision: xi + eta, p and g (above).
 template <class T>
