@@ -5,6 +5,13 @@
 //   Scaling/dx=<mm>/<config>/<threads>      200 steps at dx = 0.5, 0.2, 0.1, 0.05 mm
 //                                           (11,200 to 1.1 million lattice sites)
 //   WidePlate/10000x100/<config>/<threads>  200 steps of a 2 m x 20 mm plate, per point
+//   Sampling/concrete-iso/dt=<s>/every=<n>/<config>/2  the 70k plate to 20 us at dt =
+//                                           1e-8 and 5e-8 s (metrics.interval 1e-7 s: 10
+//                                           and 2 steps a sample) and at 0.9 dt_crit sampled
+//                                           every step, each also sampled only at the end
+//                                           (every=end): what sampling costs, with the
+//                                           energies tracked as `orthopd run` tracks them
+//                                           (docs/performance.md, "Sampling")
 //   Fibers/concrete-<theta>/<config>/<threads>  2,000 steps of the 70k plate with fibers:
 //                                           at 30 deg on the lattice turned with them
 //                                           (68,022 points), at 45 and 0 deg on the
@@ -16,6 +23,11 @@
 #include <benchmark/benchmark.h>
 
 #include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <utility>
 
 #include "orthopd/solvers/run.hpp"
 #include "bench_common.hpp"
@@ -38,16 +50,30 @@ void report(benchmark::State& state, const Model& m, const RunResult& r) {
   state.counters["threads"] = double(state.range(0));
 }
 
-void run_scene(benchmark::State& state, Scene scene, bench::Config c) {
+void run_scene_of(benchmark::State& state, const Scene& scene, const bench::Config& c, bool track_energy) {
   omp_set_num_threads(int(state.range(0)));
   for (auto _ : state) {
     Model m = bench::build(scene, c);  // a fresh model each time: runs break bonds
     RunOptions quiet;
     quiet.log = false;
+    quiet.track_energy = track_energy;
     const RunResult r = run_model(m, quiet);
     state.SetIterationTime(r.loop_s);
     report(state, m, r);
   }
+}
+
+void run_scene(benchmark::State& state, Scene scene, bench::Config c) { run_scene_of(state, scene, c, false); }
+// As `orthopd run` does, the strain energy tracked at the energy samples.
+void run_scene_with_energy(benchmark::State& state, Scene scene, bench::Config c) {
+  run_scene_of(state, scene, c, true);
+}
+
+// x with `digits` significant digits, as a scene value or a benchmark name.
+std::string number(double x, int digits) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*g", digits, x);
+  return text;
 }
 
 }  // namespace
@@ -93,6 +119,25 @@ int main(int argc, char** argv) {
         ->Iterations(1)
         ->UseManualTime()
         ->Unit(benchmark::kSecond);
+  }
+  // Sampling at any dt, for the default build: 10, 2 and 1 steps a sample (the last at 0.9
+  // dt_crit, which divides no 1e-7 s interval), and one sample at the end of the same run.
+  const double dt_crit = bench::build(plate, all.back()).dt_crit;
+  const std::pair<double, int> cadences[] = {{1e-8, 10}, {5e-8, 2}, {0.9 * dt_crit, 1}};
+  for (const auto& [dt, every] : cadences) {
+    const std::int64_t steps = std::int64_t(std::ceil(2e-5 / dt - 1e-9));
+    for (const std::int64_t n : {std::int64_t(every), steps}) {
+      const Scene s = bench::paper_scene("concrete-iso", {"time.end=2e-5", "time.dt=" + number(dt, 17),
+                                                          "metrics.interval=" + number(double(n) * dt, 17)});
+      const std::string name = "Sampling/concrete-iso/dt=" + number(dt, 3) +
+                               "/every=" + (n == steps ? std::string("end") : std::to_string(n)) + "/" +
+                               all.back().name;
+      benchmark::RegisterBenchmark(name.c_str(), run_scene_with_energy, s, all.back())
+          ->Arg(2)
+          ->Iterations(1)
+          ->UseManualTime()
+          ->Unit(benchmark::kSecond);
+    }
   }
   // The turned lattice's cost (docs/performance.md, "A turned lattice"): the default build on the fiber plates, turned
   // (concrete-30) and not (concrete-45, concrete-0). Not under Scene/: that table is concrete-iso's.
