@@ -47,6 +47,7 @@ void report(benchmark::State& state, const Model& m, const RunResult& r) {
   state.counters["bytes_per_bond"] = double(m.bytes()) / double(m.bonds.pairs());
   state.counters["neighbour_runs"] = m.bonds.run_fraction();
   state.counters["forces_share"] = r.phases.forces / r.loop_s;
+  state.counters["sampling_share"] = r.phases.sampling(r.steps) / r.loop_s;  // docs/performance.md, "Sampling"
   state.counters["threads"] = double(state.range(0));
 }
 

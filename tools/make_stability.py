@@ -167,14 +167,14 @@ command-line test plate, `tests/fixtures/small-crack.toml`, at dt = 2 dt_crit wi
 `--set time.dt=3.8256e-7 --set metrics.interval=3.8256e-7 --set time.allow_unstable_dt=true`
 and velocity snapshots: the fastest point moves at 56 m/s after 4 us, against a P-wave speed
 of 2,318 m/s). What no
-stable run can do is hold more energy than it was given, so at every sampling step the run
-loop compares kinetic + strain energy (kinetic alone in a run that does not track the
+stable run can do is hold more energy than it was given, so at every energy sample (the
+samples at least 10 steps apart, docs/model.md section 13) the run loop compares kinetic + strain energy (kinetic alone in a run that does not track the
 strain energy: never larger) with the energy at t = 0 plus the work of the grips, and stops
 above {data['blow_up_energy_factor']:g} times that: exit code 3, the step, the fastest point and its
 coordinates, and the likely cause ("dt = 2 dt_crit is above the stable step dt_crit = ...");
 the series and snapshots written before stay, `metrics.json` says `"status": "partial"`.
-It costs one pass over the points per sample (the kinetic energy, which runs that write a
-series compute anyway). A speed limit (a point faster than the P-wave speed) was not taken:
+It costs one pass over the points per energy sample (the kinetic energy, which runs that
+write a series compute anyway). A speed limit (a point faster than the P-wave speed) was not taken:
 in the breaking runs above the blow-up saturates far below it.
 
 ## All cases

@@ -115,6 +115,18 @@ bool VelocityVerlet::all_finite(bool finite_here) {
 }
 
 std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
+  const double force_before = force_seconds;
+  const std::int64_t broke = open_and_force(with_energy);
+  if (with_energy) {
+    energy_force_seconds += force_seconds - force_before;
+    ++energy_steps;
+  }
+  if (!state_.finite) return 0;
+  close_step(observed);
+  return broke;
+}
+
+std::int64_t VelocityVerlet::open_and_force(bool with_energy) {
   const double dt = model_.dt, rho = model_.scene.material.rho;
   const auto t0 = Clock::now();
   std::int64_t broke = 0;
@@ -135,12 +147,9 @@ std::int64_t VelocityVerlet::step(bool with_energy, bool observed) {
       if (!state_.finite) return 0;
     }
     ++state_.step;
-  } else {
-    broke = open_and_compute_forces(with_energy);
-    if (!state_.finite) return 0;
+    return broke;
   }
-  close_step(observed);
-  return broke;
+  return open_and_compute_forces(with_energy);
 }
 
 std::int64_t VelocityVerlet::open_and_compute_forces(bool with_energy) {
@@ -187,6 +196,7 @@ void VelocityVerlet::close_step(bool observed) {
   if (observed) {
     state_.finite = all_finite(half_kick(f_, dt, rho, begin, end));
     model_.grips.apply(t, f_);
+    closing_kick_seconds += seconds_since(t0);
   } else {
     kick_pending_ = true;
   }

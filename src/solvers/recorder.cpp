@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "orthopd/observers/damage.hpp"
@@ -55,6 +56,7 @@ Recorder::Recorder(Model& m, Fields& f, CrackObserver& observer, VelocityVerlet&
       hook_(hook),
       writes_(writes),
       damage_times_(sorted(m.scene.metrics.damage_at)),
+      energy_every_(energy_sample_every(m.sample_every)),
       schedule_(m),
       energy0_(kinetic_energy(m, f) + verlet.strain_energy()) {
   record_.broken_bonds = static_cast<std::int64_t>(broken_pairs(m.bonds));
@@ -67,6 +69,12 @@ void Recorder::attach(StreamingFile* series, RunOutput* output) {
 
 bool Recorder::records(std::int64_t step, double t, bool sampling) const {
   return sampling || damage_time_due(t) || (writes_ && schedule_.due(step));
+}
+
+bool Recorder::energy_due(std::int64_t step) const { return step % energy_every_ == 0 || step == m_.steps; }
+
+bool Recorder::reads_velocities(std::int64_t step, bool sampling) const {
+  return (sampling && (energy_due(step) || hook_)) || (writes_ && schedule_.due(step));
 }
 
 // Whether the step that ends at t reaches the next of the scene's damage times (on the
@@ -84,28 +92,55 @@ void Recorder::start() {
 void Recorder::record(double t, bool sampling) {
   const std::int64_t step = std::llround(t / m_.dt);
   gather_(writes_ && schedule_.due(step) ? PlateGather::bits | PlateGather::motion : PlateGather::bits);
+  ++phases_.recording_steps;
+  const std::int64_t count = update_damage();
+  auto t0 = Clock::now();
+  count_damage(t, count);
+  if (sampling) observe(t);
+  phases_.observers += seconds_since(t0);
+  const bool energies = sampling && energy_due(step);
+  t0 = Clock::now();
+  kinetic_ = energies ? gather_.kinetic_energy() : 0.0;
+  phases_.energies += seconds_since(t0);
+  if (sampling && series_) write_sample(t, count, energies);
+  if (output_) {
+    t0 = Clock::now();
+    output_->write(step, t, f_, phi_);
+    phases_.output += seconds_since(t0);
+  }
+  if (energies) {
+    t0 = Clock::now();
+    check_blow_up(t, kinetic_);
+    phases_.energies += seconds_since(t0);
+  }
+  if (sampling && hook_) hook_(t, m_, f_);
+}
+
+// The damage of the bonds as they are and its damage points, computed again only when a
+// bond broke since the last time.
+std::int64_t Recorder::update_damage() {
+  if (record_.broken_bonds == damage_broken_) return damage_count_;
   const auto t0 = Clock::now();
   compute_damage(m_, phi_);
-  const std::int64_t count = observer_.damage_points(phi_);
-  count_damage(t, count);
-  if (sampling) {
-    observer_.sample(t, phi_);
-    if (observer_.times().t_fail && !record_.path_taken) {
-      record_.path = observer_.path(phi_);
-      record_.path.at = t;
-      record_.path_taken = true;
-    }
-  }
   phases_.damage += seconds_since(t0);
-  const double kinetic = sampling ? gather_.kinetic_energy() : 0.0;
-  if (sampling && series_) write_sample(t, count, kinetic);
-  if (output_) {
-    const auto t1 = Clock::now();
-    output_->write(step, t, f_, phi_);
-    phases_.output += seconds_since(t1);
+  const auto t1 = Clock::now();
+  damage_count_ = observer_.damage_points(phi_);
+  damage_broken_ = record_.broken_bonds;
+  phases_.observers += seconds_since(t1);
+  return damage_count_;
+}
+
+// The crack observer's sample, and the crack path at failure; none while no bond broke since
+// the last (it would find what it found then).
+void Recorder::observe(double t) {
+  if (record_.broken_bonds == observed_broken_) return;
+  observed_broken_ = record_.broken_bonds;
+  observer_.sample(t, phi_);
+  if (observer_.times().t_fail && !record_.path_taken) {
+    record_.path = observer_.path(phi_);
+    record_.path.at = t;
+    record_.path_taken = true;
   }
-  if (sampling) check_blow_up(t, kinetic);
-  if (sampling && hook_) hook_(t, m_, f_);
 }
 
 // The damage points at the scene's times (metrics.damage_at) this step reaches.
@@ -116,10 +151,18 @@ void Recorder::count_damage(double t, std::int64_t count) {
   }
 }
 
-void Recorder::write_sample(double t, std::int64_t count, double kinetic) {
+// A row of the series at every sample; its kinetic and strain energy only at the energy
+// samples (energy.hpp), NaN (written "nan") at the others, where they were not taken.
+void Recorder::write_sample(double t, std::int64_t count, bool energies) {
   const auto t0 = Clock::now();
-  const SeriesRow s{
-      t, record_.broken_bonds, count, verlet_.grip_force(), kinetic, verlet_.strain_energy(), verlet_.grip_work()};
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  const SeriesRow s{t,
+                    record_.broken_bonds,
+                    count,
+                    verlet_.grip_force(),
+                    energies ? kinetic_ : none,
+                    energies ? verlet_.strain_energy() : none,
+                    verlet_.grip_work()};
   series_->write(series_line(s));
   record_.series.push_back(s);
   if (output_) output_->sample(s);

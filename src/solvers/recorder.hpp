@@ -29,9 +29,16 @@ class Recorder {
 
   void attach(StreamingFile* series, RunOutput* output);
 
-  // Whether the step (at time t, a sampling step or not) records: only those look at the
-  // velocities (kinetic energy, fields).
+  // Whether the step (at time t, a sampling step or not) records: the damage, the crack
+  // metrics, the damage counts, the outputs due.
   bool records(std::int64_t step, double t, bool sampling) const;
+  // Whether a sampling step takes the energies (series.csv's kinetic and strain energy, the
+  // blow-up check):
+  // every energy_sample_every(sample_every) steps and at the last (energy.hpp).
+  bool energy_due(std::int64_t step) const;
+  // Whether a recording step looks at the velocities: the energies, the fields output due and
+  // the test hook do; the damage and the crack metrics do not.
+  bool reads_velocities(std::int64_t step, bool sampling) const;
   void record(double t, bool sampling);
   // The state at t = 0, recorded before the first step.
   void start();
@@ -46,8 +53,10 @@ class Recorder {
 
  private:
   bool damage_time_due(double t) const;
+  std::int64_t update_damage();
   void count_damage(double t, std::int64_t count);
-  void write_sample(double t, std::int64_t count, double kinetic);
+  void observe(double t);
+  void write_sample(double t, std::int64_t count, bool energies);
   void check_blow_up(double t, double kinetic);
 
   Model& m_;
@@ -59,8 +68,15 @@ class Recorder {
   PhaseTimes& phases_;
   const SampleHook& hook_;
   const bool writes_;
-  std::vector<double> phi_;           // damage of the last recording step; empty before
+  std::vector<double> phi_;  // damage of the last recording step; empty before
+  // The damage and the crack metrics read only the bonds' bits, and a bond never heals: with
+  // no bond broken since they last looked (the broken pairs then, -1: not yet) the damage
+  // and its count are as they were, and a crack observer's sample would change nothing.
+  std::int64_t damage_broken_ = -1, observed_broken_ = -1;
+  std::int64_t damage_count_ = 0;     // damage points of phi_
+  double kinetic_ = 0;                // J, at the last energy sample
   std::vector<double> damage_times_;  // metrics.damage_at, sorted
+  const std::int64_t energy_every_;   // steps between energy samples
   const OutputSchedule schedule_;     // on every rank: the steps at which the root writes
   const double energy0_;              // the plate's energy at t = 0, for the blow-up check
   StreamingFile* series_ = nullptr;

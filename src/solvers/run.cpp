@@ -121,7 +121,9 @@ class TimeLoop {
       const bool sampling = step_ % m_.sample_every == 0 || step_ == m_.steps;
       const double t = double(step_) * m_.dt;  // verlet.time() after the step
       const bool records = recorder_.records(step_, t, sampling);
-      const std::int64_t broke = verlet_.step(/*with_energy=*/sampling && tracks_energy(), /*observed=*/records);
+      const bool energies = sampling && recorder_.energy_due(step_);
+      const std::int64_t broke = verlet_.step(/*with_energy=*/energies && tracks_energy(),
+                                              /*observed=*/records && recorder_.reads_velocities(step_, sampling));
       if (!verlet_.finite()) {
         step_ = verlet_.steps_done();  // a pending kick fails in the next step's pass
         recorder_.stop_non_finite(step_, verlet_.time());
@@ -195,7 +197,13 @@ class TimeLoop {
     verlet_.integration_seconds = record_.earlier.integration;
     verlet_.communication_seconds = record_.earlier.communication;
     verlet_.halo_seconds = record_.earlier.halo;
+    verlet_.energy_force_seconds = record_.earlier.energy_forces;
+    verlet_.closing_kick_seconds = record_.earlier.closing_kicks;
+    verlet_.energy_steps = record_.earlier.energy_steps;
     phases_.damage += record_.earlier.damage;
+    phases_.observers += record_.earlier.observers;
+    phases_.recording_steps += record_.earlier.recording_steps;
+    phases_.energies += record_.earlier.energies;
     phases_.output += record_.earlier.output;
     if (opt_.log && Communicator::world().root())
       std::printf("%s: resuming from %s after step %lld of %lld (t = %s us of %s us)\n", m_.scene.name.c_str(),
@@ -241,6 +249,9 @@ class TimeLoop {
     p.integration = verlet_.integration_seconds;
     p.communication = verlet_.communication_seconds + phases_.communication;
     p.halo = verlet_.halo_seconds;
+    p.energy_forces = verlet_.energy_force_seconds;
+    p.closing_kicks = verlet_.closing_kick_seconds;
+    p.energy_steps = verlet_.energy_steps;
     return p;
   }
 

@@ -8,6 +8,7 @@
 
 #include "orthopd/kernels/forces.hpp"
 #include "orthopd/model/archive.hpp"
+#include "orthopd/observers/energy.hpp"
 #include "orthopd/observers/stability.hpp"
 #include "solvers/run_report.hpp"
 
@@ -34,9 +35,25 @@ void PhaseTimes::visit(Archive& a) {
   a.field("forces", forces);
   a.field("integration", integration);
   a.field("damage", damage);
+  a.field("observers", observers);
+  a.field("energies", energies);
+  a.field("energy_forces", energy_forces);
+  a.field("closing_kicks", closing_kicks);
+  a.field("energy_steps", energy_steps);
+  a.field("recording_steps", recording_steps);
   a.field("output", output);
   a.field("communication", communication);
   a.field("halo", halo);
+}
+
+double PhaseTimes::energy_in_forces(std::int64_t steps) const {
+  if (steps <= energy_steps || energy_steps == 0) return 0.0;
+  const double plain_step = (forces - energy_forces) / double(steps - energy_steps);
+  return std::max(0.0, energy_forces - double(energy_steps) * plain_step);
+}
+
+double PhaseTimes::sampling(std::int64_t steps) const {
+  return damage + observers + energies + closing_kicks + energy_in_forces(steps);
 }
 
 std::string derived_json(const Model& m) {
@@ -53,6 +70,7 @@ std::string derived_json(const Model& m) {
   d["dt_over_dt_crit"] = m.dt / m.dt_crit;
   d["steps"] = m.steps;
   d["sample_every_steps"] = m.sample_every;
+  d["energy_sample_every_steps"] = energy_sample_every(m.sample_every);  // series rows, blow-up check
   // Micromoduli in N/m^6 (force per volume, per unit stretch, per volume of the other end:
   // E / (h delta^3), law.hpp): c0 of the matrix without the kernel g(xi), c_a of the fibers;
   // S = sum |xi| w V over the fiber offsets, in m^4.
@@ -172,10 +190,17 @@ std::string metrics_json(const Model& m, const RunResult& r, bool complete, cons
   j["wall_s"] = r.wall_s;
   j["loop_s"] = r.loop_s;
   j["bond_updates_per_s"] = r.bond_updates_per_s;
-  j["phases_s"] = {{"forces", r.phases.forces},
-                   {"integration", r.phases.integration},
-                   {"damage", r.phases.damage},
-                   {"output", r.phases.output}};
+  j["phases_s"] = {{"forces", r.phases.forces},     {"integration", r.phases.integration},
+                   {"damage", r.phases.damage},     {"observers", r.phases.observers},
+                   {"energies", r.phases.energies}, {"output", r.phases.output}};
+  // What sampling costs (docs/performance.md, "Sampling"), from the phases above: the closing
+  // kicks are integration's, the strain energy in the force passes is the forces' (an
+  // estimate: those passes' time less as many other steps').
+  const PhaseTimes& p = r.phases;
+  j["phases_s"]["sampling"] = {
+      {"total", p.sampling(r.steps)},         {"share_of_loop", r.loop_s > 0 ? p.sampling(r.steps) / r.loop_s : 0.0},
+      {"closing_kicks", p.closing_kicks},     {"energy_in_forces", p.energy_in_forces(r.steps)},
+      {"recording_steps", p.recording_steps}, {"energy_steps", p.energy_steps}};
   if (m.domain.distributed()) {
     j["phases_s"]["communication"] = r.phases.communication;
     j["phases_s"]["halo_exchange"] = r.phases.halo;  // part of communication
@@ -185,8 +210,8 @@ std::string metrics_json(const Model& m, const RunResult& r, bool complete, cons
 
 void print_run_summary(const Model& m, const RunResult& r) {
   const bool distributed = m.domain.distributed();
-  const double total =
-      r.phases.forces + r.phases.integration + r.phases.damage + r.phases.output + r.phases.communication;
+  const double total = r.phases.forces + r.phases.integration + r.phases.damage + r.phases.observers +
+                       r.phases.energies + r.phases.output + r.phases.communication;
   std::printf("%s: %lld steps, %zu points, %zu bonds, %d threads, %s kernel", m.scene.name.c_str(),
               static_cast<long long>(r.steps), m.lattice.size(), m.bonds.pairs(), omp_get_max_threads(),
               to_string(m.kernel.isa));
@@ -199,6 +224,8 @@ void print_run_summary(const Model& m, const RunResult& r) {
   line(steps_opened_in_force_pass(m.kernel, distributed) ? "forces, drift" : "forces", r.phases.forces);
   line("integration", r.phases.integration);
   line("damage", r.phases.damage);
+  line("observers", r.phases.observers);
+  line("energies", r.phases.energies);
   line("output", r.phases.output);
   if (distributed) {
     line("communication", r.phases.communication);
@@ -218,6 +245,12 @@ void print_run_summary(const Model& m, const RunResult& r) {
   } else {
     std::printf("points in Morton order\n");
   }
+  const double sampling = r.phases.sampling(r.steps);
+  std::printf("  sampling %.3f s, %.1f %% of the loop (%lld recording steps; damage, observers, energies,\n"
+              "    closing kicks %.3f s, strain energy in the force pass %.3f s)\n",
+              sampling, r.loop_s > 0 ? 100.0 * sampling / r.loop_s : 0.0,
+              static_cast<long long>(r.phases.recording_steps), r.phases.closing_kicks,
+              r.phases.energy_in_forces(r.steps));
   std::printf("  time loop %.3f s, %.3f ms/step, %.3e bond updates/s\n", r.loop_s,
               1e3 * r.loop_s / std::max<std::int64_t>(r.steps, 1), r.bond_updates_per_s);
   std::fflush(stdout);

@@ -25,6 +25,7 @@
 #include "orthopd/scene/scene_loader.hpp"
 #include "orthopd/solvers/run.hpp"
 #include "orthopd/support/errors.hpp"
+#include "../common/bitwise.hpp"
 #include "../common/run_cli.hpp"
 #include "../common/test_files.hpp"
 
@@ -113,7 +114,7 @@ nlohmann::json physics_metrics(const std::string& text) {
 }
 
 // Every dataset and attribute of fields.h5 that the run writes, bit for bit (doubles compared
-// by their bits through ==, which NaN would fail: there is none in a finite run).
+// by their bytes: the series' energies are NaN between energy samples, which == would fail).
 void expect_same_field_files(const fs::path& a, const fs::path& b) {
   const Hdf5File x(a.string(), Hdf5File::Mode::read), y(b.string(), Hdf5File::Mode::read);
   for (const char* attr : {"status", "error", "scene_hash", "scene_toml", "revision"})
@@ -122,13 +123,14 @@ void expect_same_field_files(const fs::path& a, const fs::path& b) {
     EXPECT_EQ(x.attribute_integer("/", attr), y.attribute_integer("/", attr)) << attr;
   EXPECT_EQ(physics_metrics(x.attribute_string("/", "metrics_json")),
             physics_metrics(y.attribute_string("/", "metrics_json")));
-  for (const char* d : {"/points/xy", "/snapshot_times"}) EXPECT_EQ(x.read_doubles(d), y.read_doubles(d)) << d;
+  for (const char* d : {"/points/xy", "/snapshot_times"})
+    EXPECT_TRUE(test_support::same_bits(x.read_doubles(d), y.read_doubles(d))) << d;
   for (const char* d : {"/points/ix", "/points/iy", "/points/vertex", "/snapshot_steps"})
     EXPECT_EQ(x.read_integers(d), y.read_integers(d)) << d;
   ASSERT_EQ(x.children("/series"), y.children("/series"));
   for (const std::string& c : x.children("/series")) {
     const std::string d = "/series/" + c;
-    EXPECT_EQ(x.read_doubles(d), y.read_doubles(d)) << d;
+    EXPECT_TRUE(test_support::same_bits(x.read_doubles(d), y.read_doubles(d))) << d;
   }
   ASSERT_EQ(x.children("/snapshots"), y.children("/snapshots"));
   ASSERT_FALSE(x.children("/snapshots").empty());
@@ -139,7 +141,7 @@ void expect_same_field_files(const fs::path& a, const fs::path& b) {
     ASSERT_EQ(x.children(group), y.children(group)) << group;
     for (const std::string& field : x.children(group)) {
       const std::string d = group + "/" + field;
-      EXPECT_EQ(x.read_doubles(d), y.read_doubles(d)) << d;
+      EXPECT_TRUE(test_support::same_bits(x.read_doubles(d), y.read_doubles(d))) << d;
     }
   }
 }

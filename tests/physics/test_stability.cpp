@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "orthopd/model/model.hpp"
+#include "orthopd/observers/energy.hpp"
 #include "orthopd/observers/stability.hpp"
 #include "orthopd/solvers/run.hpp"
 #include "orthopd/solvers/stability_study.hpp"
@@ -139,7 +140,9 @@ TEST(BlowUp, UnstableStepStopsTheRunWithStepPointAndCause) {
   const std::int64_t steps = j["steps"];
   EXPECT_GT(steps, 0);
   EXPECT_LT(steps, 400);
-  EXPECT_EQ(steps % 5, 0);  // stopped at the sampling step that saw it
+  // Stopped at the energy sample that saw it: every 2 samples of 5 steps (energy.hpp).
+  EXPECT_EQ(energy_sample_every(5), 10);
+  EXPECT_EQ(steps % 10, 0);
   EXPECT_NE(msg.find("step " + std::to_string(steps) + " "), std::string::npos) << msg;
   // The series up to that sample is kept: its last row is the blown-up one.
   std::ifstream series(fs::path(opt.out_dir) / "series.csv");

@@ -198,7 +198,7 @@ TEST(Cli, BlowUpIsANumericalFailureWithPartialResults) {
   const fs::path out = fresh_dir("blow-up");
   const Outcome r = run_cli("run " + fixture + " --out " + out.string() +
                             " --set time.dt=3.8e-7 --set metrics.interval=3.8e-7 --set time.allow_unstable_dt=true"
-                            " --set material.s0=1000 --set 'metrics.damage_at=[]'");
+                            " --set material.s0=1000 --set 'metrics.damage_at=[]' --set time.end=15.2e-6");
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_NE(r.output.find("warning: time.dt = 3.8e-07 s is 1.987 dt_crit"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("numerical failure: blow-up at step "), std::string::npos) << r.output;
@@ -206,7 +206,9 @@ TEST(Cli, BlowUpIsANumericalFailureWithPartialResults) {
   const nlohmann::json m = read_json(out / "metrics.json");
   EXPECT_EQ(m["complete"], false);
   EXPECT_EQ(m["status"], "partial");
-  EXPECT_LT(m["steps"].get<int>(), 10);  // of 11: t_end = 4 us
+  // Of 40 (t_end = 15.2 us), at an energy sample: every 10 steps (energy.hpp).
+  EXPECT_LT(m["steps"].get<int>(), 40);
+  EXPECT_EQ(m["steps"].get<int>() % 10, 0);
   EXPECT_TRUE(fs::exists(out / "series.csv"));
   EXPECT_TRUE(read_json(out / "derived.json").contains("warnings"));
   fs::remove_all(out);

@@ -26,6 +26,7 @@
 #include "orthopd/output/hdf5_file.hpp"
 #include "orthopd/solvers/run.hpp"
 #include "orthopd/support/errors.hpp"
+#include "../common/bitwise.hpp"
 #include "../common/test_files.hpp"
 #include "../common/test_scenes.hpp"
 
@@ -562,8 +563,8 @@ nlohmann::json physics_of(const std::string& metrics_json) {
   return j;
 }
 
-// Every dataset of fields.h5 and the root's attributes, bit for bit (doubles through ==: a
-// finite run has no NaN); the scene's own attributes but lattice.orientation.
+// Every dataset of fields.h5 and the root's attributes, bit for bit (doubles by their bytes:
+// the series' energies are NaN between energy samples); the scene's own attributes but lattice.orientation.
 void expect_same_fields(const fs::path& a, const fs::path& b) {
   const Hdf5File x(a.string(), Hdf5File::Mode::read), y(b.string(), Hdf5File::Mode::read);
   for (const char* attr : {"format", "status", "scene", "revision"})
@@ -593,7 +594,7 @@ void expect_same_fields(const fs::path& a, const fs::path& b) {
                          d.find("steps") != std::string::npos || d.find("intact_bonds") != std::string::npos ||
                          d.find("vertex") != std::string::npos || d.find("family_offsets") != std::string::npos;
     if (integer) EXPECT_EQ(x.read_integers(d), y.read_integers(d)) << d;
-    else EXPECT_EQ(x.read_doubles(d), y.read_doubles(d)) << d;
+    else EXPECT_TRUE(test_support::same_bits(x.read_doubles(d), y.read_doubles(d))) << d;
   }
 }
 

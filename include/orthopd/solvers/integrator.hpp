@@ -51,8 +51,12 @@ class VelocityVerlet {
   bool finite() const { return state_.finite; }            // every velocity finite after the last step
 
   double force_seconds = 0, integration_seconds = 0;  // phase times
-  double communication_seconds = 0;                   // MPI ranks' exchanges, in neither
-  double halo_seconds = 0;                            // of which the ghosts' displacements
+  // Of those, what sampling adds (the run's "sampling" report): the force passes that also
+  // sum the strain energy, how many, and the closing half kicks of observed steps.
+  double energy_force_seconds = 0, closing_kick_seconds = 0;
+  std::int64_t energy_steps = 0;
+  double communication_seconds = 0;  // MPI ranks' exchanges, in neither
+  double halo_seconds = 0;           // of which the ghosts' displacements
 
   // What the integrator keeps between steps besides the fields (forces included) and the
   // bonds: a checkpoint saves it through visit() (archive.hpp), and with the fields and
@@ -69,6 +73,8 @@ class VelocityVerlet {
   void update_grip_power();
 
   std::int64_t forces(bool with_energy, StepOpening* opening = nullptr);
+  // The step's opening and forces, in one pass or two (below); 0 when it failed.
+  std::int64_t open_and_force(bool with_energy);
   // A step in two passes (the integrator's loops, then the force kernel), and its closing.
   std::int64_t open_and_compute_forces(bool with_energy);
   void close_step(bool observed);

@@ -39,7 +39,22 @@ struct RunOptions {
 };
 
 struct PhaseTimes {
-  double forces = 0, integration = 0, damage = 0, output = 0;  // s
+  double forces = 0, integration = 0, output = 0;  // s
+  // s, of the recording steps: the damage kernel, the crack observer (damage counts, the
+  // metrics' searches, the crack path) and the energies (kinetic energy, blow-up check).
+  double damage = 0, observers = 0, energies = 0;
+  // s, what sampling adds inside the phases above: the force passes that also sum the strain
+  // energy (energy_steps of them; part of forces) and the closing half kicks of the steps
+  // that record (part of integration).
+  double energy_forces = 0, closing_kicks = 0;
+  std::int64_t energy_steps = 0;
+  std::int64_t recording_steps = 0;  // the steps that recorded (Recorder::records), t = 0 included
+  // What the strain energy adds to the force passes that sum it, s: their time less as many
+  // of the other steps' (0 when every step of the `steps` sums it: no steps to compare).
+  double energy_in_forces(std::int64_t steps) const;
+  // What sampling costs, s: damage, observers, energies, closing kicks and the strain
+  // energy in the force passes (docs/performance.md, "Sampling").
+  double sampling(std::int64_t steps) const;
   double communication = 0;  // s, MPI exchanges and gathers (runs on several ranks only)
   double halo = 0;           // s, of which the ghosts' displacements every step
   void visit(Archive& a);    // for checkpoints
