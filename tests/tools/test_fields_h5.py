@@ -81,7 +81,9 @@ def main(orthopd, fixture):
         c.check(len(f["series/t"]) == len(series), "one series entry per sample")
         for col in ("t", "broken_bonds", "damage_points", "grip_force", "kinetic_energy", "strain_energy", "grip_work"):
             want = np.array([float(r[col]) for r in series])
-            c.check(np.allclose(f["series"][col][:], want, rtol=1e-9, atol=1e-300), f"series/{col} = series.csv")
+            # equal_nan: the energies are nan between energy samples (docs/model.md section 13).
+            c.check(np.allclose(f["series"][col][:], want, rtol=1e-9, atol=1e-300, equal_nan=True),
+                    f"series/{col} = series.csv")
         by_t = {round(t * 1e9): int(d) for t, d in zip(f["series/t"][:], f["series/damage_points"][:])}
         c.check(all(by_t[k] == counts[k] for k in counts if k in by_t), "snapshot damage points = series")
 
