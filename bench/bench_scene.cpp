@@ -18,8 +18,9 @@
 //                                           axis-aligned one (68,024)
 //   Mixed/concrete-iso/<config>/<threads>   Scene/concrete-iso in mixed precision
 //                                           (numerics.precision = "mixed")
-//   TimeToSolution/concrete-iso/<setting>/<config>/2  the whole paper run (15 us) at the
-//                                           paper's dt and at dt = 5e-8 s, in double and mixed
+//   TimeToSolution/concrete-iso/<setting>/<config>/2  the whole paper run (22 us) at the
+//                                           paper's dt, at 2.5e-8 s (mixed) and at 5e-8 s, in
+//                                           double and mixed
 //
 // Counters: ms per step, bond updates per second (pairs x steps / loop time), point
 // steps per second, ns per point-step, bytes per bond of the whole model, and the share
@@ -158,8 +159,8 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kSecond);
   }
   // Mixed precision (docs/model.md section 19): the 2,000 steps of Scene/, and the whole
-  // paper run at the paper's step and at 5e-8 s, in each precision (docs/accuracy.md says
-  // what each costs in accuracy).
+  // paper run at the paper's step, at 2.5e-8 s and at 5e-8 s (docs/accuracy.md says what each
+  // costs in accuracy).
   const bench::Config& fastest = all.back();
   benchmark::RegisterBenchmark(("Mixed/concrete-iso/" + fastest.name).c_str(), run_scene,
                                bench::paper_scene("concrete-iso", {"time.end=2e-5", "numerics.precision=\"mixed\""}),
@@ -172,6 +173,7 @@ int main(int argc, char** argv) {
   const std::pair<const char*, std::vector<std::string>> settings[] = {
       {"paper", {}},
       {"mixed", {"numerics.precision=\"mixed\""}},
+      {"dt=2.5e-8-mixed", {"time.dt=2.5e-8", "numerics.precision=\"mixed\""}},
       {"dt=5e-8", {"time.dt=5e-8"}},
       {"dt=5e-8-mixed", {"time.dt=5e-8", "numerics.precision=\"mixed\""}}};
   for (const auto& [name, sets] : settings) {
