@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Markdown summary of one benchmark result folder (kernels.json, scene.json) from
 tools/bench.sh: whole-scene throughput with ratios to the scalar reference of the same
-run, kernel variants, scaling with the number of points, the pair layout's strip width,
-and memory per bond."""
+run, kernel variants, mixed precision and time to solution, the LAMMPS peer (lammps*.json
+of tools/lammps_peer.py, when the folder has them), scaling with the number of points, the
+pair layout's strip width, and memory per bond."""
+import json
 import sys
 from pathlib import Path
 
@@ -11,6 +13,53 @@ from orthopd_tools.bench import medians
 
 def split(name):
     return name.split("/")
+
+
+def mixed_tables(folder, scene, kernels):
+    """Double against mixed precision (whole runs and the kernel), the whole paper run at each
+    setting of TimeToSolution/, and the LAMMPS peer's rounds."""
+    mixed = {n: b for n, b in scene.items() if n.startswith("Mixed/")}
+    if mixed:
+        print("**Mixed precision: whole run, concrete-iso, 2,000 steps (ms/step)**\n")
+        print("| config | threads | double | mixed | mixed / double |")
+        print("|---|---:|---:|---:|---:|")
+        for n, b in sorted(mixed.items()):
+            double = scene.get("Scene/" + n[len("Mixed/"):])
+            if double:
+                print(f"| {'/'.join(split(n)[2:5])} | {split(n)[-1]} | {double['ms_per_step']:.3f} | "
+                      f"{b['ms_per_step']:.3f} | {b['ms_per_step'] / double['ms_per_step']:.3f} |")
+        print()
+        print("**Mixed precision: force kernel, one evaluation of the 70k plate, column strips (ms)**\n")
+        print("| variant | config | threads | double | mixed | mixed / double |")
+        print("|---|---|---:|---:|---:|---:|")
+        for n, b in sorted(kernels.items()):
+            parts = split(n)
+            if n.startswith("Forces/") and parts[1].endswith("-mixed") and parts[4] == "strips":
+                double = kernels.get("/".join([parts[0], parts[1][:-len("-mixed")]] + parts[2:]))
+                if double:
+                    print(f"| {parts[1][:-len('-mixed')]} | {'/'.join(parts[2:5])} | {parts[5]} | "
+                          f"{double['real_time']:.3f} | {b['real_time']:.3f} | {b['real_time'] / double['real_time']:.3f} |")
+        print()
+    runs = {n: b for n, b in scene.items() if n.startswith("TimeToSolution/")}
+    if runs:
+        print("**Time to solution: the whole concrete-iso run (22 us), 2 threads**\n")
+        print("| setting | time loop [s] | ms/step | sampling share |")
+        print("|---|---:|---:|---:|")
+        for n, b in runs.items():
+            print(f"| {split(n)[2]} | {b['real_time']:.3f} | {b['ms_per_step']:.3f} | {b.get('sampling_share', float('nan')):.3f} |")
+        print()
+    peers = sorted(folder.glob("lammps*.json"))
+    if peers:
+        print("**LAMMPS peri/pmb against OrthoPD, the same plate and cores, alternated (`tools/lammps_peer.py`)**\n")
+        print("| OrthoPD settings | LAMMPS ms/step | OrthoPD ms/step | LAMMPS / OrthoPD (quartiles) | rounds x steps |")
+        print("|---|---:|---:|---:|---:|")
+        for f in peers:
+            j = json.loads(f.read_text())
+            r = j["ratio_lammps_over_orthopd"]
+            print(f"| {' '.join(j['orthopd']['sets']) or 'the scene'} | {j['lammps']['median_ms_per_step']:.2f} | "
+                  f"{j['orthopd']['median_ms_per_step']:.3f} | {r['median']:.1f} ({r['q1']:.1f}, {r['q3']:.1f}) | "
+                  f"{j['rounds']} x {j['steps']} |")
+        print()
 
 
 def main():
@@ -82,6 +131,8 @@ def main():
                 cells.append(f"{b['real_time']:.2f} ({b['bond_updates_per_s']:.2g})" if b else "-")
             print(f"| {c} | {threads} | " + " | ".join(cells) + " |")
     print()
+
+    mixed_tables(folder, scene, kernels)
 
     strips = {n: b for n, b in kernels.items() if n.startswith("StripWidth/")}
     if strips:
