@@ -81,6 +81,12 @@ if(ORTHOPD_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_identity.sh ${mpi_args}
                    ${CMAKE_SOURCE_DIR}/scenes/plate-hole-0.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi-runs/unstable
                    --set time.dt=2e-7 --set metrics.interval=2e-7 --set time.allow_unstable_dt=true)
+  # Mixed precision (docs/model.md section 19): a breaking Weibull scene, the same bits on every rank count.
+  add_test(NAME mpi.Identity/concrete-0-m10-mixed
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_identity.sh ${mpi_args}
+                   ${CMAKE_SOURCE_DIR}/scenes/concrete-0-m10.toml ${CMAKE_CURRENT_BINARY_DIR}/mpi-runs/mixed
+                   --set "numerics.precision=\"mixed\"")
+  set_tests_properties(mpi.Identity/concrete-0-m10-mixed PROPERTIES LABELS mpi TIMEOUT 600)
   # Stopped on 2 ranks by a signal to one of them, resumed on 4.
   add_test(NAME mpi.StopOnOneRankAndResumeOnFour
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_resume.sh ${mpi_args}
