@@ -271,8 +271,8 @@ const KeySpec table[] = {
      .resolved = WRITES(entries(s.numerics.precision != Precision::double_precision))},
     {.key = "numerics.precision", .type = KeyType::choice, .need = Need::defaulted, .fallback = "\"double\"",
      .doc = "'double': every operation in double precision; 'mixed': each bond's deformation, stretch, breaking "
-            "test and force in single precision, the per-point sums and the integrator's state in double "
-            "(dynamic scenes; docs/model.md section 19)",
+            "test and force, and each point's sum of its forces, in single precision; the energies and the "
+            "integrator's state in double (dynamic scenes; docs/model.md section 19)",
      .choices = [] { return detail::names_of(detail::precision_names); },
      // Written only when mixed, so a scene in double precision keeps its hash.
      .resolved = WRITES(s.numerics.precision == Precision::double_precision
@@ -282,7 +282,9 @@ const KeySpec table[] = {
     {.key = "metrics", .type = KeyType::table, .need = Need::optional,
      .doc = "Sampling of the metrics (not in a quasi-static scene)", .resolved = WRITES(entries(dynamic(s)))},
     {.key = "metrics.interval", .type = KeyType::number, .unit = "s", .range = positive, .need = Need::defaulted,
-     .fallback = "1e-7", .doc = "Sampling of the metrics and of the time series; >= time.dt",
+     .fallback = "1e-7",
+     .doc = "Sampling of the metrics and of the time series (its energies at the samples at least 10 steps apart, "
+            "docs/model.md section 13); >= time.dt",
      .resolved = WRITES(s.metrics.interval)},
     {.key = "metrics.damage_at", .type = KeyType::times, .unit = "s", .range = non_negative, .need = Need::defaulted,
      .fallback = "[]", .doc = "Times at which the damage-point count is reported; each <= time.end",

@@ -47,8 +47,9 @@ inline bool steps_opened_in_force_pass(const KernelOptions& options, bool distri
 
 // Writes f from u; returns the number of bonds (pairs) that broke in this call.
 // With single_bonds, the bonds read u rounded to single precision (Fields::ux_single,
-// written here, or by the opening as it moves the points) and their pieces are summed in
-// double (law_single.hpp); the bits are again the same in every build.
+// written here, or by the opening as it moves the points), a point sums their forces in
+// single precision and their energies in double (law_single.hpp, docs/model.md section 19);
+// the bits are again the same in every build.
 // With point_energy (one value per point), also writes the strain energy, J, of the pairs
 // whose forward end the point is (half of c w V L s^2 V per intact pair, and the contact
 // potential): each pair counted once, from the same stretches the forces use.

@@ -91,7 +91,8 @@ struct Contact {
 };
 
 // The force kernel's arithmetic (docs/model.md section 19): "double" everywhere, or "mixed",
-// each bond in single precision and every sum and the integrator's state in double.
+// each bond and each point's sum of its forces in single precision, the energies and the
+// integrator's state in double.
 enum class Precision { double_precision, mixed };
 
 struct Numerics {
