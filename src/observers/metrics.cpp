@@ -21,8 +21,11 @@ bool CrackObserver::broke_since_start(const Bonds& bonds, std::size_t i, std::si
 }
 
 std::int64_t CrackObserver::damage_points(const std::vector<double>& phi) const {
+  // Counts on every thread: integer sums, the same whatever the thread count.
   std::int64_t count = 0;
-  for (double p : phi) count += p > damage_point_threshold;
+  const std::int64_t n = std::int64_t(phi.size());
+#pragma omp parallel for schedule(static) reduction(+ : count)
+  for (std::int64_t i = 0; i < n; ++i) count += phi[std::size_t(i)] > damage_point_threshold;
   return count;
 }
 
@@ -45,7 +48,10 @@ void CrackObserver::bonds_broke(double t, const Bonds& bonds) {
 
 void CrackObserver::sample(double t, const std::vector<double>& phi) {
   std::int64_t all = 0, flaw = 0, cluster = 0;
-  for (std::size_t i = 0; i < phi.size(); ++i) {
+  const std::int64_t n = std::int64_t(phi.size());
+#pragma omp parallel for schedule(static) reduction(+ : all, flaw, cluster)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const std::size_t i = std::size_t(ii);
     const bool damaged = phi[i] > damage_point_threshold;
     all += damaged;
     flaw += damaged && model_.near_flaw[i];
