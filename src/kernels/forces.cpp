@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include <omp.h>
+
 #include "kernels/force_kernels.hpp"
 
 namespace orthopd {
@@ -128,8 +130,8 @@ std::int32_t per_point_strip_columns(const Stencil& st) {
 }
 
 namespace {
-// The mixed-precision kernel: the single-precision displacements first, on every thread (as
-// round_displacements), unless the step's opening writes them as it moves the points.
+// The mixed-precision kernel: the single-precision displacements first, each thread rounding
+// its share, unless the step's opening writes them as it moves the points.
 std::int64_t single_precision_forces(Isa isa, const kernels::ForceArgs& a) {
   Fields& f = a.fields;
   if (f.ux_single.size() != f.size()) {
@@ -137,11 +139,11 @@ std::int64_t single_precision_forces(Isa isa, const kernels::ForceArgs& a) {
     f.uy_single.resize(f.size());
   }
   if (!a.opening) {
-    const std::int64_t n = std::int64_t(f.size());
-#pragma omp parallel for simd schedule(static)
-    for (std::int64_t i = 0; i < n; ++i) {
-      f.ux_single[i] = float(f.ux[i]);
-      f.uy_single[i] = float(f.uy[i]);
+#pragma omp parallel
+    {
+      const std::size_t n = f.size(), threads = std::size_t(omp_get_num_threads()),
+                        id = std::size_t(omp_get_thread_num());
+      round_displacements(f, n * id / threads, n * (id + 1) / threads);
     }
   }
   switch (isa) {
