@@ -41,7 +41,6 @@ that may be shared: compare them within one study.
 """
 
 import argparse
-import csv
 import json
 import math
 import subprocess
@@ -50,7 +49,7 @@ import time
 from pathlib import Path
 
 from orthopd_tools import paper, plotting, timestep, timestep_report
-from orthopd_tools.markdown import block, find_block, splice_block, write_atomic
+from orthopd_tools.markdown import block, find_block, splice_block, write_atomic, write_csv
 from orthopd_tools.plates import where_class
 from orthopd_tools.plotting import plt
 from orthopd_tools.repo import REPO
@@ -236,17 +235,6 @@ def crack_row(out, name, correction):
 
 
 # ---- output --------------------------------------------------------------------------------
-
-def write_csv(path, rows):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    part = path.with_name(path.name + ".part")
-    with part.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if v is None else v) for k, v in r.items()})
-    part.replace(path)
-
 
 def finish(fig, ax, ylabel, title, out):
     ax.set_ylabel(ylabel)

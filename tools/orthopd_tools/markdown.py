@@ -1,5 +1,6 @@
 """The formatting shared by the generated pages, and writing a file whole."""
 
+import csv
 from pathlib import Path
 
 from orthopd_tools.paper import US
@@ -37,6 +38,20 @@ def write_atomic(path, text):
     path.parent.mkdir(parents=True, exist_ok=True)
     part = path.with_name(path.name + ".part")
     part.write_text(text)
+    part.replace(path)
+
+
+def write_csv(path, rows):
+    """Writes dict rows (the first row's keys the header, None as an empty cell) as
+    write_atomic writes text."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    part = path.with_name(path.name + ".part")
+    with part.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if v is None else v) for k, v in r.items()})
     part.replace(path)
 
 

@@ -2,11 +2,10 @@
 time, one per paper section), docs/accuracy/timestep.csv and docs/accuracy/timestep-choice.json,
 from the rows of tools/orthopd_tools/timestep.py and the choices of timestep_choice.py."""
 
-import csv
 import json
 
 from orthopd_tools import plotting
-from orthopd_tools.markdown import table, write_atomic
+from orthopd_tools.markdown import table, write_atomic, write_csv
 from orthopd_tools.plotting import plt
 from matplotlib.ticker import ScalarFormatter
 from orthopd_tools.timestep import DT_CRIT_LIMIT, REFERENCE_DT, REFERENCE_PRECISION, SECTIONS, is_finer
@@ -255,17 +254,6 @@ def csv_rows(scenes):
             row["within_criteria"] = verdict(r, ref)
             out.append(row)
     return out
-
-
-def write_csv(path, rows):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    part = path.with_name(path.name + ".part")
-    with part.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if v is None else v) for k, v in r.items()})
-    part.replace(path)
 
 
 def setting_json(row, ref):
