@@ -14,8 +14,8 @@ import os
 import sys
 
 # What may differ between runs of one scene: how long they took and on what.
-RUN_KEYS = {"wall_s", "loop_s", "bond_updates_per_s", "phases_s", "threads", "ranks", "kernel",
-            "steps_opened_in_force_pass"}
+RUN_KEYS = {"wall_s", "loop_s", "bond_updates_per_s", "phases_s", "peak_resident_bytes", "threads", "ranks",
+            "kernel", "steps_opened_in_force_pass"}
 
 
 def metrics_differences(a, b, where):

@@ -11,6 +11,10 @@ Runs the paper's concrete plate (scenes/concrete-iso.toml, 2,200 steps, no image
                   and 2 ranks writing fields.h5 every 1 us (the root writes what it gathers);
   weak scaling    about 34k points per rank: the plate 20, 40 and 80 mm high (33k, 68k,
                   138k points) on 1, 2 and 4 ranks of 1 thread;
+  memory          the plate at dx = 0.025 mm (4.35M points, 300 steps) on 1 process and
+                  1, 2, 4 and 8 ranks of 1 thread: each rank's peak resident memory
+                  (metrics.json peak_resident_bytes) against one process's peak over the
+                  ranks plus the rank's ghost layer's share;
 and, without running, the model of what a rank exchanges (orthopd info --ranks N) for the
 plate at dx = 0.2, 0.1 and 0.05 mm (68k, 272k, 1.1M points) on 2 to 64 ranks, and for
 the 1.1M plate in Morton order.
@@ -63,6 +67,57 @@ def measure(orthopd, configs, repeats, work):
     return rows
 
 
+MEMORY_DX, MEMORY_DT, MEMORY_END = 0.025e-3, 5e-9, 1.5e-6  # 4.35M points; 300 steps
+
+
+def memory(orthopd, ranks_list, work):
+    """Each rank's peak resident memory on the large plate, with the rank's points and ghosts."""
+    sets = ["--set", f"lattice.dx={MEMORY_DX}", "--set", f"time.dt={MEMORY_DT}", "--set", f"time.end={MEMORY_END}",
+            "--set", "metrics.damage_at=[]", "--set", "output.image_at=[]"]
+    rows = []
+    for ranks in ranks_list:
+        out = os.path.join(work, f"memory{ranks}")
+        cmd = [orthopd, "run", SCENE, "--out", out, "--no-images", "--threads", "1"] + sets
+        if ranks > 0:  # 0: one process without mpirun
+            cmd = ["mpirun", "-np", str(ranks)] + cmd
+        subprocess.run(cmd, check=True, env=ENV, stdout=subprocess.DEVNULL)
+        with open(os.path.join(out, "metrics.json")) as f:
+            peaks = json.load(f)["peak_resident_bytes"]
+        info = json.loads(subprocess.run([orthopd, "info", SCENE, "--ranks", str(max(ranks, 1))] + sets, check=True,
+                                         capture_output=True, text=True, env=ENV).stdout)
+        rows.append({"ranks": ranks, "points": info["points"], "peaks": peaks,
+                     "rank_points": [r["points"] for r in info["per_rank"]],
+                     "rank_ghosts": [r["ghost_points"] for r in info["per_rank"]]})
+    return rows
+
+
+def memory_lines(rows):
+    one = next(r for r in rows if r["ranks"] == 0)
+    p1, n = one["peaks"][0], one["points"]
+    lines = ["", f"## Memory per rank: the plate at dx = {MEMORY_DX * 1e3:g} mm ({n:,} points), "
+             f"{MEMORY_END * 1e6:g} us, 1 thread per rank", "",
+             "Each rank's peak resident memory (`metrics.json` `peak_resident_bytes`, from getrusage) against the goal "
+             "of one process's peak over the ranks plus the rank's ghost layer's share (one process's peak per point "
+             "times the rank's ghosts), for the busiest rank.", "",
+             "| ranks | points per rank | ghosts per rank | peak per rank, largest [MB] | smallest [MB] | "
+             "one process / ranks + ghosts [MB] | largest / that |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["ranks"] == 0:
+            lines.append(f"| one process | {n:,} | 0 | {p1 / 1e6:,.0f} | {p1 / 1e6:,.0f} | {p1 / 1e6:,.0f} | 1.00 |")
+            continue
+        goal = max(p1 * (pts + g) / n for pts, g in zip(r["rank_points"], r["rank_ghosts"]))
+        lines.append(f"| {r['ranks']} | {max(r['rank_points']):,} | {max(r['rank_ghosts']):,} | "
+                     f"{max(r['peaks']) / 1e6:,.0f} | {min(r['peaks']) / 1e6:,.0f} | {goal / 1e6:,.0f} | "
+                     f"{max(r['peaks']) / goal:.2f} |")
+    widest = max(rows, key=lambda r: r["ranks"])
+    lines += ["", f"Every rank still builds and holds the whole model, so the peak per rank stays near one process's "
+              f"({max(widest['peaks']) / 1e6:,.0f} MB on each of {widest['ranks']} ranks against {p1 / 1e6:,.0f} MB): "
+              "a plate must fit in one process's memory, and the ranks spread the time of a run, not its memory "
+              "(docs/mpi.md, \"Limits\")."]
+    return lines
+
+
 def model(orthopd, dxs, ranks_list, order="strips"):
     rows = []
     for dx in dxs:
@@ -79,7 +134,7 @@ def model(orthopd, dxs, ranks_list, order="strips"):
     return rows
 
 
-def markdown(strong, weak, comm, comm_morton, cmd, cores):
+def markdown(strong, weak, comm, comm_morton, cmd, cores, mem=None):
     lines = ["# Scaling over MPI ranks", "",
              f"Made by `{cmd}` on this project's 2-core machine; medians of the repeated runs.", "",
              "## Strong scaling: the 68k-point plate, 2,200 steps", "",
@@ -103,9 +158,10 @@ def markdown(strong, weak, comm, comm_morton, cmd, cores):
         lines.append(f"| {r['ranks']} | {r['points']:,} | {r['loop_s']:.2f} | {r['ns_per_point_step']:.1f} | "
                      f"{r['communication_s']:.2f} | {r['halo_s']:.3f} | {eff:.2f} |")
     lines += ["", "## What a rank exchanges (orthopd info --ranks N)", "",
-              "Received by the busiest rank: every step its ghosts' displacements and the grip points' forces;",
-              "every sampling step (here every 10th) each point's kinetic and strain energy and the bond bits, which the",
-              "last column spreads over the steps.", "",
+              "Received by the busiest rank: every step its ghosts' displacements and the reductions (the grips'",
+              "exact force sums); every sampling step (here every 10th) the energies' exact sums and the counts and,",
+              "after a bond broke, the ghosts' damage and the crack searches' flags (at most, docs/model.md section 20),",
+              "which the last column spreads over the steps. No point is gathered to sample.", "",
               "| dx [mm] | points | ranks | points per rank | ghosts per point | bytes per step | bytes per sample | bytes per step with samples |",
               "|---|---|---|---|---|---|---|---|"]
     for r in comm:
@@ -120,8 +176,8 @@ def markdown(strong, weak, comm, comm_morton, cmd, cores):
               f"- On this machine 2 ranks of 1 thread are {strong[0]['loop_s'] / two['loop_s']:.2f}x one rank, and 2 threads "
               f"in one process {strong[0]['loop_s'] / threads['loop_s']:.2f}x: within a machine, threads; across machines, ranks.",
               f"- Of the 2 ranks' {two['communication_s']:.2f} s of communication, the halo exchange is "
-              f"{two['halo_s']:.3f} s; the rest is the step's reductions and grip forces and the sampling "
-              "steps' gathers, each rank waiting there for the slower one included. Overlapping the halo "
+              f"{two['halo_s']:.3f} s; the rest is the step's reductions and the sampling steps' sums and "
+              "searches, each rank waiting there for the slower one included. Overlapping the halo "
               "exchange with the interior bonds could save at most the halo's share.",
               "- 4 ranks share 2 cores, so their time is not a scaling result (the MPI tier runs 4 ranks for "
               "their bits, not their speed).",
@@ -133,12 +189,15 @@ def markdown(strong, weak, comm, comm_morton, cmd, cores):
               f"writing against {by['1x1 fields']['output_s']:.2f} s for one process, and their communication "
               f"{by['2x1 fields']['communication_s']:.2f} s against {two['communication_s']:.2f} s without fields.",
               f"- For a cluster: at {widest['points']:,} points on {widest['ranks']} ranks a rank computes "
-              f"{widest['points_per_rank']:,} points a step and receives {widest['bytes_per_step']:,} bytes of halo, "
-              f"but the sampling steps' gathers add {widest['bytes_per_sample']:,} bytes every "
+              f"{widest['points_per_rank']:,} points a step and receives {widest['bytes_per_step']:,} bytes of halo "
+              f"and reductions; the sampling steps add at most {widest['bytes_per_sample']:,} bytes every "
               f"{widest['sample_every']} steps ({widest['bytes_per_step_with_samples'] - widest['bytes_per_step']:,.0f} "
-              "a step): they, not the halo, limit how far a run spreads. The halo per rank stays nearly "
+              "a step), so the halo sets the communication. The halo per rank stays nearly "
               "constant as ranks are added (a range is a band of rows of one column strip, so its halo is "
-              "set by the strip's width, not by the number of ranks)."]
+              "set by the strip's width, not by the number of ranks). What limits how far a run spreads "
+              "is memory: every rank still holds the whole model (docs/mpi.md)."]
+    if mem:
+        lines += memory_lines(mem)
     lines += ["", "The same ranges of the Morton order (`--point-order morton`) against the default column strips,",
               "1.1M points:", "",
               "| ranks | ghosts per point, strips | ghosts per point, Morton | bytes per step, strips | bytes per step, Morton |",
@@ -175,7 +234,7 @@ def figure(strong, weak, comm, path, cores):
         ax[2].loglog([r["points_per_rank"] for r in rows], [r["bytes_per_step"] for r in rows], "o-", color=color,
                      label=f"dx = {dx:.2f} mm ({rows[0]['points']:,} points): halo")
         ax[2].loglog([r["points_per_rank"] for r in rows], [r["bytes_per_step_with_samples"] for r in rows], "s--",
-                     color=color, label="  with the sampling steps' gathers")
+                     color=color, label="  with the sampling steps")
     ax[2].set_title("model: received per step by the busiest rank")
     ax[2].set_xlabel("points per rank")
     ax[2].set_ylabel("bytes per step")
@@ -196,7 +255,7 @@ def main():
             d = json.load(f)
         with open(a.out + ".md", "w") as f:
             f.write(markdown(d["strong"], d["weak"], d["communication"], d["communication_morton"], d["command"],
-                             d["cores"]))
+                             d["cores"], d.get("memory")))
         figure(d["strong"], d["weak"], d["communication"], a.out + ".png", d["cores"])
         print(f"redrew {a.out}.md and {a.out}.png from {a.out}.json")
         return 0
@@ -211,13 +270,14 @@ def main():
                                      ("1x1 fields", 1, 1, fields), ("2x1 fields", 2, 1, fields)], a.repeats, work)
         weak = measure(a.orthopd, [(f"weak{n}", n, 1, ["--set", f"plate.height={h}"]) for n, h in
                                    ((1, "20e-3"), (2, "40e-3"), (4, "80e-3"))], a.repeats, work)
+        mem = memory(a.orthopd, [0, 1, 2, 4, 8], work)
     comm = model(a.orthopd, [0.2e-3, 0.1e-3, 0.05e-3], [2, 4, 16, 64])
     comm_morton = model(a.orthopd, [0.05e-3], [4, 16, 64], "morton")
     with open(a.out + ".json", "w") as f:
         json.dump({"command": cmd, "cores": cores, "strong": strong, "weak": weak, "communication": comm,
-                   "communication_morton": comm_morton}, f, indent=2)
+                   "communication_morton": comm_morton, "memory": mem}, f, indent=2)
     with open(a.out + ".md", "w") as f:
-        f.write(markdown(strong, weak, comm, comm_morton, cmd, cores))
+        f.write(markdown(strong, weak, comm, comm_morton, cmd, cores, mem))
     figure(strong, weak, comm, a.out + ".png", cores)
     print(f"wrote {a.out}.md, {a.out}.json, {a.out}.png")
 

@@ -1,6 +1,7 @@
 // The communicator of a build with MPI (Open MPI from Debian): MPI_COMM_WORLD.
 #include <mpi.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "orthopd/discretization/communicator.hpp"
@@ -30,6 +31,21 @@ void Communicator::sum(std::int64_t* values, int count) const {
   if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
 }
 
+void Communicator::sum(ExactSum* sums, int count) const {
+  if (size_ == 1) return;
+  // Normalised, each digit is below 2^32: the int64 sums of up to 2^31 ranks cannot overflow.
+  std::vector<std::int64_t> words(std::size_t(count) * ExactSum::words);
+  for (int s = 0; s < count; ++s) {
+    sums[s].normalize();
+    std::copy_n(sums[s].data(), ExactSum::words, words.data() + std::size_t(s) * ExactSum::words);
+  }
+  MPI_Allreduce(MPI_IN_PLACE, words.data(), int(words.size()), MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
+  for (int s = 0; s < count; ++s) {
+    std::copy_n(words.data() + std::size_t(s) * ExactSum::words, ExactSum::words, sums[s].data());
+    sums[s].normalize();
+  }
+}
+
 bool Communicator::any(bool value) const {
   if (size_ == 1) return value;
   int v = value ? 1 : 0;
@@ -40,6 +56,24 @@ bool Communicator::any(bool value) const {
 int Communicator::max(int value) const {
   if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
   return value;
+}
+
+std::int64_t Communicator::min(std::int64_t value) const {
+  if (size_ > 1) MPI_Allreduce(MPI_IN_PLACE, &value, 1, MPI_INT64_T, MPI_MIN, MPI_COMM_WORLD);
+  return value;
+}
+
+std::vector<std::int64_t> Communicator::gather_all(const std::vector<std::int64_t>& mine) const {
+  if (size_ == 1) return mine;
+  const std::size_t ranks = std::size_t(size_);
+  std::vector<int> counts(ranks), displs(ranks, 0);
+  const int count = int(mine.size());
+  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  for (std::size_t r = 1; r < counts.size(); ++r) displs[r] = displs[r - 1] + counts[r - 1];
+  std::vector<std::int64_t> all(std::size_t(displs.back() + counts.back()));
+  MPI_Allgatherv(mine.data(), count, MPI_INT64_T, all.data(), counts.data(), displs.data(), MPI_INT64_T,
+                 MPI_COMM_WORLD);
+  return all;
 }
 
 void Communicator::exchange(const Decomposition& d, std::initializer_list<double*> arrays) const {
@@ -70,6 +104,26 @@ void Communicator::exchange(const Decomposition& d, std::initializer_list<double
   }
 }
 
+void Communicator::return_to_owners(const Decomposition& d, std::uint8_t* flags) const {
+  if (!d.distributed()) return;
+  const std::size_t peers = d.peers.size();
+  std::vector<std::vector<std::uint8_t>> out(peers), in(peers);
+  std::vector<MPI_Request> requests(2 * peers);
+  for (std::size_t p = 0; p < peers; ++p) {
+    const Decomposition::Peer& peer = d.peers[p];
+    in[p].resize(peer.send.size());
+    MPI_Irecv(in[p].data(), int(in[p].size()), MPI_BYTE, peer.rank, 1, MPI_COMM_WORLD, &requests[p]);
+    for (const std::int32_t g : peer.recv) out[p].push_back(flags[g]);
+    MPI_Isend(out[p].data(), int(out[p].size()), MPI_BYTE, peer.rank, 1, MPI_COMM_WORLD, &requests[peers + p]);
+  }
+  MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  for (std::size_t p = 0; p < peers; ++p) {
+    const std::vector<std::int32_t>& send = d.peers[p].send;
+    for (std::size_t i = 0; i < send.size(); ++i)
+      if (in[p][i] && !flags[send[i]]) flags[send[i]] = 2;
+  }
+}
+
 void Communicator::gather_points(const Decomposition& d, double* values) const {
   if (!d.distributed()) return;
   std::vector<int> displs;
@@ -82,33 +136,6 @@ void Communicator::gather_tiles(const Decomposition& d, std::uint8_t* bytes, std
   std::vector<int> displs;
   const std::vector<int> counts = counts_of(d.first_tile, per_tile, displs);
   MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, bytes, counts.data(), displs.data(), MPI_BYTE, MPI_COMM_WORLD);
-}
-
-void Communicator::gather_shared(const Decomposition& d, std::initializer_list<double*> arrays) const {
-  if (!d.distributed() || d.shared.empty()) return;
-  // One collective for all arrays: rank r's block holds its shared points' values of the
-  // first array, then of the second, ...
-  const int n_arrays = int(arrays.size());
-  std::vector<int> counts(d.shared_count.size()), displs(counts.size(), 0), first(counts.size(), 0);
-  for (std::size_t r = 0; r < counts.size(); ++r) {
-    counts[r] = d.shared_count[r] * n_arrays;
-    if (r > 0) {
-      displs[r] = displs[r - 1] + counts[r - 1];
-      first[r] = first[r - 1] + d.shared_count[r - 1];
-    }
-  }
-  shared_.resize(d.shared.size() * arrays.size());
-  const std::size_t me = std::size_t(d.rank);
-  std::size_t at = std::size_t(displs[me]);
-  for (const double* a : arrays)
-    for (int j = 0; j < d.shared_count[me]; ++j) shared_[at++] = a[d.shared[std::size_t(first[me] + j)]];
-  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, shared_.data(), counts.data(), displs.data(), MPI_DOUBLE,
-                 MPI_COMM_WORLD);
-  for (std::size_t r = 0; r < counts.size(); ++r) {
-    at = std::size_t(displs[r]);
-    for (double* a : arrays)
-      for (int j = 0; j < d.shared_count[r]; ++j) a[d.shared[std::size_t(first[r] + j)]] = shared_[at++];
-  }
 }
 
 MpiSession::MpiSession(int& argc, char**& argv) {

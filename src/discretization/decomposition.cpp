@@ -18,7 +18,7 @@ std::size_t Decomposition::ghosts() const {
   return n;
 }
 
-Decomposition decompose(const Bonds& bonds, int ranks, int rank, const std::vector<std::int32_t>& shared) {
+Decomposition decompose(const Bonds& bonds, int ranks, int rank) {
   if (ranks < 1 || rank < 0 || rank >= ranks) throw std::invalid_argument("decompose: rank out of range");
   constexpr std::size_t T = Bonds::tile;
   Decomposition d;
@@ -30,7 +30,6 @@ Decomposition decompose(const Bonds& bonds, int ranks, int rank, const std::vect
     d.first_point = {0, bonds.points};
     d.tiles = {0, bonds.tiles};
     d.point_end = bonds.points;
-    d.shared_count = {0};  // one rank shares nothing
     return d;
   }
   // Bonds per tile: a rank's work is its bonds (holes and edges leave tiles with fewer).
@@ -69,12 +68,6 @@ Decomposition decompose(const Bonds& bonds, int ranks, int rank, const std::vect
   for (auto& [peer, lists] : by_peer) {
     d.peers.push_back({peer, {lists.first.begin(), lists.first.end()}, {lists.second.begin(), lists.second.end()}});
   }
-
-  d.shared = shared;
-  std::sort(d.shared.begin(), d.shared.end());
-  d.shared.erase(std::unique(d.shared.begin(), d.shared.end()), d.shared.end());
-  d.shared_count.assign(std::size_t(ranks), 0);
-  for (std::int32_t i : d.shared) ++d.shared_count[std::size_t(d.owner(std::size_t(i)))];
   return d;
 }
 

@@ -32,6 +32,7 @@ struct DamageArgs {
   const BondLaw& law;
   const std::vector<double>& damage_norm;
   std::vector<double>& phi;
+  TileRange tiles;  // the points of these
 };
 
 // Calls f(contact, per_bond_stretch, per_bond_stiffness, energy) with each option as a

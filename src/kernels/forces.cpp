@@ -177,16 +177,16 @@ std::int64_t compute_forces(const KernelOptions& opt, const Stencil& st, const B
 }
 
 void compute_damage(Isa isa, const Bonds& bonds, const BondLaw& law, const std::vector<double>& damage_norm,
-                    std::vector<double>& phi) {
+                    std::vector<double>& phi, std::optional<TileRange> tiles) {
   phi.resize(bonds.points);
-  const kernels::DamageArgs a{bonds, law, damage_norm, phi};
+  const kernels::DamageArgs a{bonds, law, damage_norm, phi, tiles.value_or(TileRange{0, bonds.tiles})};
   switch (isa) {
     case Isa::sse2: return kernels::damage_sse2(a);
     case Isa::avx2: return kernels::damage_avx2(a);
     case Isa::avx512: return kernels::damage_avx512(a);
     case Isa::scalar: break;
   }
-  kernels::damage_scalar(a, 0, bonds.points);
+  kernels::damage_scalar(a, a.tiles.begin * Bonds::tile, std::min(a.tiles.end * Bonds::tile, bonds.points));
 }
 
 }  // namespace orthopd

@@ -289,9 +289,9 @@ void simd_damage(const DamageArgs& a) {
   constexpr unsigned all_lanes = (1u << N) - 1;
   const std::size_t K = a.bonds.family;
   const std::uint8_t* intact = a.bonds.intact.data();
-  const std::int64_t full_tiles = std::int64_t(a.bonds.points / T);
+  const std::int64_t full_tiles = std::int64_t(std::min(a.tiles.end, a.bonds.points / T));
 #pragma omp parallel for schedule(static)
-  for (std::int64_t t = 0; t < full_tiles; ++t) {
+  for (std::int64_t t = std::int64_t(a.tiles.begin); t < full_tiles; ++t) {
     for (std::size_t g = 0; g < T; g += N) {
       B sum(0.0);
       for (std::size_t k = 0; k < K; ++k) {
@@ -303,7 +303,8 @@ void simd_damage(const DamageArgs& a) {
       xsimd::select(norm > B(0.0), B(1.0) - sum / norm, B(1.0)).store_unaligned(a.phi.data() + i0);
     }
   }
-  damage_scalar(a, std::size_t(full_tiles) * T, a.bonds.points);
+  // The last partial tile, when it is among a's.
+  damage_scalar(a, std::max(std::size_t(full_tiles), a.tiles.begin) * T, std::min(a.tiles.end * T, a.bonds.points));
 }
 
 }  // namespace orthopd::kernels

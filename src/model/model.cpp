@@ -36,7 +36,6 @@ constexpr double process_base_bytes = 13e6;
 // The sizes a run's memory follows: stored points, lattice sites, bond slots (Bonds::neighbor).
 struct RunSizes {
   double points = 0, sites = 0, slots = 0;
-  bool distributed = false;
 };
 
 // The peak resident memory of a dynamic run (bytes), a checkpoint included. Every array a
@@ -52,17 +51,17 @@ double run_peak_bytes(const Scene& scene, const RunSizes& z) {
   const double model = z.points * (2 * 8 + 3 * 4 + 2 + 8) + z.sites * 4 +
                        z.slots * (4 + 1.0 / 8 + 4.0 / 8 + (scene.material.weibull ? 8 : 0) + (corrected ? 8 : 0));
   // The run: the fields (6 doubles), the damage phi, each point's strain energy (a run that
-  // writes tracks it), the crack observer's bits at t = 0 and its initial damage, a rank's
-  // kinetic energy terms, the field file's buffers of pairs and single values.
-  const double run = z.points * (6 * 8 + 8 + 8 + 1 + (z.distributed ? 8 : 0) +
-                                 (out.displacement || out.velocity ? 16 : 0) + (out.damage ? 8 : 0)) +
-                     z.slots / 8;
-  // Passing: the graph searches of the crack observer (two flags per point, metrics.cpp);
+  // writes tracks it), the crack observer's bits at t = 0, its initial damage and its grip
+  // flags, the field file's buffers of pairs and single values.
+  const double run =
+      z.points * (6 * 8 + 8 + 8 + 1 + 1 + (out.displacement || out.velocity ? 16 : 0) + (out.damage ? 8 : 0)) +
+      z.slots / 8;
+  // Passing: the walks of the crack observer (a flag per point, reach.hpp; the stack holds few);
   // a checkpoint (its 1 MiB buffer: it is written from the run's own arrays,
   // checkpoint.hpp); a damage image (a byte per pixel of the plate's cells, not of a turned
   // lattice's larger box).
   const double scale = out.image_scale, cells = scene.lattice_columns() * scene.lattice_rows();
-  const double passing = std::max({2 * z.points, double(1 << 20), out.wants_images() ? cells * scale * scale : 0.0});
+  const double passing = std::max({z.points, double(1 << 20), out.wants_images() ? cells * scale * scale : 0.0});
   return process_base_bytes + model + run + passing;
 }
 
@@ -73,7 +72,6 @@ std::size_t Model::peak_bytes() const {
   z.points = double(lattice.size());
   z.sites = double(lattice.index_of_site.size());
   z.slots = double(bonds.neighbor.size());
-  z.distributed = domain.distributed();
   return static_cast<std::size_t>(std::llround(run_peak_bytes(scene, z)));
 }
 
@@ -81,7 +79,6 @@ double estimated_peak_bytes(const Scene& scene, double sites, std::size_t family
   RunSizes z;  // every site a point: holes only take memory away
   z.points = z.sites = sites;
   z.slots = sites * double(family);
-  z.distributed = Communicator::world().size() > 1;
   return run_peak_bytes(scene, z);
 }
 
@@ -223,7 +220,7 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
     // No grips, no time step, no metrics: the quasi-static solver (quasi_static.hpp)
     // builds its clamp and its load from the lattice.
     m.kernel = kernel_options_for(m.bonds, scene.contact.enabled, isa);
-    m.domain = decompose(m.bonds, 1, 0, {});  // quasi-static runs are one process
+    m.domain = decompose(m.bonds, 1, 0);  // quasi-static runs are one process
     progress.finish();
     return m;
   }
@@ -279,7 +276,7 @@ Model build_model(const Scene& scene, PointOrder order, Isa isa, std::int32_t ma
   }
   progress.phase("domain");
   const Communicator& world = Communicator::world();
-  m.domain = decompose(m.bonds, world.size(), world.rank(), m.grips.points());
+  m.domain = decompose(m.bonds, world.size(), world.rank());
   progress.finish();
   return m;
 }

@@ -4,26 +4,16 @@
 
 namespace orthopd {
 
-double canonical_sum(const Lattice& lat, std::span<const double> values) {
-  double sum = 0;
-  for (std::int32_t i : lat.canonical) sum += values[i];
-  return sum;
+ExactSum kinetic_energy_sum(const Model& m, const Fields& f, std::size_t begin, std::size_t end) {
+  // Each point's term added exactly as it is formed, with no vector of terms.
+  const double mass = m.scene.material.rho * m.law.volume;
+  const double* vx = f.vx.data();
+  const double* vy = f.vy.data();
+  return exact_sum_of(std::int64_t(begin), std::int64_t(end),
+                      [&](std::int64_t i) { return 0.5 * mass * (vx[i] * vx[i] + vy[i] * vy[i]); });
 }
 
-double kinetic_energy(const Model& m, const Fields& f) {
-  // Each point's term summed in canonical order as it is formed: canonical_sum's bits,
-  // without a vector of terms on every sampling step.
-  const double mass = m.scene.material.rho * m.law.volume;
-  double sum = 0;
-  for (std::int32_t i : m.lattice.canonical) sum += 0.5 * mass * (f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i]);
-  return sum;
-}
-
-void kinetic_energy_terms(const Model& m, const Fields& f, std::size_t begin, std::size_t end,
-                          std::span<double> terms) {
-  const double mass = m.scene.material.rho * m.law.volume;
-  for (std::size_t i = begin; i < end; ++i) terms[i] = 0.5 * mass * (f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i]);
-}
+double kinetic_energy(const Model& m, const Fields& f) { return kinetic_energy_sum(m, f, 0, f.size()).value(); }
 
 namespace {
 // Each pair counted once, at its forward end, from its bit as it is (no breaking test):
@@ -47,7 +37,7 @@ double strain_energy_of(const Model& m, const Fields& f) {
     });
     e[i] = sum * m.law.volume;
   }
-  return canonical_sum(m.lattice, e);
+  return exact_sum(e).value();
 }
 }  // namespace
 

@@ -1,7 +1,10 @@
 #include "orthopd/observers/metrics.hpp"
 
+#include "orthopd/discretization/communicator.hpp"
 #include "orthopd/model/archive.hpp"
 #include "orthopd/observers/damage.hpp"
+#include "orthopd/observers/reach.hpp"
+#include "orthopd/support/exact_sum.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -13,7 +16,11 @@ namespace {
 constexpr double cluster_threshold = 0.2;
 }  // namespace
 
-CrackObserver::CrackObserver(const Model& model) : model_(model), initially_intact_(model.bonds.intact) {}
+CrackObserver::CrackObserver(const Model& model)
+    : model_(model), initially_intact_(model.bonds.intact), grip_ends_(model.bonds.points, 0) {
+  for (const std::int32_t i : model.grips.negative) grip_ends_[std::size_t(i)] |= negative_grip;
+  for (const std::int32_t i : model.grips.positive) grip_ends_[std::size_t(i)] |= positive_grip;
+}
 
 bool CrackObserver::broke_since_start(const Bonds& bonds, std::size_t i, std::size_t k) const {
   const std::size_t byte = bonds.flag_byte(i, k);
@@ -21,11 +28,14 @@ bool CrackObserver::broke_since_start(const Bonds& bonds, std::size_t i, std::si
 }
 
 std::int64_t CrackObserver::damage_points(const std::vector<double>& phi) const {
-  // Counts on every thread: integer sums, the same whatever the thread count.
+  // Each rank counts its own points, on every thread: integer sums, the same whatever the
+  // thread and rank counts.
   std::int64_t count = 0;
-  const std::int64_t n = std::int64_t(phi.size());
+  const Decomposition& d = model_.domain;
 #pragma omp parallel for schedule(static) reduction(+ : count)
-  for (std::int64_t i = 0; i < n; ++i) count += phi[std::size_t(i)] > damage_point_threshold;
+  for (std::int64_t i = std::int64_t(d.point_begin); i < std::int64_t(d.point_end); ++i)
+    count += phi[std::size_t(i)] > damage_point_threshold;
+  Communicator::world().sum(&count, 1);
   return count;
 }
 
@@ -33,31 +43,42 @@ void CrackObserver::bonds_broke(double t, const Bonds& bonds) {
   state_.bonds_broke_since_search = true;
   if (state_.times.t_break) return;
   state_.times.t_break = t;
-  // Where: the first newly broken bond in canonical order of its first point.
+  // Where: the first newly broken bond in canonical order of its first point, the first
+  // of each rank's own.
   const Lattice& lat = model_.lattice;
-  for (std::int32_t i : lat.canonical) {
-    for (std::size_t k = 0; k < bonds.family; ++k) {
-      if (broke_since_start(bonds, i, k)) {
-        const std::int32_t j = bonds.neighbor[bonds.slot(i, k)];
-        state_.times.break_where = {0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j])};
-        return;
-      }
+  const Decomposition& d = model_.domain;
+  const auto first_broken = [&]() -> std::int64_t {
+    for (std::size_t c = 0; c < lat.canonical.size(); ++c) {
+      const std::size_t i = std::size_t(lat.canonical[c]);
+      if (i < d.point_begin || i >= d.point_end) continue;
+      for (std::size_t k = 0; k < bonds.family; ++k)
+        if (broke_since_start(bonds, i, k)) return std::int64_t(c * bonds.family + k);
     }
-  }
+    return INT64_MAX;
+  };
+  const std::int64_t key = Communicator::world().min(first_broken());
+  if (key == INT64_MAX) return;
+  const std::int32_t i = lat.canonical[std::size_t(key) / bonds.family];
+  const std::int32_t j = bonds.neighbor[bonds.slot(std::size_t(i), std::size_t(key) % bonds.family)];
+  state_.times.break_where = {0.5 * (lat.x[i] + lat.x[j]), 0.5 * (lat.y[i] + lat.y[j])};
 }
 
 void CrackObserver::sample(double t, const std::vector<double>& phi) {
   std::int64_t all = 0, flaw = 0, cluster = 0;
-  const std::int64_t n = std::int64_t(phi.size());
+  const Decomposition& d = model_.domain;
 #pragma omp parallel for schedule(static) reduction(+ : all, flaw, cluster)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
+  for (std::int64_t ii = std::int64_t(d.point_begin); ii < std::int64_t(d.point_end); ++ii) {
     const std::size_t i = std::size_t(ii);
     const bool damaged = phi[i] > damage_point_threshold;
     all += damaged;
     flaw += damaged && model_.near_flaw[i];
     cluster += phi[i] > cluster_threshold;
   }
+  std::int64_t counts[3] = {all, flaw, cluster};
+  Communicator::world().sum(counts, 3);
+  all = counts[0], flaw = counts[1], cluster = counts[2];
   if (state_.first_sample) {
+    // At t = 0 phi holds every point's damage (the recorder's first), which a checkpoint keeps.
     state_.first_sample = false;
     state_.initially_damaged.resize(phi.size());
     for (std::size_t i = 0; i < phi.size(); ++i) state_.initially_damaged[i] = phi[i] > damage_point_threshold;
@@ -81,55 +102,23 @@ void CrackObserver::sample(double t, const std::vector<double>& phi) {
 }
 
 bool CrackObserver::cluster_reaches_edge(const std::vector<double>& phi) const {
-  // Clusters: points with phi > 0.2 joined when they are in each other's family.
-  const Bonds& bonds = model_.bonds;
-  std::vector<std::uint8_t> seen(phi.size(), 0);
-  std::vector<std::int32_t> stack;
-  for (std::size_t i = 0; i < phi.size(); ++i) {
-    if (model_.near_flaw[i] && phi[i] > cluster_threshold) {
-      seen[i] = 1;
-      stack.push_back(static_cast<std::int32_t>(i));
-    }
-  }
-  while (!stack.empty()) {
-    const std::int32_t i = stack.back();
-    stack.pop_back();
-    if (model_.near_edge[i]) return true;
-    bonds.for_each_bond(i, [&](std::size_t, std::int32_t j) {
-      if (!seen[j] && phi[j] > cluster_threshold) {
-        seen[j] = 1;
-        stack.push_back(j);
-      }
-    });
-  }
-  return false;
+  // Clusters: points with phi > 0.2 joined when they are in each other's family, grown from
+  // the points within delta of a flaw; the crack reached an edge when one is within delta of it.
+  const auto passes = [&](std::size_t i) { return phi[i] > cluster_threshold; };
+  const auto any_bond = [](std::size_t, std::size_t, std::int32_t) { return true; };
+  const auto near_flaw = [&](std::size_t i) { return model_.near_flaw[i] != 0; };
+  const auto near_edge = [&](std::size_t i) { return model_.near_edge[i] != 0; };
+  return walk_reaches(model_, passes, any_bond, near_flaw, near_edge);
 }
 
 bool CrackObserver::grips_disconnected(const std::vector<double>& phi) const {
-  // Walk from the undamaged points of one grip over intact bonds between undamaged points.
+  // A walk from the undamaged points of one grip over intact bonds between undamaged points.
   const Bonds& bonds = model_.bonds;
-  std::vector<std::uint8_t> seen(phi.size(), 0);
-  std::vector<std::int32_t> stack;
-  for (std::int32_t i : model_.grips.negative) {
-    if (phi[i] <= damage_point_threshold) {
-      seen[i] = 1;
-      stack.push_back(i);
-    }
-  }
-  std::vector<std::uint8_t> target(phi.size(), 0);
-  for (std::int32_t i : model_.grips.positive) target[i] = 1;
-  while (!stack.empty()) {
-    const std::int32_t i = stack.back();
-    stack.pop_back();
-    if (target[i]) return false;
-    bonds.for_each_bond(i, [&](std::size_t k, std::int32_t j) {
-      if (bonds.is_intact(i, k) && !seen[j] && phi[j] <= damage_point_threshold) {
-        seen[j] = 1;
-        stack.push_back(j);
-      }
-    });
-  }
-  return true;
+  const auto passes = [&](std::size_t i) { return phi[i] <= damage_point_threshold; };
+  const auto intact = [&](std::size_t i, std::size_t k, std::int32_t) { return bonds.is_intact(i, k); };
+  const auto negative = [&](std::size_t i) { return (grip_ends_[i] & negative_grip) != 0; };
+  const auto positive = [&](std::size_t i) { return (grip_ends_[i] & positive_grip) != 0; };
+  return !walk_reaches(model_, passes, intact, negative, positive);
 }
 
 }  // namespace orthopd
@@ -140,22 +129,32 @@ CrackPath CrackObserver::path(const std::vector<double>& phi) const {
   CrackPath p;
   const Bonds& bonds = model_.bonds;
   const Stencil& st = model_.stencil;
-  // Orientation tensor of the broken bond directions (each pair seen from both ends).
-  // Both sums run in canonical point order: the same bits in any storage order.
-  const std::vector<std::int32_t>& canonical = model_.lattice.canonical;
-  double txx = 0, tyy = 0, txy = 0;
-  std::size_t directed = 0;
-  for (const std::int32_t point : canonical) {
-    const std::size_t i = std::size_t(point);
+  // Orientation tensor of the broken bond directions (each pair seen from both ends), and
+  // the new damage points' second moments: exact sums over each rank's own points, the
+  // same bits in any storage order and on any number of ranks.
+  const Decomposition& d = model_.domain;
+  ExactSum sums[5];                 // txx, tyy, txy, sx, sy
+  std::int64_t counts[2] = {0, 0};  // directed broken bonds, new damage points
+  for (std::size_t i = d.point_begin; i < d.point_end; ++i) {
     for (std::size_t k = 0; k < bonds.family; ++k) {
       if (!broke_since_start(bonds, i, k)) continue;
       const double nx = st.xi_x[k] / st.length[k], ny = st.xi_y[k] / st.length[k];
-      txx += nx * nx;
-      tyy += ny * ny;
-      txy += nx * ny;
-      ++directed;
+      sums[0].add(nx * nx);
+      sums[1].add(ny * ny);
+      sums[2].add(nx * ny);
+      ++counts[0];
+    }
+    if (phi[i] > damage_point_threshold && !(i < state_.initially_damaged.size() && state_.initially_damaged[i])) {
+      sums[3].add(model_.lattice.x[i] * model_.lattice.x[i]);
+      sums[4].add(model_.lattice.y[i] * model_.lattice.y[i]);
+      ++counts[1];
     }
   }
+  const Communicator& world = Communicator::world();
+  world.sum(sums, 5);
+  world.sum(counts, 2);
+  const double txx = sums[0].value(), tyy = sums[1].value(), txy = sums[2].value();
+  const std::size_t directed = std::size_t(counts[0]), n = std::size_t(counts[1]);
   p.broken_by_stretch = directed / 2;
   if (directed > 0) {
     const double bond_angle = 0.5 * std::atan2(2 * txy, txx - tyy);  // dominant broken-bond direction
@@ -164,19 +163,9 @@ CrackPath CrackObserver::path(const std::vector<double>& phi) const {
     p.direction_deg = crack;
     p.alignment = std::hypot(txx - tyy, 2 * txy) / (txx + tyy);
   }
-  double sx = 0, sy = 0;
-  std::size_t n = 0;
-  for (const std::int32_t point : canonical) {
-    const std::size_t i = std::size_t(point);
-    if (phi[i] > damage_point_threshold && !(i < state_.initially_damaged.size() && state_.initially_damaged[i])) {
-      sx += model_.lattice.x[i] * model_.lattice.x[i];
-      sy += model_.lattice.y[i] * model_.lattice.y[i];
-      ++n;
-    }
-  }
   if (n > 0) {
-    p.damage_x_rms = std::sqrt(sx / n);
-    p.damage_y_rms = std::sqrt(sy / n);
+    p.damage_x_rms = std::sqrt(sums[3].value() / double(n));
+    p.damage_y_rms = std::sqrt(sums[4].value() / double(n));
   }
   return p;
 }

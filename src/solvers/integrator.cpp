@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <span>
 
 #include "orthopd/discretization/communicator.hpp"
 #include "orthopd/kernels/denormals.hpp"
@@ -93,16 +94,19 @@ std::int64_t VelocityVerlet::forces(bool with_energy, StepOpening* opening) {
   const Decomposition& d = model_.domain;
   std::int64_t broke =
       compute_forces(model_.kernel, model_.stencil, model_.law, model_.bonds, f_, energy, d.tiles, opening);
+  // Each pair broke on the rank of its forward end, and each rank's points hold their own
+  // strain energy: integer and exact sums over the ranks.
+  ExactSum strain;
+  if (energy)
+    strain = exact_sum(std::span<const double>(point_energy_).subspan(d.point_begin, d.point_end - d.point_begin));
   if (d.distributed()) {
-    // Each pair broke on the rank of its forward end; the grip force sums every grip point.
     const auto t0 = Clock::now();
     const Communicator& world = Communicator::world();
     world.sum(&broke, 1);
-    world.gather_shared(d, {f_.fx.data(), f_.fy.data()});
-    if (energy) world.gather_points(d, energy);
+    if (energy) world.sum(&strain, 1);
     communication_seconds += seconds_since(t0);
   }
-  if (energy) state_.strain_energy = canonical_sum(model_.lattice, point_energy_);
+  if (energy) state_.strain_energy = strain.value();
   return broke;
 }
 
@@ -227,9 +231,21 @@ void VelocityVerlet::update_grip_power() {
   const FieldArray& fa = g.axis == 0 ? f_.fx : f_.fy;
   const double volume = model_.law.volume, mass = model_.scene.material.rho * volume;
   const double accel = g.acceleration(t);
-  double positive = 0, negative = 0;  // external force on each grip along +axis
-  for (std::int32_t i : g.positive) positive += mass * accel - fa[i] * volume;
-  for (std::int32_t i : g.negative) negative += -mass * accel - fa[i] * volume;
+  // The external force on each grip along +axis: exact sums over each rank's own grip
+  // points, the same on any number of ranks.
+  const Decomposition& d = model_.domain;
+  const auto own = [&](std::int32_t i) { return std::size_t(i) >= d.point_begin && std::size_t(i) < d.point_end; };
+  ExactSum sums[2];  // positive, negative grip
+  for (std::int32_t i : g.positive)
+    if (own(i)) sums[0].add(mass * accel - fa[i] * volume);
+  for (std::int32_t i : g.negative)
+    if (own(i)) sums[1].add(-mass * accel - fa[i] * volume);
+  if (d.distributed()) {
+    const auto t0 = Clock::now();
+    Communicator::world().sum(sums, 2);
+    communication_seconds += seconds_since(t0);
+  }
+  const double positive = sums[0].value(), negative = sums[1].value();
   state_.grip_force = positive;
   state_.grip_power = g.speed(t) * (positive - negative);
 }

@@ -6,11 +6,7 @@
 namespace orthopd {
 
 PlateGather::PlateGather(Model& model, Fields& fields, double& seconds)
-    : m_(model),
-      f_(fields),
-      seconds_(seconds),
-      world_(Communicator::world()),
-      terms_(model.domain.distributed() ? model.lattice.size() : 0) {}
+    : m_(model), f_(fields), seconds_(seconds), world_(Communicator::world()) {}
 
 void PlateGather::operator()(unsigned what) {
   if (!m_.domain.distributed()) return;
@@ -23,13 +19,21 @@ void PlateGather::operator()(unsigned what) {
   seconds_ += seconds_since(t0);
 }
 
-double PlateGather::kinetic_energy() {
-  if (!m_.domain.distributed()) return orthopd::kinetic_energy(m_, f_);
-  kinetic_energy_terms(m_, f_, m_.domain.point_begin, m_.domain.point_end, terms_);
+void PlateGather::damage(std::vector<double>& phi) {
+  if (!m_.domain.distributed() || phi.empty()) return;
   const auto t0 = Clock::now();
-  world_.gather_points(m_.domain, terms_.data());
+  world_.gather_points(m_.domain, phi.data());
   seconds_ += seconds_since(t0);
-  return canonical_sum(m_.lattice, terms_);  // kinetic_energy's bits
+}
+
+double PlateGather::kinetic_energy() {
+  ExactSum sum = kinetic_energy_sum(m_, f_, m_.domain.point_begin, m_.domain.point_end);
+  if (m_.domain.distributed()) {
+    const auto t0 = Clock::now();
+    world_.sum(&sum, 1);
+    seconds_ += seconds_since(t0);
+  }
+  return sum.value();
 }
 
 }  // namespace orthopd

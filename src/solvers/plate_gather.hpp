@@ -1,8 +1,9 @@
 #pragma once
 // What a rank of a run on several MPI ranks takes from the others, only when a step needs
-// it: the bits of their bonds at every recording step (damage, metrics), their
-// displacements and velocities at the output steps and for failure messages, and their
-// forces too for checkpoints and the final state. On one process it does nothing.
+// it: the bits of their bonds, their damage, displacements and velocities at the output
+// steps and for failure messages, and their forces too for checkpoints and the final
+// state; and the plate's kinetic energy, an exact sum of the ranks' (no point gathered).
+// On one process it gathers nothing.
 
 #include "orthopd/discretization/communicator.hpp"
 #include "orthopd/discretization/fields.hpp"
@@ -18,7 +19,10 @@ class PlateGather {
   PlateGather(Model& model, Fields& fields, double& seconds);
 
   void operator()(unsigned what);
-  // The plate's kinetic energy, to the same bits on every rank as on one process.
+  // Every point's damage (a value per stored point; each rank computes its own).
+  void damage(std::vector<double>& phi);
+  // The plate's kinetic energy, to the same bits on every rank as on one process: each
+  // rank's exact sum over its own points, added over the ranks.
   double kinetic_energy();
 
  private:
@@ -26,7 +30,6 @@ class PlateGather {
   Fields& f_;
   double& seconds_;
   const Communicator& world_;
-  FieldArray terms_;  // each point's kinetic energy, on several ranks only
 };
 
 }  // namespace orthopd

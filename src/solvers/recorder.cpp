@@ -58,7 +58,7 @@ Recorder::Recorder(Model& m, Fields& f, CrackObserver& observer, VelocityVerlet&
       damage_times_(sorted(m.scene.metrics.damage_at)),
       energy_every_(energy_sample_every(m.sample_every)),
       schedule_(m),
-      energy0_(kinetic_energy(m, f) + verlet.strain_energy()) {
+      energy0_(gather.kinetic_energy() + verlet.strain_energy()) {
   record_.broken_bonds = static_cast<std::int64_t>(broken_pairs(m.bonds));
 }
 
@@ -91,9 +91,14 @@ void Recorder::start() {
 
 void Recorder::record(double t, bool sampling) {
   const std::int64_t step = std::llround(t / m_.dt);
-  gather_(writes_ && schedule_.due(step) ? PlateGather::bits | PlateGather::motion : PlateGather::bits);
   ++phases_.recording_steps;
   const std::int64_t count = update_damage();
+  // The damage, the counts and the crack metrics need only each rank's own points; the
+  // outputs due take every point's (the fields' intact bonds read the bits).
+  if (writes_ && schedule_.due(step)) {
+    gather_(PlateGather::bits | PlateGather::motion);
+    gather_.damage(phi_);
+  }
   auto t0 = Clock::now();
   count_damage(t, count);
   if (sampling) observe(t);
@@ -121,7 +126,11 @@ void Recorder::record(double t, bool sampling) {
 std::int64_t Recorder::update_damage() {
   if (record_.broken_bonds == damage_broken_) return damage_count_;
   const auto t0 = Clock::now();
-  compute_damage(m_, phi_);
+  if (damage_broken_ < 0)
+    // The first: every point's, from the bits every rank holds at the start of a run (at
+    // t = 0, or read from a checkpoint); the crack observer keeps the damage points at t = 0.
+    compute_damage(m_.kernel.isa, m_.bonds, m_.law, m_.damage_norm, phi_);
+  else compute_damage(m_, phi_);
   phases_.damage += seconds_since(t0);
   const auto t1 = Clock::now();
   damage_count_ = observer_.damage_points(phi_);
@@ -133,7 +142,7 @@ std::int64_t Recorder::update_damage() {
 // The crack observer's sample, and the crack path at failure; none while no bond broke since
 // the last (it would find what it found then).
 void Recorder::observe(double t) {
-  if (record_.broken_bonds == observed_broken_) return;
+  if (record_.broken_bonds == observed_broken_) return;  // the same on every rank: a sum
   observed_broken_ = record_.broken_bonds;
   observer_.sample(t, phi_);
   if (observer_.times().t_fail && !record_.path_taken) {
@@ -171,10 +180,6 @@ void Recorder::write_sample(double t, std::int64_t count, bool energies) {
 
 void Recorder::bonds_broke(double t, std::int64_t count) {
   record_.broken_bonds += count;
-  // The first break is found among all bonds (the other ranks' bits too, once a run).
-  if (!observer_.times().t_break) {
-    gather_(PlateGather::bits);
-  }
   observer_.bonds_broke(t, m_.bonds);
 }
 

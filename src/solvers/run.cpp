@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <sys/resource.h>
 #include <unistd.h>
 #include <utility>
 
@@ -67,6 +68,13 @@ std::int64_t checkpoint_every(const Model& m, bool writes) {
     throw InputError(m.scene.source_path + ": output.checkpoint_interval = " + format_g(interval, 17) +
                      " s is out of range: must be >= the time step dt = " + format_g(m.dt, 17) + " s");
   return every;
+}
+
+// This process's peak resident memory so far (bytes).
+std::int64_t peak_resident_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return std::int64_t(u.ru_maxrss) * 1024;  // kB on Linux
 }
 
 // The plate at t = 0: at rest (or in the strain-rate field of the loading), grips moved.
@@ -169,6 +177,7 @@ class TimeLoop {
     // A checkpoint holds whole steps: a closing half kick left pending is done first.
     if (!verlet_.complete_step()) recorder_.stop_non_finite(step, verlet_.time());
     gather_(PlateGather::bits | PlateGather::motion | PlateGather::forces);
+    gather_.damage(recorder_.damage());
     if (!files_) return;
     const auto t0 = Clock::now();
     // The record as a run that continues from here needs it: the snapshots so far and the
@@ -265,6 +274,7 @@ class TimeLoop {
     recorder_.results(r);
     r.bond_updates_per_s = r.loop_s > 0 ? double(m_.bonds.pairs()) * double(r.steps) / r.loop_s : 0.0;
     r.wall_s = record_.earlier_wall_s + seconds_since(start_);
+    r.peak_resident_bytes = Communicator::world().gather_all({peak_resident_bytes()});
     if (files_) write_results(r, error);
     if (opt_.log && Communicator::world().root()) print_run_summary(m_, r);
     if (stopped_by_) throw Stopped(error);

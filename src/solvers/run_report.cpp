@@ -110,14 +110,13 @@ std::string derived_json(const Model& m) {
 }
 
 std::string decomposition_json(const Model& m, int ranks) {
-  const std::vector<std::int32_t> grip_points = m.grips.points();
   nlohmann::ordered_json j;
   j["ranks"] = ranks;
   j["points"] = m.lattice.size();
   std::size_t max_ghosts = 0, max_points = 0;
   nlohmann::ordered_json per_rank = nlohmann::ordered_json::array();
   for (int r = 0; r < ranks; ++r) {
-    const Decomposition d = decompose(m.bonds, ranks, r, grip_points);
+    const Decomposition d = decompose(m.bonds, ranks, r);
     std::size_t bonds = 0, sent = 0;
     for (std::size_t i = d.point_begin; i < d.point_end; ++i)
       m.bonds.for_each_bond(i, [&](std::size_t, std::int32_t) { ++bonds; });
@@ -131,17 +130,20 @@ std::string decomposition_json(const Model& m, int ranks) {
                         {"ghost_points", d.ghosts()},
                         {"sent_points", sent}});
   }
-  // Every step: each ghost's displacement (2 doubles) in, the grip points' forces (2
-  // doubles each) from every rank, and two or three 8-byte reductions.
-  j["bytes_per_step_max"] = 16 * max_ghosts + 16 * grip_points.size();
+  // Every step: each ghost's displacement (2 doubles) in, and the reductions: the two
+  // grips' exact force sums (exact_sum.hpp) and the broken pairs.
+  const std::size_t exact = ExactSum::words * sizeof(std::int64_t);
+  const std::size_t reductions = 2 * exact + 8;
+  j["bytes_per_step_max"] = 16 * max_ghosts + reductions;
   j["ghosts_per_point_max"] = max_points ? double(max_ghosts) / double(max_points) : 0.0;
-  // Every sampling step, to every rank: each point's kinetic and strain energy (a run that
-  // writes its series tracks both) and the bond bits; at an output step also u and v.
-  const std::size_t per_sample = m.lattice.size() * 2 * sizeof(double) + m.bonds.intact.size();
+  // Every sampling step, no point gathered: the energies (two exact sums) and the damage
+  // counts; after a bond broke, the ghosts' damage (a double each) and the crack searches'
+  // border labels (at most a double per ghost each, docs/model.md section 20).
+  const std::size_t per_sample = 2 * exact + 4 * 8 + 3 * 8 * max_ghosts;
   j["bytes_per_sample"] = per_sample;
   j["sample_every_steps"] = m.sample_every;
-  j["bytes_per_step_with_samples_max"] = double(16 * max_ghosts + 16 * grip_points.size()) +
-                                         double(per_sample) / double(std::max<std::int64_t>(m.sample_every, 1));
+  j["bytes_per_step_with_samples_max"] =
+      double(16 * max_ghosts + reductions) + double(per_sample) / double(std::max<std::int64_t>(m.sample_every, 1));
   j["bytes_per_output_step"] = m.lattice.size() * 4 * sizeof(double);
   j["per_rank"] = per_rank;
   return j.dump(2);
@@ -191,6 +193,7 @@ std::string metrics_json(const Model& m, const RunResult& r, bool complete, cons
   j["wall_s"] = r.wall_s;
   j["loop_s"] = r.loop_s;
   j["bond_updates_per_s"] = r.bond_updates_per_s;
+  j["peak_resident_bytes"] = r.peak_resident_bytes;
   j["phases_s"] = {{"forces", r.phases.forces},     {"integration", r.phases.integration},
                    {"damage", r.phases.damage},     {"observers", r.phases.observers},
                    {"energies", r.phases.energies}, {"output", r.phases.output}};

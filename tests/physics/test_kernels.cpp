@@ -130,7 +130,7 @@ TEST_P(KernelBuilds, GiveTheScalarReferenceBitForBit) {
           EXPECT_TRUE(same_bits(e_fast, e_ref));
           // The energy the kernel sums in double precision is the one energy.hpp defines.
           if (precision == Precision::double_precision) {
-            EXPECT_EQ(canonical_sum(ref.lattice, e_ref), strain_energy(ref, f_ref));
+            EXPECT_EQ(exact_sum(e_ref).value(), strain_energy(ref, f_ref));
           }
         }
         std::vector<double> phi_ref, phi_fast;
@@ -166,7 +166,7 @@ TEST_P(KernelBuilds, GiveTheSameBitsRankByRank) {
         std::int64_t broke_split = 0;
         const std::size_t K = fast.bonds.family;
         for (int r = 0; r < ranks; ++r) {
-          const Decomposition d = decompose(fast.bonds, ranks, r, {});
+          const Decomposition d = decompose(fast.bonds, ranks, r);
           Model rank_model = fast;
           Fields f = f_split;
           std::vector<bool> known(f.size(), false);

@@ -1,8 +1,8 @@
 // Checkpoints and resume: a run killed (SIGKILL) at random moments and resumed each time,
 // or stopped by SIGTERM and resumed, ends with the same fields.h5 datasets, series.csv and
-// metrics.json as a run that was never interrupted, to the last bit. Timing fields
-// (wall_s, loop_s, bond_updates_per_s, phases_s) are the only ones left out: they measure
-// the machine, not the physics.
+// metrics.json as a run that was never interrupted, to the last bit. Timing and memory
+// fields (wall_s, loop_s, bond_updates_per_s, phases_s, peak_resident_bytes) are the only
+// ones left out: they measure the machine, not the physics.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -106,7 +106,7 @@ std::string read_text(const fs::path& p) {
 // metrics.json without the wall-clock fields.
 nlohmann::json physics_metrics(const std::string& text) {
   nlohmann::json j = nlohmann::json::parse(text);
-  for (const char* k : {"wall_s", "loop_s", "bond_updates_per_s", "phases_s"}) {
+  for (const char* k : {"wall_s", "loop_s", "bond_updates_per_s", "phases_s", "peak_resident_bytes"}) {
     EXPECT_TRUE(j.contains(k)) << k;
     j.erase(k);
   }

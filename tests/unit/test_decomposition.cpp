@@ -28,7 +28,7 @@ std::size_t bonds_of(const Bonds& b, std::size_t begin, std::size_t end) {
 
 TEST(Decomposition, OneRankOwnsEverythingAndSendsNothing) {
   const Model m = plate(PointOrder::column_strips);
-  const Decomposition d = decompose(m.bonds, 1, 0, m.grips.positive);
+  const Decomposition d = decompose(m.bonds, 1, 0);
   EXPECT_FALSE(d.distributed());
   EXPECT_EQ(d.point_begin, 0u);
   EXPECT_EQ(d.point_end, m.bonds.points);
@@ -40,12 +40,11 @@ TEST(Decomposition, OneRankOwnsEverythingAndSendsNothing) {
 TEST(Decomposition, OwnsEveryTileOnceAndKnowsBothEndsOfEveryBond) {
   for (const PointOrder order : {PointOrder::column_strips, PointOrder::morton}) {
     const Model m = plate(order);
-    const std::vector<std::int32_t> grips = m.grips.points();
     for (const int ranks : {2, 3, 4, 7}) {
       SCOPED_TRACE(std::to_string(ranks) + " ranks, " + (order == PointOrder::morton ? "Morton" : "strips"));
       std::vector<Decomposition> all;
-      for (int r = 0; r < ranks; ++r) all.push_back(decompose(m.bonds, ranks, r, grips));
-      std::size_t next = 0, shared = 0;
+      for (int r = 0; r < ranks; ++r) all.push_back(decompose(m.bonds, ranks, r));
+      std::size_t next = 0;
       const std::size_t total = bonds_of(m.bonds, 0, m.bonds.points);
       for (const Decomposition& d : all) {
         EXPECT_EQ(d.first_tile, all[0].first_tile);  // every rank sees the same split
@@ -75,12 +74,8 @@ TEST(Decomposition, OwnsEveryTileOnceAndKnowsBothEndsOfEveryBond) {
           EXPECT_EQ(mirror->recv, p.send);
           for (std::int32_t j : p.recv) EXPECT_EQ(d.owner(std::size_t(j)), p.rank);
         }
-        shared += std::size_t(d.shared_count[std::size_t(d.rank)]);
-        EXPECT_EQ(d.shared, all[0].shared);
       }
       EXPECT_EQ(next, m.bonds.tiles);
-      EXPECT_EQ(shared, all[0].shared.size());
-      EXPECT_EQ(all[0].shared.size(), grips.size());
     }
   }
 }

@@ -48,7 +48,8 @@ std::string text_of(const fs::path& p) {
 // metrics.json without what the wall clock decides.
 nlohmann::json results_of(const fs::path& metrics) {
   nlohmann::json j = nlohmann::json::parse(text_of(metrics));
-  for (const char* clock : {"wall_s", "loop_s", "bond_updates_per_s", "phases_s"}) j.erase(clock);
+  for (const char* clock : {"wall_s", "loop_s", "bond_updates_per_s", "phases_s", "peak_resident_bytes"})
+    j.erase(clock);
   return j;
 }
 

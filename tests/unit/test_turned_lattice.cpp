@@ -556,7 +556,7 @@ std::vector<std::string> files_of(const fs::path& dir) {
 // scene hash, which tells the scenes apart by design (the resolved scene records the key).
 nlohmann::json physics_of(const std::string& metrics_json) {
   nlohmann::json j = nlohmann::json::parse(metrics_json);
-  for (const char* k : {"wall_s", "loop_s", "bond_updates_per_s", "phases_s", "scene_hash"}) {
+  for (const char* k : {"wall_s", "loop_s", "bond_updates_per_s", "phases_s", "peak_resident_bytes", "scene_hash"}) {
     EXPECT_TRUE(j.contains(k)) << k;
     j.erase(k);
   }

@@ -36,11 +36,6 @@ struct Decomposition {
   };
   std::vector<Peer> peers;  // by rank
 
-  // Points whose force every rank needs every step (the grips': grip force and work),
-  // sorted, so grouped by owner; shared_count[r] of them are rank r's.
-  std::vector<std::int32_t> shared;
-  std::vector<int> shared_count;
-
   bool distributed() const { return ranks > 1; }
   int owner(std::size_t point) const;
   std::size_t ghosts() const;  // points received every step
@@ -48,7 +43,7 @@ struct Decomposition {
 
 // Splits the tiles into `ranks` ranges of nearly equal bond slots (ties and holes make
 // the counts differ by at most a tile's worth), and lists each rank's ghosts and the
-// points it sends. `shared` are the points whose force every rank needs.
-Decomposition decompose(const Bonds& bonds, int ranks, int rank, const std::vector<std::int32_t>& shared);
+// points it sends.
+Decomposition decompose(const Bonds& bonds, int ranks, int rank);
 
 }  // namespace orthopd

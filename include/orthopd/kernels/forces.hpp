@@ -68,8 +68,9 @@ std::int64_t compute_forces(const KernelOptions& options, const Stencil& stencil
 // million points. A multiple of 8.
 std::int32_t per_point_strip_columns(const Stencil& stencil);
 
-// Local damage (damage.hpp) with the given kernel build.
+// Local damage (damage.hpp) with the given kernel build, of the points of the tiles given
+// (a rank's own), or of every point; phi holds a value per stored point.
 void compute_damage(Isa isa, const Bonds& bonds, const BondLaw& law, const std::vector<double>& damage_norm,
-                    std::vector<double>& phi);
+                    std::vector<double>& phi, std::optional<TileRange> tiles = {});
 
 }  // namespace orthopd

@@ -34,7 +34,7 @@ struct Model {
   std::vector<std::uint8_t> near_edge;  // within delta of an outer edge
   std::vector<double> damage_norm;      // sum_j w_ij V_j over the full family, per point
   // Which points this process computes: all of them, unless the run is spread over MPI
-  // ranks (communicator.hpp), which share the grip points' forces every step.
+  // ranks (communicator.hpp).
   Decomposition domain;
 
   // Memory held by the points' arrays, the fields and the bonds (derived.json "memory_bytes",

@@ -8,7 +8,8 @@
 
 namespace orthopd {
 
-// Fills phi (one value per stored point).
+// Fills phi (one value per stored point) at this process's points (all, or an MPI rank's
+// own) and its ghosts: a rank computes its own and receives its ghosts'.
 void compute_damage(const Model& model, std::vector<double>& phi);
 
 // A "damage point" has phi > 0.5 (paper section 6.4).

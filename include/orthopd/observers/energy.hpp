@@ -1,22 +1,21 @@
 #pragma once
 // Energies of the whole plate (J): kinetic, and strain energy stored in intact bonds
-// plus the contact potential. Summed in canonical point order, so the totals do not
-// depend on the storage order or the thread count.
+// plus the contact potential. Each point's term is summed exactly (exact_sum.hpp), so the
+// totals do not depend on the storage order, the thread count or the MPI ranks.
 
 #include <algorithm>
 #include <cstdint>
-#include <span>
 
 #include "orthopd/discretization/fields.hpp"
 #include "orthopd/model/model.hpp"
+#include "orthopd/support/exact_sum.hpp"
 
 namespace orthopd {
 
 double kinetic_energy(const Model& model, const Fields& fields);
-// The kinetic energy of each of the points [begin, end) into terms: their canonical_sum
-// over all points is kinetic_energy, to the last bit.
-void kinetic_energy_terms(const Model& model, const Fields& fields, std::size_t begin, std::size_t end,
-                          std::span<double> terms);
+// The kinetic energy of the points [begin, end) (a rank's own), not yet rounded: the
+// ranks' sums add to the plate's (Communicator::sum), kinetic_energy's bits.
+ExactSum kinetic_energy_sum(const Model& model, const Fields& fields, std::size_t begin, std::size_t end);
 double strain_energy(const Model& model, const Fields& fields);
 
 // A run takes the energies (series.csv's kinetic and strain energy, the blow-up check) at
@@ -32,8 +31,5 @@ constexpr std::int64_t energy_sample_every(std::int64_t sample_every) {
   const std::int64_t every = std::max<std::int64_t>(sample_every, 1);
   return every * ((min_steps_between_energy_samples + every - 1) / every);
 }
-
-// Sum of values[i] over the points in canonical order.
-double canonical_sum(const Lattice& lattice, std::span<const double> values);
 
 }  // namespace orthopd

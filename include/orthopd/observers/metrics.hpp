@@ -72,6 +72,8 @@ class CrackObserver {
 
   const Model& model_;
   std::vector<std::uint8_t> initially_intact_;  // Bonds::intact at t = 0 (bit per slot)
+  enum GripEnd : std::uint8_t { negative_grip = 1, positive_grip = 2 };
+  std::vector<std::uint8_t> grip_ends_;  // per point: the grips it is in (t_fail's walk, from - to +)
   bool broke_since_start(const Bonds& bonds, std::size_t i, std::size_t k) const;
   State state_;
 };

@@ -77,6 +77,8 @@ struct RunResult {
   // the energy given (at t = 0 plus grip work) at the sampling steps: the blow-up detector
   // stops a run above blow_up_energy_factor (stability.hpp).
   double max_energy_ratio = 0;
+  // Each rank's peak resident memory over the run (bytes, getrusage), in rank order.
+  std::vector<std::int64_t> peak_resident_bytes;
   Fields fields;  // final state
 };
 
