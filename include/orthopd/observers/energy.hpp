@@ -19,10 +19,10 @@ ExactSum kinetic_energy_sum(const Model& model, const Fields& fields, std::size_
 double strain_energy(const Model& model, const Fields& fields);
 
 // A run takes the energies (series.csv's kinetic and strain energy, the blow-up check) at
-// the samples at least this many steps apart: one costs about a third of a step on the 70k plate (the closing
-// kick, the kinetic energy, the strain energy in the force pass and their sums;
-// docs/performance.md, "Sampling"), so they stay near 3 % of the loop at any dt. At the
-// paper's dt (10 steps per metrics.interval) every sample takes them.
+// the samples at least this many steps apart: one costs about half a step on the 70k plate
+// (the closing kick, the kinetic energy, the strain energy in the force pass and their
+// exact sums; docs/performance.md, "Sampling"), so they stay near 5 % of the loop at any dt.
+// At the paper's dt (10 steps per metrics.interval) every sample takes them.
 constexpr std::int64_t min_steps_between_energy_samples = 10;
 
 // The steps between energy samples: the fewest whole sampling intervals (sample_every steps
