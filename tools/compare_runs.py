@@ -3,9 +3,10 @@
 
     python3 tools/compare_runs.py RUN_A RUN_B
 
-Compares metrics.json (every key but the run's own timings and its thread and rank
-counts), series.csv (text), and, when the runs wrote one, every dataset and attribute of
-fields.h5 byte for byte (its metrics_json attribute as metrics.json). Prints what differs
+Compares metrics.json (every key but the run's own timings, memory and its thread and rank
+counts), series.csv (text), the damage images (the same files, byte for byte), and, when
+the runs wrote one, every dataset and attribute of fields.h5 byte for byte (its
+metrics_json attribute as metrics.json). Prints what differs
 and exits 1 if anything does: the check behind the MPI tier's "same bits on 1, 2 and 4
 ranks" and usable for any two runs of one scene (thread counts, storage orders, kernels).
 """
@@ -67,6 +68,21 @@ def fields_differences(path_a, path_b):
     return out
 
 
+def images_differences(a, b):
+    def pngs(d):
+        folder = os.path.join(d, "images")
+        return sorted(f for f in os.listdir(folder) if f.endswith(".png")) if os.path.isdir(folder) else []
+    names_a, names_b = pngs(a), pngs(b)
+    if names_a != names_b:
+        return [f"images: different files: {sorted(set(names_a) ^ set(names_b))}"]
+    out = []
+    for name in names_a:
+        with open(os.path.join(a, "images", name), "rb") as fa, open(os.path.join(b, "images", name), "rb") as fb:
+            if fa.read() != fb.read():
+                out.append(f"images/{name} differs")
+    return out
+
+
 def main():
     if len(sys.argv) != 3:
         print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
@@ -77,6 +93,7 @@ def main():
     with open(os.path.join(a, "series.csv")) as fa, open(os.path.join(b, "series.csv")) as fb:
         if fa.read() != fb.read():
             diffs.append("series.csv differs")
+    diffs += images_differences(a, b)
     has_a, has_b = (os.path.exists(os.path.join(d, "fields.h5")) for d in (a, b))
     if has_a != has_b:
         diffs.append("fields.h5 is in one run only")

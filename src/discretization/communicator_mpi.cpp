@@ -63,6 +63,13 @@ std::int64_t Communicator::min(std::int64_t value) const {
   return value;
 }
 
+void Communicator::max_to_root(std::vector<std::uint8_t>& bytes) const {
+  if (size_ == 1) return;
+  const int count = int(bytes.size());
+  if (rank_ == 0) MPI_Reduce(MPI_IN_PLACE, bytes.data(), count, MPI_UNSIGNED_CHAR, MPI_MAX, 0, MPI_COMM_WORLD);
+  else MPI_Reduce(bytes.data(), nullptr, count, MPI_UNSIGNED_CHAR, MPI_MAX, 0, MPI_COMM_WORLD);
+}
+
 std::vector<std::int64_t> Communicator::gather_all(const std::vector<std::int64_t>& mine) const {
   if (size_ == 1) return mine;
   const std::size_t ranks = std::size_t(size_);

@@ -15,6 +15,7 @@ void Communicator::sum(ExactSum*, int) const {}
 bool Communicator::any(bool value) const { return value; }
 int Communicator::max(int value) const { return value; }
 std::int64_t Communicator::min(std::int64_t value) const { return value; }
+void Communicator::max_to_root(std::vector<std::uint8_t>&) const {}
 std::vector<std::int64_t> Communicator::gather_all(const std::vector<std::int64_t>& mine) const { return mine; }
 void Communicator::exchange(const Decomposition&, std::initializer_list<double*>) const {}
 void Communicator::return_to_owners(const Decomposition&, std::uint8_t*) const {}

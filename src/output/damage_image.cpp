@@ -92,16 +92,54 @@ PlateLayout damage_image_layout(const Model& m, int scale) {
   return l;
 }
 
-IndexedImage damage_image(const Model& m, const std::vector<double>& phi, double t, int scale) {
+std::vector<std::uint8_t> plate_pixels(const Model& m, const std::vector<double>& phi, std::size_t begin,
+                                       std::size_t end, int scale) {
   const Lattice& lat = m.lattice;
+  const PlateLayout l = damage_image_layout(m, scale);
+  const int W = l.nx * scale, H = l.ny * scale;
+  std::vector<std::uint8_t> pixels(std::size_t(W) * std::size_t(H), page);
+  if (begin >= end) return pixels;
+  // The pixels within a dx of the points (a dx cell reaches at most dx / sqrt(2) from its point).
+  const double hw = 0.5 * m.scene.plate.width, hh = 0.5 * m.scene.plate.height;
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (std::size_t i = begin; i < end; ++i) {
+    x0 = std::min(x0, lat.x[i]), x1 = std::max(x1, lat.x[i]);
+    y0 = std::min(y0, lat.y[i]), y1 = std::max(y1, lat.y[i]);
+  }
+  const auto column = [&](double x) { return std::clamp(int(std::floor((x + hw) / lat.dx * scale)), 0, W); };
+  const auto row = [&](double y) { return std::clamp(int(std::floor((hh - y) / lat.dx * scale)), 0, H); };
+  const int px0 = column(x0 - lat.dx), px1 = column(x1 + lat.dx) + 1;
+  const int py0 = row(y1 + lat.dx), py1 = row(y0 - lat.dx) + 1;
+  // The plate, y up: each pixel shows the point whose dx cell holds the pixel's centre,
+  // blank in a hole or, on a turned lattice, beyond the jagged edge of points.
+  for (int py = py0; py < std::min(py1, H); ++py) {
+    for (int px = px0; px < std::min(px1, W); ++px) {
+      const Vec2 p{-hw + (px + 0.5) / scale * lat.dx, hh - (py + 0.5) / scale * lat.dx};
+      const auto [ix, iy] = lat.cell_of(p);
+      const std::int32_t i = lat.find(ix, iy);
+      if (i >= 0 && std::size_t(i) >= begin && std::size_t(i) < end)
+        pixels[std::size_t(py) * std::size_t(W) + std::size_t(px)] = level_of(phi[std::size_t(i)]);
+    }
+  }
+  return pixels;
+}
+
+IndexedImage damage_image(const Model& m, const std::vector<double>& phi, double t, int scale) {
+  std::int64_t count = 0;
+  for (double p : phi) count += p > damage_point_threshold;
+  return damage_image(m, plate_pixels(m, phi, 0, phi.size(), scale), count, t, scale);
+}
+
+IndexedImage damage_image(const Model& m, const std::vector<std::uint8_t>& plate, std::int64_t damage_points, double t,
+                          int scale) {
+  const Lattice& lat = m.lattice;
+  const double hw = 0.5 * m.scene.plate.width, hh = 0.5 * m.scene.plate.height;
   const PlateLayout l = damage_image_layout(m, scale);
   const int W = l.nx * scale, H = l.ny * scale;
   const int ts = text_scale(W), pad = 4 * ts, th = IndexedImage::text_height(ts);
 
   const std::string title = m.scene.name + "   t = " + micro_seconds(t);
-  std::int64_t count = 0;
-  for (double p : phi) count += p > damage_point_threshold;
-  const std::string footer = std::to_string(count) + " damage points (phi > 0.5)";
+  const std::string footer = std::to_string(damage_points) + " damage points (phi > 0.5)";
 
   const int bar_x = l.left + W + 4 * pad, bar_w = 4 * pad;
   const int label_x = bar_x + bar_w + pad;
@@ -112,16 +150,10 @@ IndexedImage damage_image(const Model& m, const std::vector<double>& phi, double
   IndexedImage img(width, height, palette(), page);
 
   img.text(l.left, 2 * pad, title, ink, ts);
-
-  // The plate, y up: each pixel shows the point whose dx cell holds the pixel's centre,
-  // blank in a hole or, on a turned lattice, beyond the jagged edge of points.
-  const double hw = 0.5 * m.scene.plate.width, hh = 0.5 * m.scene.plate.height;
   for (int py = 0; py < H; ++py) {
     for (int px = 0; px < W; ++px) {
-      const Vec2 p{-hw + (px + 0.5) / scale * lat.dx, hh - (py + 0.5) / scale * lat.dx};
-      const auto [ix, iy] = lat.cell_of(p);
-      const std::int32_t i = lat.find(ix, iy);
-      if (i >= 0) img.set(l.left + px, l.top + py, level_of(phi[i]));
+      const std::uint8_t level = plate[std::size_t(py) * std::size_t(W) + std::size_t(px)];
+      if (level != page) img.set(l.left + px, l.top + py, level);
     }
   }
   img.frame(l.left - 1, l.top - 1, W + 2, H + 2, edge);

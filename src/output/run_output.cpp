@@ -50,9 +50,9 @@ OutputSchedule::OutputSchedule(const Model& m) {
   if (out.wants_images()) image_steps = steps_of(out.image_at, m.dt, m.steps);
 }
 
-bool OutputSchedule::due(std::int64_t step) const {
-  return contains(snapshot_steps, step) || contains(image_steps, step);
-}
+bool OutputSchedule::due(std::int64_t step) const { return snapshot_due(step) || image_due(step); }
+bool OutputSchedule::snapshot_due(std::int64_t step) const { return contains(snapshot_steps, step); }
+bool OutputSchedule::image_due(std::int64_t step) const { return contains(image_steps, step); }
 
 RunOutput::RunOutput(const Model& m, const std::string& dir, std::optional<std::size_t> resumed_snapshots)
     : model_(m), dir_(dir), schedule_(m) {
@@ -91,10 +91,11 @@ RunOutput::RunOutput(const Model& m, const std::string& dir, std::optional<std::
   }
 }
 
-void RunOutput::write(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi) {
-  if (fields_ && contains(schedule_.snapshot_steps, step)) fields_->snapshot(step, t, fields, phi);
-  if (contains(schedule_.image_steps, step)) {
-    const IndexedImage img = damage_image(model_, phi, t, model_.scene.output.image_scale);
+void RunOutput::write(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi,
+                      const std::vector<std::uint8_t>& plate, std::int64_t damage_points) {
+  if (fields_ && schedule_.snapshot_due(step)) fields_->snapshot(step, t, fields, phi);
+  if (schedule_.image_due(step)) {
+    const IndexedImage img = damage_image(model_, plate, damage_points, t, model_.scene.output.image_scale);
     write_png((fs::path(dir_) / image_dir / damage_image_name(t)).string(), img);
   }
 }

@@ -26,6 +26,13 @@ void PlateGather::damage(std::vector<double>& phi) {
   seconds_ += seconds_since(t0);
 }
 
+void PlateGather::plate_image(std::vector<std::uint8_t>& pixels) {
+  if (!m_.domain.distributed()) return;
+  const auto t0 = Clock::now();
+  world_.max_to_root(pixels);
+  seconds_ += seconds_since(t0);
+}
+
 double PlateGather::kinetic_energy() {
   ExactSum sum = kinetic_energy_sum(m_, f_, m_.domain.point_begin, m_.domain.point_end);
   if (m_.domain.distributed()) {

@@ -21,6 +21,8 @@ class PlateGather {
   void operator()(unsigned what);
   // Every point's damage (a value per stored point; each rank computes its own).
   void damage(std::vector<double>& phi);
+  // A damage image's plate pixels, each rank's own painted (plate_pixels), combined on the root.
+  void plate_image(std::vector<std::uint8_t>& pixels);
   // The plate's kinetic energy, to the same bits on every rank as on one process: each
   // rank's exact sum over its own points, added over the ranks.
   double kinetic_energy();

@@ -8,6 +8,7 @@
 #include "orthopd/observers/damage.hpp"
 #include "orthopd/observers/energy.hpp"
 #include "orthopd/observers/stability.hpp"
+#include "orthopd/output/damage_image.hpp"
 #include "orthopd/support/errors.hpp"
 #include "support/format_g.hpp"
 #include "support/stopwatch.hpp"
@@ -93,11 +94,19 @@ void Recorder::record(double t, bool sampling) {
   const std::int64_t step = std::llround(t / m_.dt);
   ++phases_.recording_steps;
   const std::int64_t count = update_damage();
-  // The damage, the counts and the crack metrics need only each rank's own points; the
-  // outputs due take every point's (the fields' intact bonds read the bits).
-  if (writes_ && schedule_.due(step)) {
+  // The damage, the counts and the crack metrics need only each rank's own points; a
+  // snapshot takes every point's (its intact bonds read the bits), an image the pixels each
+  // rank paints of its own.
+  if (writes_ && schedule_.snapshot_due(step)) {
     gather_(PlateGather::bits | PlateGather::motion);
     gather_.damage(phi_);
+  }
+  std::vector<std::uint8_t> plate;
+  if (writes_ && schedule_.image_due(step)) {
+    const auto t1 = Clock::now();
+    plate = plate_pixels(m_, phi_, m_.domain.point_begin, m_.domain.point_end, m_.scene.output.image_scale);
+    phases_.output += seconds_since(t1);
+    gather_.plate_image(plate);
   }
   auto t0 = Clock::now();
   count_damage(t, count);
@@ -110,7 +119,7 @@ void Recorder::record(double t, bool sampling) {
   if (sampling && series_) write_sample(t, count, energies);
   if (output_) {
     t0 = Clock::now();
-    output_->write(step, t, f_, phi_);
+    output_->write(step, t, f_, phi_, plate, count);
     phases_.output += seconds_since(t0);
   }
   if (energies) {

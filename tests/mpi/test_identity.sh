@@ -3,7 +3,8 @@
 # a 2-core machine) must give the same metrics, series and fields to the last bit.
 #   test_identity.sh ORTHOPD MPIEXEC PYTHON COMPARE_RUNS SCENE WORKDIR [RUN OPTIONS...]
 # The single-process run uses 2 OpenMP threads and the ranks 1 each, so thread counts
-# differ too. Fields (displacement, velocity, damage) are written five times a run. A
+# differ too. Fields (displacement, velocity, damage) are written five times a run, and the
+# scene's damage images at their times (each rank paints its own points' pixels). A
 # run that fails (RUN OPTIONS such as an unstable dt) must fail the same way everywhere:
 # the same exit code and the same partial results.
 set -euo pipefail
@@ -11,7 +12,7 @@ orthopd=$1 mpiexec=$2 python=$3 compare=$4 scene=$5 work=$6
 shift 6
 rm -rf "$work"
 mkdir -p "$work"
-out=(--no-images --set 'output.fields=["displacement","velocity","damage","intact_bonds"]' "$@")
+out=(--set 'output.fields=["displacement","velocity","damage","intact_bonds"]' "$@")
 end=$("$orthopd" info "$scene" "$@" | "$python" -c 'import json,sys; d=json.load(sys.stdin); print(d["dt_s"]*d["steps"])')
 out+=(--set "output.snapshot_interval=$("$python" -c "print($end / 4)")")
 # Open MPI refuses root unless told, and more ranks than cores unless oversubscribed.

@@ -32,6 +32,8 @@ class Communicator {
   bool any(bool value) const;
   int max(int value) const;
   std::int64_t min(std::int64_t value) const;
+  // The largest of each byte over the ranks, on the root (the others' are left as they are).
+  void max_to_root(std::vector<std::uint8_t>& bytes) const;
   // Every rank's values, one after the other in rank order, to every rank.
   std::vector<std::int64_t> gather_all(const std::vector<std::int64_t>& mine) const;
 

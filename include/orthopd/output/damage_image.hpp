@@ -4,6 +4,7 @@
 // broken), holes left blank and outlined, pre-existing cracks drawn as lines, a colour
 // bar, the scene name and the time in the title, the damage-point count below.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,17 @@ namespace orthopd {
 
 // phi per stored point (compute_damage), t in seconds, scale in pixels per lattice spacing.
 IndexedImage damage_image(const Model& model, const std::vector<double>& phi, double t, int scale);
+
+// The plate's pixels alone, nx * scale by ny * scale (damage_image_layout), row by row from
+// the top: each pixel the colour index of the point whose dx cell holds the pixel's centre,
+// for the points [begin, end) (an MPI rank's own), 0 elsewhere. A pixel shows one point,
+// so the ranks' pixels combine by taking the largest (Communicator::max_to_root), and a rank
+// looks only at the pixels around its own points.
+std::vector<std::uint8_t> plate_pixels(const Model& model, const std::vector<double>& phi, std::size_t begin,
+                                       std::size_t end, int scale);
+// The image from the plate's pixels and its damage points (phi > 0.5).
+IndexedImage damage_image(const Model& model, const std::vector<std::uint8_t>& plate, std::int64_t damage_points,
+                          double t, int scale);
 
 // The colour of damage phi in the map and its colour bar.
 Rgb damage_colour(double phi);

@@ -22,6 +22,8 @@ namespace orthopd {
 struct OutputSchedule {
   explicit OutputSchedule(const Model& model);
   bool due(std::int64_t step) const;
+  bool snapshot_due(std::int64_t step) const;
+  bool image_due(std::int64_t step) const;
   std::vector<std::int64_t> snapshot_steps, image_steps;  // sorted, unique
 };
 
@@ -34,8 +36,11 @@ class RunOutput {
                                            std::optional<std::size_t> resumed_snapshots = {});
   RunOutput(const Model& model, const std::string& dir, std::optional<std::size_t> resumed_snapshots = {});
 
-  // Writes what is due at step (time t); nothing when nothing is.
-  void write(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi);
+  // Writes what is due at step (time t), nothing when nothing is: the snapshot from every
+  // point's fields and damage phi, the image from the plate's pixels (plate_pixels, over
+  // every rank's points) and the damage points.
+  void write(std::int64_t step, double t, const Fields& fields, const std::vector<double>& phi,
+             const std::vector<std::uint8_t>& plate, std::int64_t damage_points);
   // Every sample of the time series (kept for the field file).
   void sample(const SeriesRow& row);
   void finish(bool complete, const std::string& error, const std::string& metrics_json);
