@@ -59,7 +59,7 @@ Decomposition decompose(const Bonds& bonds, int ranks, int rank) {
   std::map<int, std::pair<std::set<std::int32_t>, std::set<std::int32_t>>> by_peer;
   for (std::size_t i = d.point_begin; i < d.point_end; ++i) {
     bonds.for_each_bond(i, [&](std::size_t, std::int32_t j) {
-      if (std::size_t(j) >= d.point_begin && std::size_t(j) < d.point_end) return;
+      if (d.owns(std::size_t(j))) return;
       auto& lists = by_peer[d.owner(std::size_t(j))];
       lists.first.insert(std::int32_t(i));
       lists.second.insert(j);

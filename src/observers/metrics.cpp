@@ -50,7 +50,7 @@ void CrackObserver::bonds_broke(double t, const Bonds& bonds) {
   const auto first_broken = [&]() -> std::int64_t {
     for (std::size_t c = 0; c < lat.canonical.size(); ++c) {
       const std::size_t i = std::size_t(lat.canonical[c]);
-      if (i < d.point_begin || i >= d.point_end) continue;
+      if (!d.owns(i)) continue;
       for (std::size_t k = 0; k < bonds.family; ++k)
         if (broke_since_start(bonds, i, k)) return std::int64_t(c * bonds.family + k);
     }

@@ -234,12 +234,11 @@ void VelocityVerlet::update_grip_power() {
   // The external force on each grip along +axis: exact sums over each rank's own grip
   // points, the same on any number of ranks.
   const Decomposition& d = model_.domain;
-  const auto own = [&](std::int32_t i) { return std::size_t(i) >= d.point_begin && std::size_t(i) < d.point_end; };
   ExactSum sums[2];  // positive, negative grip
   for (std::int32_t i : g.positive)
-    if (own(i)) sums[0].add(mass * accel - fa[i] * volume);
+    if (d.owns(std::size_t(i))) sums[0].add(mass * accel - fa[i] * volume);
   for (std::int32_t i : g.negative)
-    if (own(i)) sums[1].add(-mass * accel - fa[i] * volume);
+    if (d.owns(std::size_t(i))) sums[1].add(-mass * accel - fa[i] * volume);
   if (d.distributed()) {
     const auto t0 = Clock::now();
     Communicator::world().sum(sums, 2);

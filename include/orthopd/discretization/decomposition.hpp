@@ -37,6 +37,7 @@ struct Decomposition {
   std::vector<Peer> peers;  // by rank
 
   bool distributed() const { return ranks > 1; }
+  bool owns(std::size_t point) const { return point >= point_begin && point < point_end; }
   int owner(std::size_t point) const;
   std::size_t ghosts() const;  // points received every step
 };

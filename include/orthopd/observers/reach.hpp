@@ -37,7 +37,6 @@ bool walk_reaches(const Model& m, Passes&& passes, Joins&& joins, Seed&& seed, T
       stack.push_back(std::int32_t(i));
     }
   }
-  const auto own = [&](std::int32_t j) { return std::size_t(j) >= d.point_begin && std::size_t(j) < d.point_end; };
   // Pops per round: an eighth of the rank's points, and at least enough for a walk across
   // a small part.
   const std::size_t budget = d.distributed() ? (d.point_end - d.point_begin) / 8 + 1024 : SIZE_MAX;
@@ -50,7 +49,7 @@ bool walk_reaches(const Model& m, Passes&& passes, Joins&& joins, Seed&& seed, T
       m.bonds.for_each_bond(std::size_t(i), [&](std::size_t k, std::int32_t j) {
         if (seen[std::size_t(j)] || !passes(std::size_t(j)) || !joins(std::size_t(i), k, j)) return;
         seen[std::size_t(j)] = 1;
-        if (own(j)) stack.push_back(j);  // a ghost is its owner's to walk on from
+        if (d.owns(std::size_t(j))) stack.push_back(j);  // a ghost is its owner's to walk on from
       });
     }
     if (!d.distributed()) return found;
