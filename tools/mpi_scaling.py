@@ -160,7 +160,7 @@ def markdown(strong, weak, comm, comm_morton, cmd, cores, mem=None):
     lines += ["", "## What a rank exchanges (orthopd info --ranks N)", "",
               "Received by the busiest rank: every step its ghosts' displacements and the reductions (the grips'",
               "exact force sums); every sampling step (here every 10th) the energies' exact sums and the counts and,",
-              "after a bond broke, the ghosts' damage and the crack searches' flags (at most, docs/model.md section 20),",
+              "after a bond broke, the ghosts' damage and the crack walks' flags (8 rounds each, docs/model.md section 20),",
               "which the last column spreads over the steps. No point is gathered to sample.", "",
               "| dx [mm] | points | ranks | points per rank | ghosts per point | bytes per step | bytes per sample | bytes per step with samples |",
               "|---|---|---|---|---|---|---|---|"]

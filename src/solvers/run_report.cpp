@@ -137,9 +137,11 @@ std::string decomposition_json(const Model& m, int ranks) {
   j["bytes_per_step_max"] = 16 * max_ghosts + reductions;
   j["ghosts_per_point_max"] = max_points ? double(max_ghosts) / double(max_points) : 0.0;
   // Every sampling step, no point gathered: the energies (two exact sums) and the damage
-  // counts; after a bond broke, the ghosts' damage (a double each) and the crack searches'
-  // border labels (at most a double per ghost each, docs/model.md section 20).
-  const std::size_t per_sample = 2 * exact + 4 * 8 + 3 * 8 * max_ghosts;
+  // counts; after a bond broke, the ghosts' damage (a double each) and the two crack walks'
+  // flags, a byte per ghost a round (docs/model.md section 20), counted for 8 rounds each:
+  // a rank's round takes an eighth of its points, so a walk that exhausts one rank's part
+  // takes 8 (one that crosses ranks takes more, one that ends early fewer).
+  const std::size_t per_sample = 2 * exact + 4 * 8 + (8 + 2 * 8) * max_ghosts;
   j["bytes_per_sample"] = per_sample;
   j["sample_every_steps"] = m.sample_every;
   j["bytes_per_step_with_samples_max"] =

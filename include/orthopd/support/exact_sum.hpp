@@ -71,7 +71,8 @@ class ExactSum {
 };
 
 // The exact sum of term(i) over i in [begin, end), on every thread (the same bits on any
-// number). An add costs about 2.4 ns (three digits read and written), 9x a double's.
+// number). An add costs about 2.4 ns, 9x a double's: its bits taken apart and three digits
+// added, bound by the instructions (docs/performance.md, "Sampling").
 template <class Term>
 ExactSum exact_sum_of(std::int64_t begin, std::int64_t end, Term&& term) {
   ExactSum total;
